@@ -1,0 +1,113 @@
+"""The trotting A1: plant, gait, command, state extraction, convex MPC and leg controller."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role, SceneGraph
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder
+from pydrake.systems.primitives import VectorLogSink, LogVectorOutput
+
+from drake_a1.config import Scenario
+from drake_a1.model import (add_a1, add_ground, nominal_foot_positions_in_trunk, nominal_positions,
+                            whole_body_parameters)
+from drake_a1.systems.body_state import BodyState
+from drake_a1.systems.convex_mpc import ConvexMpc
+from drake_a1.systems.gait_scheduler import GaitScheduler, whole_ticks
+from drake_a1.systems.leg_controller import LegController
+from drake_a1.systems.velocity_command import VelocityCommand
+
+
+@dataclass(frozen=True)
+class QuadrupedHandles:
+    """The parts of a built diagram that a user reads or replaces."""
+
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    model_instance: ModelInstanceIndex
+    gait: GaitScheduler
+    command: VelocityCommand
+    body_state: BodyState
+    mpc: ConvexMpc
+    leg_controller: LegController
+    command_logger: VectorLogSink  # [vx, vy, yaw_rate] at the leg-control rate
+    body_logger: VectorLogSink  # BodyState.body_state (CoM-based MPC state)
+    trunk_logger: VectorLogSink  # BodyState.trunk_state (trunk origin; the tracking metric's)
+    forces_logger: VectorLogSink  # ConvexMpc.forces
+    contact_logger: VectorLogSink  # GaitScheduler.contact
+    visualizer: MeshcatVisualizer | None
+
+
+def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[Diagram, QuadrupedHandles]:
+    """Builds the closed-loop diagram of `scenario`; with `meshcat`, adds a visualizer.
+
+    Returns the Diagram and the handles of its parts. Raises ValueError for an invalid scenario.
+    """
+    whole_ticks(scenario.mpc.period, scenario.leg_control.period, "mpc.period")
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    model_instance = add_a1(plant, scene_graph)
+    add_ground(plant, scenario.ground_friction)
+    plant.Finalize()
+
+    body = whole_body_parameters(plant, model_instance)
+    anchors = nominal_foot_positions_in_trunk(plant, model_instance)
+    gait = builder.AddNamedSystem("gait_scheduler", GaitScheduler(scenario.gait, scenario.mpc.period,
+                                                                   scenario.mpc.horizon))
+    command = builder.AddNamedSystem("velocity_command", VelocityCommand(scenario.command))
+    body_state = builder.AddNamedSystem("body_state", BodyState(plant, model_instance))
+    mpc = builder.AddNamedSystem("convex_mpc", ConvexMpc(scenario.mpc, body, anchors, gait.stance_duration(),
+                                                         scenario.leg_control))
+    leg_controller = builder.AddNamedSystem("leg_controller", LegController(
+        scenario.leg_control, plant, model_instance, anchors, gait.swing_duration(), gait.stance_duration()))
+
+    state = plant.get_state_output_port(model_instance)
+    builder.Connect(state, body_state.get_state_input_port())
+    builder.Connect(body_state.get_body_state_output_port(), mpc.get_body_state_input_port())
+    builder.Connect(body_state.get_foot_positions_output_port(), mpc.get_foot_positions_input_port())
+    builder.Connect(gait.get_contact_horizon_output_port(), mpc.get_contact_horizon_input_port())
+    builder.Connect(command.get_command_output_port(), mpc.get_command_input_port())
+    builder.Connect(state, leg_controller.get_state_input_port())
+    builder.Connect(gait.get_contact_output_port(), leg_controller.get_contact_input_port())
+    builder.Connect(gait.get_swing_phase_output_port(), leg_controller.get_swing_phase_input_port())
+    builder.Connect(mpc.get_forces_output_port(), leg_controller.get_forces_input_port())
+    builder.Connect(command.get_command_output_port(), leg_controller.get_command_input_port())
+    builder.Connect(leg_controller.get_actuation_output_port(), plant.get_actuation_input_port(model_instance))
+
+    period = scenario.leg_control.period
+    loggers = {
+        "command_logger": command.get_command_output_port(),
+        "body_logger": body_state.get_body_state_output_port(),
+        "trunk_logger": body_state.get_trunk_state_output_port(),
+        "forces_logger": mpc.get_forces_output_port(),
+        "contact_logger": gait.get_contact_output_port(),
+    }
+    logger_systems = {}
+    for name, port in loggers.items():
+        logger = LogVectorOutput(port, builder, publish_period=period)
+        logger.set_name(name)
+        logger_systems[name] = logger
+
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / 60))
+
+    diagram = builder.Build()
+    diagram.set_name("a1_convex_mpc")
+    handles = QuadrupedHandles(plant=plant, scene_graph=scene_graph, model_instance=model_instance, gait=gait,
+                               command=command, body_state=body_state, mpc=mpc, leg_controller=leg_controller,
+                               visualizer=visualizer, **logger_systems)
+    return diagram, handles
+
+
+def set_standing_state(diagram: Diagram, handles: QuadrupedHandles, context: Context) -> None:
+    """Puts the robot in its nominal standing pose, feet on the ground, at rest."""
+    plant_context = handles.plant.GetMyMutableContextFromRoot(context)
+    handles.plant.SetPositions(plant_context, handles.model_instance,
+                               nominal_positions(handles.plant, handles.model_instance))
+    handles.plant.SetVelocities(plant_context, handles.model_instance,
+                                np.zeros(handles.plant.num_velocities(handles.model_instance)))

@@ -1,0 +1,168 @@
+"""Configuration dataclasses: one per system, grouped in a `Scenario`.
+
+Every field carries its unit. A `Scenario` loads from YAML with pydrake's `yaml_load_typed`, which
+rejects unknown keys; `load_scenario` also applies a text override such as
+``"{mpc: {horizon: 10}}"``.
+"""
+
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+
+from drake_a1.model import LEGS
+
+
+@dataclass
+class GaitConfig:
+    """The contact schedule. Every switch falls on an MPC tick (see `GaitScheduler`)."""
+
+    # "trot" (diagonal pairs) or "stand" (all four feet down).
+    kind: str = "trot"
+    # Gait cycle, s. Must be a whole number of MPC periods (0.468 s = 18 × 0.026 s).
+    period: float = 0.468
+    # Fraction of the cycle each foot is on the ground, in (0, 1).
+    duty: float = 0.5
+    # Each leg's touchdown (start of stance) as a fraction of the cycle, in `LEGS` order
+    # (FR FL RR RL); the default pairs FR+RL against FL+RR.
+    phase_offsets: list[float] = field(default_factory=lambda: [0.0, 0.5, 0.5, 0.0])
+    # Time standing on four feet before the gait starts, s (rounded to whole MPC periods).
+    start_time: float = 0.26
+
+
+@dataclass
+class CommandSegment:
+    """One piece of the piecewise-constant velocity command, in the robot's heading (yaw) frame."""
+
+    # Length of the segment, s.
+    duration: float = 10.0
+    # Forward velocity, m/s.
+    vx: float = 0.0
+    # Lateral velocity (positive to the left), m/s.
+    vy: float = 0.0
+    # Yaw rate, rad/s.
+    yaw_rate: float = 0.0
+
+
+@dataclass
+class CommandConfig:
+    """The velocity command: segments joined by a rate limiter."""
+
+    # Segments played one after another; the last one holds after its end.
+    segments: list[CommandSegment] = field(default_factory=lambda: [CommandSegment()])
+    # Rate limit on vx and vy, m/s².
+    max_acceleration: float = 1.0
+    # Rate limit on the yaw rate, rad/s².
+    max_yaw_acceleration: float = 2.0
+
+
+@dataclass
+class MpcConfig:
+    """The convex single-rigid-body MPC (paper eqs. 5–8, 11)."""
+
+    # Number of prediction steps.
+    horizon: int = 16
+    # Prediction step and re-solve period, s. A whole number of leg-control periods.
+    period: float = 0.026
+    # Commanded height of the whole-robot centre of mass above the ground, m.
+    body_height: float = 0.28
+    # Weights on the state error, in the order roll pitch yaw x y z wx wy wz vx vy vz
+    # (units 1/rad², 1/m², 1/(rad/s)², 1/(m/s)²). Default: the paper code's reference set.
+    state_weights: list[float] = field(
+        default_factory=lambda: [0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1]
+    )
+    # Weight on every ground-reaction force component, 1/N². Reference: 4e-5.
+    force_weight: float = 4e-5
+    # Friction coefficient of the pyramid in the QP (lower than the ground's 0.8 on purpose).
+    friction: float = 0.4
+    # Bounds on the normal force of a stance foot, N.
+    fz_min: float = 0.0
+    fz_max: float = 120.0
+    # Largest distance the integrated desired position may lead the robot, m (per axis).
+    max_position_error: float = 0.1
+    # Largest lead of the integrated desired yaw over the measured yaw, rad.
+    max_yaw_error: float = 0.2
+    # Lever arms of each horizon step from the planned CoM and planned footholds (the paper's
+    # time-varying linearisation); False takes every step's lever arms from the feet now.
+    time_varying_lever_arms: bool = True
+    # OSQP tolerances (absolute and relative) and iteration cap.
+    solver_tolerance: float = 1e-6
+    solver_max_iterations: int = 4000
+
+
+@dataclass
+class LegControlConfig:
+    """Stance torques from the MPC forces; swing feet on a Bézier curve to a Raibert foothold."""
+
+    # Control period, s (500 Hz). Torques are held between ticks.
+    period: float = 0.002
+    # Swing apex above the lift-off height, m.
+    swing_height: float = 0.09
+    # Swing-foot Cartesian PD, in the trunk frame (x y z): N/m and N·s/m.
+    swing_kp: list[float] = field(default_factory=lambda: [900.0, 900.0, 900.0])
+    swing_kd: list[float] = field(default_factory=lambda: [15.0, 15.0, 15.0])
+    # Damping of a stance foot's velocity relative to the trunk, N·s/m (0 = pure force control).
+    stance_kd: float = 10.0
+    # Add each leg's own gravity torques (stance and swing): the MPC plans the whole robot's
+    # weight, so without this the legs' weight is carried twice and the trunk rises.
+    gravity_compensation: bool = True
+    # Raibert feedback gain on the velocity error, s (foothold shift per m/s of error).
+    raibert_gain: float = 0.03
+
+
+@dataclass
+class Scenario:
+    """Everything one simulation run needs."""
+
+    # Simulated time, s.
+    duration: float = 10.0
+    # Seed for every random source of the run.
+    random_seed: int = 0
+    # Coulomb friction of the ground (feet carry the same value, so the pair's is this), unitless.
+    ground_friction: float = 0.8
+    gait: GaitConfig = field(default_factory=GaitConfig)
+    command: CommandConfig = field(default_factory=CommandConfig)
+    mpc: MpcConfig = field(default_factory=MpcConfig)
+    leg_control: LegControlConfig = field(default_factory=LegControlConfig)
+    # Drake's own settings: a discrete plant at 1 ms with point contact (sphere feet on a
+    # half-space), SAP's lagged approximation.
+    plant_config: MultibodyPlantConfig = field(
+        default_factory=lambda: MultibodyPlantConfig(
+            time_step=0.001,
+            contact_model="point",
+            discrete_contact_approximation="lagged",
+        )
+    )
+    simulator_config: SimulatorConfig = field(
+        default_factory=lambda: SimulatorConfig(target_realtime_rate=0.0, publish_every_time_step=False)
+    )
+
+
+def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | None" = None) -> Scenario:
+    """Loads a Scenario from a YAML file and/or a YAML text override (applied last).
+
+    Unknown keys raise an error naming them.
+    """
+    scenario = Scenario()
+    if filename is not None:
+        scenario = yaml_load_typed(schema=Scenario, filename=str(filename), defaults=scenario)
+    if scenario_text:
+        scenario = yaml_load_typed(schema=Scenario, data=scenario_text, defaults=scenario)
+    return scenario
+
+
+def protocol_segments(speeds=(0.0, 0.3, 0.7), duration: float = 10.0) -> "list[CommandSegment]":
+    """The experiment protocol's command: one forward-velocity segment per speed."""
+    return [CommandSegment(duration=duration, vx=speed) for speed in speeds]
+
+
+def replace(config, **changes):
+    """`dataclasses.replace`, re-exported so callers need not import dataclasses."""
+    return dataclasses.replace(config, **changes)
+
+
+assert len(GaitConfig().phase_offsets) == len(LEGS)

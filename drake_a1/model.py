@@ -1,0 +1,146 @@
+"""The Unitree A1 model: loading, names and indices, the nominal pose, whole-body inertia.
+
+The model file `drake_a1/models/a1.urdf` is written from the published a1_description parameters
+with primitive geometry; it resolves as ``package://drake_a1/models/a1.urdf``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import CollisionFilterDeclaration, GeometrySet, HalfSpace, ProximityProperties
+from pydrake.geometry import SceneGraph
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialVelocity  # noqa: F401  (re-exported for users)
+from pydrake.multibody.parsing import PackageMap, Parser
+from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.framework import Context
+
+LEGS = ("FR", "FL", "RR", "RL")
+LEG_JOINTS = ("hip", "thigh", "calf")
+A1_URL = "package://drake_a1/models/a1.urdf"
+PACKAGE_DIR = Path(__file__).resolve().parent
+# Radius of the collision sphere of each foot in the model file, m.
+FOOT_RADIUS = 0.02
+# The nominal standing pose, joint angles in rad (the same for every leg).
+NOMINAL_JOINT_ANGLES = {"hip": 0.0, "thigh": 0.8, "calf": -1.6}
+TRUNK_BODY = "trunk"
+# Half sizes of the trunk's collision box, m (used to detect a trunk touching the ground).
+TRUNK_HALF_EXTENTS = np.array([0.267, 0.194, 0.114]) / 2
+
+
+def add_package(package_map: PackageMap) -> None:
+    """Registers the `drake_a1` package (its `package.xml` is beside this module)."""
+    if not package_map.Contains("drake_a1"):
+        package_map.AddPackageXml(str(PACKAGE_DIR / "package.xml"))
+
+
+def add_a1(plant: MultibodyPlant, scene_graph: SceneGraph | None = None) -> ModelInstanceIndex:
+    """Adds the A1 to an unfinalized plant and returns its model instance.
+
+    With `scene_graph`, every collision between two geometries of the robot is filtered out: Drake
+    filters only bodies joined by a joint, and the A1's link geometries overlap elsewhere.
+    """
+    parser = Parser(plant)
+    add_package(parser.package_map())
+    (model_instance,) = parser.AddModels(url=A1_URL)
+    if scene_graph is not None:
+        geometries = GeometrySet()
+        for body_index in plant.GetBodyIndices(model_instance):
+            geometries.Add(plant.GetCollisionGeometriesForBody(plant.get_body(body_index)))
+        scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(geometries))
+    return model_instance
+
+
+def add_ground(plant: MultibodyPlant, friction: float = 0.8) -> None:
+    """Adds a flat ground (the half-space z ≤ 0) with the given Coulomb friction."""
+    properties = ProximityProperties()
+    properties.AddProperty("material", "coulomb_friction", CoulombFriction(friction, friction))
+    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground", properties)
+    plant.RegisterVisualGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground_visual",
+                                 np.array([0.55, 0.6, 0.55, 1.0]))
+
+
+@dataclass(frozen=True)
+class A1Indices:
+    """Where each quantity of the A1 sits in the plant's vectors, taken from names."""
+
+    trunk_body_index: object
+    foot_frames: tuple  # one Frame per leg, in LEGS order
+    # [leg][joint] → index into q (positions), v (velocities) and u (actuation).
+    position_indices: np.ndarray  # (4, 3) int
+    velocity_indices: np.ndarray  # (4, 3) int
+    actuation_indices: np.ndarray  # (4, 3) int
+    effort_limits: np.ndarray  # (4, 3) N·m
+
+    @staticmethod
+    def from_plant(plant: MultibodyPlant, model_instance: ModelInstanceIndex) -> "A1Indices":
+        q_idx = np.zeros((len(LEGS), len(LEG_JOINTS)), dtype=int)
+        v_idx = np.zeros_like(q_idx)
+        u_idx = np.zeros_like(q_idx)
+        limits = np.zeros(q_idx.shape)
+        for i, leg in enumerate(LEGS):
+            for j, name in enumerate(LEG_JOINTS):
+                joint = plant.GetJointByName(f"{leg}_{name}_joint", model_instance)
+                actuator = plant.GetJointActuatorByName(f"{leg}_{name}_motor", model_instance)
+                q_idx[i, j] = joint.position_start()
+                v_idx[i, j] = joint.velocity_start()
+                u_idx[i, j] = actuator.input_start()
+                limits[i, j] = actuator.effort_limit()
+        feet = tuple(plant.GetFrameByName(f"{leg}_foot", model_instance) for leg in LEGS)
+        trunk = plant.GetBodyByName(TRUNK_BODY, model_instance)
+        return A1Indices(trunk.index(), feet, q_idx, v_idx, u_idx, limits)
+
+
+def nominal_positions(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
+                      context: Context | None = None) -> np.ndarray:
+    """The plant's positions at the nominal standing pose, feet resting on the ground (z = 0).
+
+    The trunk is level, at the origin in x and y, at the height that puts the lowest foot sphere on
+    the ground.
+    """
+    context = context if context is not None else plant.CreateDefaultContext()
+    indices = A1Indices.from_plant(plant, model_instance)
+    q = plant.GetPositions(context).copy()
+    q[:7] = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    for j, name in enumerate(LEG_JOINTS):
+        q[indices.position_indices[:, j]] = NOMINAL_JOINT_ANGLES[name]
+    plant.SetPositions(context, q)
+    foot_z = [frame.CalcPoseInWorld(context).translation()[2] for frame in indices.foot_frames]
+    q[6] = FOOT_RADIUS - min(foot_z)
+    return q
+
+
+@dataclass(frozen=True)
+class RigidBodyParameters:
+    """Whole-robot mass and rotational inertia about the CoM in the trunk frame, at a pose."""
+
+    mass: float  # kg
+    inertia: np.ndarray  # (3, 3) kg·m², about the whole-robot CoM, expressed in the trunk frame
+    p_TrunkCom_Trunk: np.ndarray  # (3,) m, whole-robot CoM seen from the trunk origin
+
+
+def whole_body_parameters(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
+                          positions: np.ndarray | None = None) -> RigidBodyParameters:
+    """Computes mass and inertia of the whole robot from the plant (default: at the nominal pose)."""
+    context = plant.CreateDefaultContext()
+    q = nominal_positions(plant, model_instance) if positions is None else positions
+    plant.SetPositions(context, q)
+    trunk_frame = plant.GetBodyByName(TRUNK_BODY, model_instance).body_frame()
+    spatial_inertia = plant.CalcSpatialInertia(context, trunk_frame, plant.GetBodyIndices(model_instance))
+    p_com = spatial_inertia.get_com()
+    about_com = spatial_inertia.Shift(p_com)
+    inertia = about_com.CalcRotationalInertia().CopyToFullMatrix3()
+    return RigidBodyParameters(spatial_inertia.get_mass(), inertia, np.asarray(p_com))
+
+
+def nominal_foot_positions_in_trunk(plant: MultibodyPlant, model_instance: ModelInstanceIndex) -> np.ndarray:
+    """(4, 3) foot-centre positions in the trunk frame at the nominal pose (the footholds' anchors)."""
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, nominal_positions(plant, model_instance))
+    trunk_frame = plant.GetBodyByName(TRUNK_BODY, model_instance).body_frame()
+    indices = A1Indices.from_plant(plant, model_instance)
+    return np.array([frame.CalcPose(context, trunk_frame).translation() for frame in indices.foot_frames])

@@ -1,0 +1,68 @@
+"""BodyState: the MPC's view of the robot, extracted from the plant state."""
+
+from __future__ import annotations
+
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_a1.model import LEGS
+from drake_a1.systems.robot_kinematics import declare_kinematics_cache
+
+BODY_STATE_SIZE = 12
+
+
+class BodyState(LeafSystem):
+    """Single-rigid-body state and foot positions from the MultibodyPlant state.
+
+    .. pydrake_system::
+
+        name: BodyState
+        input_ports:
+        - state
+        output_ports:
+        - body_state
+        - trunk_state
+        - foot_positions
+
+    - ``state``: the plant's state [q, v].
+    - ``body_state`` (12): [roll, pitch, yaw, p_WCom, w_WB, v_WCom]: trunk attitude (rad), whole-robot
+      CoM position (m), trunk angular velocity in W (rad/s), CoM velocity in W (m/s). The CoM obeys
+      Newton's law exactly, so the MPC's translational model has no error from the legs' motion.
+    - ``trunk_state`` (12): the same with the trunk origin's position and velocity; the tracking
+      metric uses its velocity.
+    - ``foot_positions`` (12): world positions of the foot centres, FR FL RR RL.
+    """
+
+    def __init__(self, plant: MultibodyPlant, model_instance: ModelInstanceIndex):
+        super().__init__()
+        self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
+        self._kinematics = declare_kinematics_cache(self, plant, model_instance, self._state_port)
+        prerequisites = {self._kinematics.ticket()}
+        self._body_port = self.DeclareVectorOutputPort(
+            "body_state", BODY_STATE_SIZE, self._calc_body_state, prerequisites_of_calc=prerequisites)
+        self._trunk_port = self.DeclareVectorOutputPort(
+            "trunk_state", BODY_STATE_SIZE, self._calc_trunk_state, prerequisites_of_calc=prerequisites)
+        self._feet_port = self.DeclareVectorOutputPort(
+            "foot_positions", 3 * len(LEGS), self._calc_foot_positions, prerequisites_of_calc=prerequisites)
+
+    def get_state_input_port(self):
+        return self._state_port
+
+    def get_body_state_output_port(self):
+        return self._body_port
+
+    def get_trunk_state_output_port(self):
+        return self._trunk_port
+
+    def get_foot_positions_output_port(self):
+        return self._feet_port
+
+    def _calc_body_state(self, context, output: BasicVector):
+        output.SetFromVector(self._kinematics.Eval(context).body_state())
+
+    def _calc_trunk_state(self, context, output: BasicVector):
+        output.SetFromVector(self._kinematics.Eval(context).trunk_state())
+
+    def _calc_foot_positions(self, context, output: BasicVector):
+        output.SetFromVector(self._kinematics.Eval(context).foot_positions().ravel())

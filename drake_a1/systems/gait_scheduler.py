@@ -1,0 +1,127 @@
+"""GaitScheduler: which feet are on the ground, now and over the MPC horizon."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_a1.config import GaitConfig
+from drake_a1.model import LEGS
+
+GAIT_KINDS = ("trot", "stand")
+# Times within this fraction of an MPC period below a tick count as that tick: the schedule is
+# computed from integer tick counts so that a time landing a hair before a switch is not read as
+# the old contact pair.
+_TICK_TOLERANCE = 1e-6
+
+
+def whole_ticks(duration: float, tick: float, what: str) -> int:
+    """`duration / tick` as an int, or ValueError if it is not whole (within 1e-6 of a tick)."""
+    ratio = duration / tick
+    count = round(ratio)
+    if abs(ratio - count) > 1e-6:
+        raise ValueError(f"{what} = {duration} s is not a whole number of {tick} s periods")
+    return count
+
+
+class GaitScheduler(LeafSystem):
+    """A periodic contact schedule on the MPC's clock.
+
+    .. pydrake_system::
+
+        name: GaitScheduler
+        output_ports:
+        - contact
+        - contact_horizon
+        - swing_phase
+
+    - ``contact`` (4): 1.0 for a foot in stance now, 0.0 in swing (FR FL RR RL).
+    - ``contact_horizon`` (N × 4, row-major by step): the flags of the MPC step that contains now and
+      the N − 1 steps after it.
+    - ``swing_phase`` (4): for a swing foot the elapsed fraction of its swing in [0, 1); 0 in stance.
+
+    In the cycle of P = period / mpc_period ticks, leg i is in stance while
+    ``(n − n_start − offset_i·P) mod P < duty·P`` for the integer MPC tick n, so every switch falls
+    on an MPC tick. Before ``start_time`` (and always for ``stand``) all feet are down.
+    """
+
+    def __init__(self, config: GaitConfig, mpc_period: float, horizon: int):
+        super().__init__()
+        if config.kind not in GAIT_KINDS:
+            raise ValueError(f"gait.kind = {config.kind!r} is not one of {GAIT_KINDS}")
+        if not 0.0 < config.duty < 1.0:
+            raise ValueError(f"gait.duty = {config.duty} must be in (0, 1)")
+        if len(config.phase_offsets) != len(LEGS):
+            raise ValueError(f"gait.phase_offsets needs {len(LEGS)} values, got {config.phase_offsets}")
+        self._config = config
+        self._mpc_period = mpc_period
+        self._horizon = horizon
+        self._period_ticks = whole_ticks(config.period, mpc_period, "gait.period")
+        self._stance_ticks = round(config.duty * self._period_ticks)
+        if not 0 < self._stance_ticks < self._period_ticks:
+            raise ValueError(f"gait.duty = {config.duty} leaves no stance or no swing tick in "
+                             f"{self._period_ticks} ticks")
+        self._offset_ticks = np.array([round(o * self._period_ticks) for o in config.phase_offsets])
+        self._start_tick = round(config.start_time / mpc_period)
+        n = len(LEGS)
+        time_only = {self.time_ticket()}
+        self._contact_port = self.DeclareVectorOutputPort(
+            "contact", n, self._calc_contact, prerequisites_of_calc=time_only)
+        self._horizon_port = self.DeclareVectorOutputPort(
+            "contact_horizon", horizon * n, self._calc_contact_horizon, prerequisites_of_calc=time_only)
+        self._swing_port = self.DeclareVectorOutputPort(
+            "swing_phase", n, self._calc_swing_phase, prerequisites_of_calc=time_only)
+
+    def get_contact_output_port(self):
+        return self._contact_port
+
+    def get_contact_horizon_output_port(self):
+        return self._horizon_port
+
+    def get_swing_phase_output_port(self):
+        return self._swing_port
+
+    def swing_duration(self) -> float:
+        """Length of one swing, s."""
+        return (self._period_ticks - self._stance_ticks) * self._mpc_period
+
+    def stance_duration(self) -> float:
+        """Length of one stance, s."""
+        return self._stance_ticks * self._mpc_period
+
+    def tick(self, time: float) -> tuple[int, float]:
+        """The MPC tick containing `time` and the elapsed fraction of it."""
+        ratio = time / self._mpc_period
+        n = math.floor(ratio + _TICK_TOLERANCE)
+        return n, min(max(ratio - n, 0.0), 1.0)
+
+    def phase_ticks(self, ticks: np.ndarray) -> np.ndarray:
+        """(len(ticks), 4) position of each leg in its cycle, in ticks; −1 while all feet are down."""
+        ticks = np.asarray(ticks).reshape(-1, 1)
+        phase = np.mod(ticks - self._start_tick - self._offset_ticks.reshape(1, -1), self._period_ticks)
+        if self._config.kind == "stand":
+            return np.full(phase.shape, -1)
+        return np.where(ticks < self._start_tick, -1, phase)
+
+    def contact_at(self, ticks: np.ndarray) -> np.ndarray:
+        """(len(ticks), 4) stance flags (bool) at the given integer ticks."""
+        phase = self.phase_ticks(ticks)
+        return phase < self._stance_ticks
+
+    def _calc_contact(self, context, output: BasicVector):
+        n, _ = self.tick(context.get_time())
+        output.SetFromVector(self.contact_at([n])[0].astype(float))
+
+    def _calc_contact_horizon(self, context, output: BasicVector):
+        n, _ = self.tick(context.get_time())
+        flags = self.contact_at(np.arange(n, n + self._horizon))
+        output.SetFromVector(flags.astype(float).ravel())
+
+    def _calc_swing_phase(self, context, output: BasicVector):
+        n, fraction = self.tick(context.get_time())
+        phase = self.phase_ticks([n])[0]
+        swing_ticks = self._period_ticks - self._stance_ticks
+        swing = (phase - self._stance_ticks + fraction) / swing_ticks
+        output.SetFromVector(np.where(phase >= self._stance_ticks, swing, 0.0))

@@ -1,0 +1,74 @@
+"""VelocityCommand: piecewise-constant velocity segments joined by a rate limiter."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_a1.config import CommandConfig
+
+
+def rate_limited_knots(times: np.ndarray, targets: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarray]:
+    """Knots of the piecewise-linear signal that chases `targets[i]` from `times[i]` at `rate`.
+
+    Starts at 0 at t = 0. `times` are the segment start times (times[0] = 0). The signal between and
+    after the knots is linear interpolation and hold, which is exactly a rate limiter's output.
+    """
+    knot_t, knot_v = [0.0], [0.0]
+    ends = list(times[1:]) + [np.inf]
+    value = 0.0
+    for start, end, target in zip(times, ends, targets):
+        if knot_t[-1] < start:
+            knot_t.append(start)
+            knot_v.append(value)
+        reach = start + abs(target - value) / rate
+        if reach <= end:
+            value = float(target)
+            knot_t.append(reach)
+        else:
+            value = value + np.sign(target - value) * rate * (end - start)
+            knot_t.append(end)
+        knot_v.append(value)
+    return np.array(knot_t), np.array(knot_v)
+
+
+class VelocityCommand(LeafSystem):
+    """The rate-limited velocity command; the reference that tracking error is measured against.
+
+    .. pydrake_system::
+
+        name: VelocityCommand
+        output_ports:
+        - command
+
+    - ``command`` (3): [vx (m/s), vy (m/s), yaw_rate (rad/s)] in the robot's heading frame.
+    """
+
+    def __init__(self, config: CommandConfig):
+        super().__init__()
+        if not config.segments:
+            raise ValueError("command.segments is empty; give at least one segment")
+        for name in ("max_acceleration", "max_yaw_acceleration"):
+            value = getattr(config, name)
+            if not value > 0.0:
+                raise ValueError(f"command.{name} = {value} must be > 0")
+        durations = np.array([s.duration for s in config.segments], dtype=float)
+        if not np.all(durations > 0.0):
+            raise ValueError(f"command.segments durations {durations.tolist()} must all be > 0")
+        starts = np.concatenate([[0.0], np.cumsum(durations)[:-1]])
+        rates = (config.max_acceleration, config.max_acceleration, config.max_yaw_acceleration)
+        targets = np.array([[s.vx, s.vy, s.yaw_rate] for s in config.segments], dtype=float)
+        self._knots = [rate_limited_knots(starts, targets[:, axis], rates[axis]) for axis in range(3)]
+        self._port = self.DeclareVectorOutputPort(
+            "command", 3, self._calc_command, prerequisites_of_calc={self.time_ticket()})
+
+    def get_command_output_port(self):
+        return self._port
+
+    def value_at(self, time: float | np.ndarray) -> np.ndarray:
+        """The command at `time` (3,), or (len(time), 3) for an array of times."""
+        values = [np.interp(time, t, v) for t, v in self._knots]
+        return np.stack(values, axis=-1)
+
+    def _calc_command(self, context, output: BasicVector):
+        output.SetFromVector(self.value_at(context.get_time()))
