@@ -12,12 +12,13 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink, LogVectorOutput
 
 from drake_a1.config import Scenario
-from drake_a1.model import (add_a1, add_ground, nominal_foot_positions_in_trunk, nominal_positions,
+from drake_a1.model import (TRUNK_BODY, add_a1, add_ground, nominal_foot_positions_in_trunk, nominal_positions,
                             whole_body_parameters)
 from drake_a1.systems.body_state import BodyState
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.gait_scheduler import GaitScheduler, whole_ticks
 from drake_a1.systems.leg_controller import LegController
+from drake_a1.systems.periodic_force_source import PeriodicForceSource
 from drake_a1.systems.velocity_command import VelocityCommand
 
 
@@ -33,11 +34,13 @@ class QuadrupedHandles:
     body_state: BodyState
     mpc: ConvexMpc
     leg_controller: LegController
+    force_source: PeriodicForceSource
     command_logger: VectorLogSink  # [vx, vy, yaw_rate] at the leg-control rate
     body_logger: VectorLogSink  # BodyState.body_state (CoM-based MPC state)
     trunk_logger: VectorLogSink  # BodyState.trunk_state (trunk origin; the tracking metric's)
     forces_logger: VectorLogSink  # ConvexMpc.forces
     contact_logger: VectorLogSink  # GaitScheduler.contact
+    disturbance_logger: VectorLogSink  # PeriodicForceSource.wrench (the applied [f, tau])
     visualizer: MeshcatVisualizer | None
 
 
@@ -77,6 +80,11 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     builder.Connect(command.get_command_output_port(), leg_controller.get_command_input_port())
     builder.Connect(leg_controller.get_actuation_output_port(), plant.get_actuation_input_port(model_instance))
 
+    trunk = plant.GetBodyByName(TRUNK_BODY, model_instance)
+    force_source = builder.AddNamedSystem("periodic_force_source", PeriodicForceSource(
+        scenario.disturbance, trunk.index(), scenario.mpc.horizon, scenario.mpc.period))
+    builder.Connect(force_source.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
+
     period = scenario.leg_control.period
     loggers = {
         "command_logger": command.get_command_output_port(),
@@ -84,6 +92,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
         "trunk_logger": body_state.get_trunk_state_output_port(),
         "forces_logger": mpc.get_forces_output_port(),
         "contact_logger": gait.get_contact_output_port(),
+        "disturbance_logger": force_source.get_wrench_output_port(),
     }
     logger_systems = {}
     for name, port in loggers.items():
@@ -100,6 +109,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     diagram.set_name("a1_convex_mpc")
     handles = QuadrupedHandles(plant=plant, scene_graph=scene_graph, model_instance=model_instance, gait=gait,
                                command=command, body_state=body_state, mpc=mpc, leg_controller=leg_controller,
+                               force_source=force_source,
                                visualizer=visualizer, **logger_systems)
     return diagram, handles
 

@@ -115,6 +115,33 @@ class LegControlConfig:
 
 
 @dataclass
+class ForceTerm:
+    """One term ``offset + amplitude sin(2 pi frequency t + phase)`` of an external disturbance."""
+
+    # "force" (at the disturbance point on the trunk) or "torque" (about the trunk).
+    kind: str = "force"
+    # Static part d_s, N (N·m for a torque).
+    offset: float = 0.0
+    # Amplitude A of the periodic part, N (N·m).
+    amplitude: float = 0.0
+    # Frequency f, Hz.
+    frequency: float = 0.0
+    # Phase phi at t = 0, rad.
+    phase: float = 0.0
+    # Direction in the world frame (normalised; must not be zero).
+    direction: list[float] = field(default_factory=lambda: [1.0, 0.0, 0.0])
+
+
+@dataclass
+class DisturbanceConfig:
+    """The external disturbance: a sum of terms, applied from t = 0."""
+
+    terms: list[ForceTerm] = field(default_factory=list)
+    # Point of application of the forces on the trunk, in the trunk frame, m.
+    point: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclass
 class Scenario:
     """Everything one simulation run needs."""
 
@@ -128,6 +155,7 @@ class Scenario:
     command: CommandConfig = field(default_factory=CommandConfig)
     mpc: MpcConfig = field(default_factory=MpcConfig)
     leg_control: LegControlConfig = field(default_factory=LegControlConfig)
+    disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     # Drake's own settings: a discrete plant at 1 ms with point contact (sphere feet on a
     # half-space), SAP's lagged approximation.
     plant_config: MultibodyPlantConfig = field(

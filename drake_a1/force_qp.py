@@ -77,7 +77,7 @@ class ForceQp:
         solver.update(Px=hessian[i, j] * scale, q=gradient * scale)
         if warm_start is not None:
             solver.warm_start(x=warm_start)
-        result = solver.solve()
+        result = solver.solve(raise_error=False)
         status = str(result.info.status)
         solved = status.lower() == "solved" and np.all(np.isfinite(result.x))
         return ForceQpResult(np.asarray(result.x), solved, status, int(result.info.iter))

@@ -13,9 +13,16 @@ MAX_FOOTHOLD_SHIFT = 0.3
 def rotation_z(yaw: float | np.ndarray) -> np.ndarray:
     """R_z(yaw) as (3, 3), or (n, 3, 3) for an array of angles."""
     c, s = np.cos(yaw), np.sin(yaw)
-    zero, one = np.zeros_like(c), np.ones_like(c)
-    return np.stack([np.stack([c, -s, zero], -1), np.stack([s, c, zero], -1),
-                     np.stack([zero, zero, one], -1)], -2)
+    if np.ndim(yaw) == 0:
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    R = np.zeros(np.shape(yaw) + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
+    return R
+
+
+def _rotate_xy(yaw: np.ndarray, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return c * x - s * y, s * x + c * y
 
 
 def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.ndarray,
@@ -30,28 +37,26 @@ def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.
     Args:
         p_W: trunk (or CoM) position now, m.
         yaw: trunk yaw now, rad.
-        v_W: measured horizontal velocity in W, m/s (3,).
+        v_W: measured velocity in W, m/s (3,).
         command: [vx, vy, yaw_rate] in the heading frame.
         anchors_B: (4, 3) nominal foot positions in the trunk frame (only x, y are used).
         foot_height: height of the foot centre on the ground, m.
     """
-    yaw_rate = command[2]
+    vx, vy, yaw_rate = command[0], command[1], command[2]
     t = np.asarray(time_to_touchdown, dtype=float)
-    # Heading at mid-stance, and the commanded velocity rotated into W at touchdown.
+    # Heading at touchdown and at mid-stance.
     yaw_touchdown = yaw + yaw_rate * t
     yaw_mid = yaw_touchdown + 0.5 * yaw_rate * stance_duration
-    v_cmd_B = np.array([command[0], command[1], 0.0])
-    v_cmd_W = (rotation_z(yaw_touchdown) @ v_cmd_B)[:, :2]  # (4, 2)
-    v_cmd_now = (rotation_z(yaw) @ v_cmd_B)[:2]
-    trunk_at_touchdown = p_W[:2] + v_cmd_now * t[:, None]
-    hip_mid = trunk_at_touchdown + np.einsum("nij,nj->ni", rotation_z(yaw_mid)[:, :2, :2], anchors_B[:, :2])
-    shift = 0.5 * stance_duration * v_cmd_W + gain * (v_W[:2] - v_cmd_now)
+    vx_now, vy_now = _rotate_xy(yaw, vx, vy)
+    vx_td, vy_td = _rotate_xy(yaw_touchdown, vx, vy)
+    hip_x, hip_y = _rotate_xy(yaw_mid, anchors_B[:, 0], anchors_B[:, 1])
     # Centripetal correction of a turn: 0.5 sqrt(h/g) (v × w).
-    h = max(p_W[2], 0.05)
-    shift += 0.5 * np.sqrt(h / GRAVITY) * np.array([v_W[1] * yaw_rate, -v_W[0] * yaw_rate])
-    shift = np.clip(shift, -MAX_FOOTHOLD_SHIFT, MAX_FOOTHOLD_SHIFT)
+    centripetal = 0.5 * np.sqrt(max(p_W[2], 0.05) / GRAVITY) * yaw_rate
+    shift_x = 0.5 * stance_duration * vx_td + gain * (v_W[0] - vx_now) + centripetal * v_W[1]
+    shift_y = 0.5 * stance_duration * vy_td + gain * (v_W[1] - vy_now) - centripetal * v_W[0]
     footholds = np.empty((len(t), 3))
-    footholds[:, :2] = hip_mid + shift
+    footholds[:, 0] = p_W[0] + vx_now * t + hip_x + np.clip(shift_x, -MAX_FOOTHOLD_SHIFT, MAX_FOOTHOLD_SHIFT)
+    footholds[:, 1] = p_W[1] + vy_now * t + hip_y + np.clip(shift_y, -MAX_FOOTHOLD_SHIFT, MAX_FOOTHOLD_SHIFT)
     footholds[:, 2] = foot_height
     return footholds
 

@@ -132,7 +132,10 @@ class LegController(LeafSystem):
             # The trunk is expected to move with the command: its velocity and yaw rate.
             v_cmd_W = rotation_z(body[2]) @ np.array([command[0], command[1], 0.0])
             r_W = feet - X_WB.translation()
-            v_rel_des = v_des - v_cmd_W - np.cross(np.array([0.0, 0.0, command[2]]), r_W)
+            # w_cmd × r with w_cmd = [0, 0, yaw_rate].
+            v_rel_des = v_des - v_cmd_W
+            v_rel_des[:, 0] += command[2] * r_W[:, 1]
+            v_rel_des[:, 1] -= command[2] * r_W[:, 0]
             error_B = (p_des - feet) @ R_WB
             error_rate_B = (v_rel_des - v_rel) @ R_WB
             force_W = (self._kp * error_B + self._kd * error_rate_B) @ R_WB.T

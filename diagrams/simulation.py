@@ -1,0 +1,102 @@
+"""Running a Scenario: build, simulate, log, summarise, and optionally record to Meshcat HTML."""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+from drake_a1.config import Scenario
+from drake_a1.metrics import FALL_HEIGHT, RunSummary, summarize
+from diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
+
+_log = logging.getLogger(__name__)
+
+
+@dataclass
+class RunResult:
+    """Logs of one run, each (dim, n) sampled at the leg-control rate, and its summary."""
+
+    scenario: Scenario
+    times: np.ndarray
+    command: np.ndarray  # [vx, vy, yaw_rate]
+    trunk_state: np.ndarray  # [rpy, p, w, v] of the trunk origin, W
+    body_state: np.ndarray  # [rpy, p_com, w, v_com], W
+    forces: np.ndarray  # MPC ground-reaction forces, W
+    contact: np.ndarray  # gait flags
+    disturbance: np.ndarray  # applied [f, tau], W
+    summary: RunSummary
+
+    def save_npz(self, filename: str | Path) -> None:
+        np.savez_compressed(filename, times=self.times, command=self.command, trunk_state=self.trunk_state,
+                            body_state=self.body_state, forces=self.forces, contact=self.contact,
+                            disturbance=self.disturbance)
+
+
+def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:
+    """(start, end) of each command segment, s."""
+    ends = np.cumsum([s.duration for s in scenario.command.segments])
+    starts = np.concatenate([[0.0], ends[:-1]])
+    return list(zip(starts.tolist(), ends.tolist()))
+
+
+def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Meshcat | None = None,
+                 stop_on_fall: bool = True, progress_interval: float = 5.0) -> RunResult:
+    """Simulates `scenario` from the standing pose and returns its logs and summary.
+
+    Args:
+        html: write a self-contained Meshcat recording of the run to this file.
+        meshcat: show the run live in this Meshcat (one is created for `html` if not given).
+        stop_on_fall: stop once the trunk is below the fall height.
+        progress_interval: log progress every this many simulated seconds (logging.INFO).
+    """
+    if html is not None and meshcat is None:
+        meshcat = Meshcat()
+    diagram, handles = build_quadruped_diagram(scenario, meshcat=meshcat)
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    context.SetTime(0.0)
+    set_standing_state(diagram, handles, context)
+    if handles.visualizer is not None and html is not None:
+        handles.visualizer.StartRecording(False)
+    simulator.Initialize()
+
+    wall_start = time.perf_counter()
+    t, chunk = 0.0, min(1.0, scenario.duration)
+    while t < scenario.duration - 1e-9:
+        t = min(scenario.duration, t + chunk)
+        simulator.AdvanceTo(t)
+        if progress_interval and (round(t / chunk) % max(1, round(progress_interval / chunk)) == 0):
+            _log.info("t = %.1f / %.1f s (%.1f s wall)", t, scenario.duration, time.perf_counter() - wall_start)
+        if stop_on_fall and handles.trunk_logger.FindLog(context).data()[5, -1] < FALL_HEIGHT:
+            _log.warning("the robot fell before t = %.2f s; stopping", t)
+            break
+    wall_time = time.perf_counter() - wall_start
+
+    if handles.visualizer is not None and html is not None:
+        handles.visualizer.StopRecording()
+        handles.visualizer.PublishRecording()
+        Path(html).write_text(meshcat.StaticHtml())
+        _log.info("wrote %s", html)
+    return _collect(scenario, handles, context, wall_time)
+
+
+def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: float) -> RunResult:
+    def log(logger):
+        return logger.FindLog(context)
+
+    command = log(handles.command_logger)
+    times = command.sample_times()
+    trunk = log(handles.trunk_logger).data()
+    body = log(handles.body_logger).data()
+    summary = summarize(times, command.data(), trunk, body, segment_bounds(scenario), wall_time,
+                        handles.mpc.solve_times())
+    return RunResult(scenario=scenario, times=times, command=command.data(), trunk_state=trunk, body_state=body,
+                     forces=log(handles.forces_logger).data(), contact=log(handles.contact_logger).data(),
+                     disturbance=log(handles.disturbance_logger).data(), summary=summary)

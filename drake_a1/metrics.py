@@ -1,0 +1,107 @@
+"""Metrics of a run: velocity tracking error, height, attitude and falls, from logged signals."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.math import RollPitchYaw
+
+from drake_a1.model import TRUNK_HALF_EXTENTS
+
+# A trunk below this height (m) counts as a fall.
+FALL_HEIGHT = 0.15
+# Metrics start after this time, s (the protocol's [1, T] window).
+METRIC_START = 1.0
+
+
+def velocity_mse(times: np.ndarray, commanded: np.ndarray, measured: np.ndarray, start: float,
+                 end: float = np.inf) -> float:
+    """Mean of (commanded − measured)² over samples with start ≤ t ≤ end, (m/s)²; NaN if none."""
+    mask = (times >= start - 1e-9) & (times <= end + 1e-9)
+    if not np.any(mask):
+        return float("nan")
+    return float(np.mean((commanded[mask] - measured[mask]) ** 2))
+
+
+def lowest_trunk_corner(trunk_state: np.ndarray) -> np.ndarray:
+    """Height of the lowest corner of the trunk's collision box for each sample (12, n) → (n,), m.
+
+    Below zero the trunk touches the ground (the box is exact geometry against a flat ground)."""
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+    corners_B = signs * TRUNK_HALF_EXTENTS  # (8, 3)
+    heights = np.empty(trunk_state.shape[1])
+    for k in range(trunk_state.shape[1]):
+        R = RollPitchYaw(trunk_state[:3, k]).ToRotationMatrix().matrix()
+        heights[k] = trunk_state[5, k] + np.min(corners_B @ R[2])
+    return heights
+
+
+def fall_time(times: np.ndarray, trunk_state: np.ndarray) -> float | None:
+    """First time the trunk is below FALL_HEIGHT or touches the ground, or None."""
+    fallen = (trunk_state[5] < FALL_HEIGHT) | (lowest_trunk_corner(trunk_state) < 0.0)
+    if not np.any(fallen):
+        return None
+    return float(times[np.argmax(fallen)])
+
+
+@dataclass
+class RunSummary:
+    """Figures of one run. MSE figures are 1000 × mean squared error of world-frame vx, (m/s)²."""
+
+    duration: float  # simulated, s
+    wall_time: float  # s
+    mse_vx_x1000: float  # over [METRIC_START, duration]
+    mse_vy_x1000: float
+    mse_yaw_rate_x1000: float
+    segment_mse_vx_x1000: list[float] = field(default_factory=list)
+    mean_com_height: float = float("nan")  # m
+    max_abs_roll_deg: float = float("nan")
+    max_abs_pitch_deg: float = float("nan")
+    fell: bool = False
+    fell_at: float | None = None  # s
+    mpc_solve_ms_median: float = float("nan")
+    mpc_solve_ms_p99: float = float("nan")
+
+    @property
+    def realtime_factor(self) -> float:
+        """Simulated seconds per wall second."""
+        return self.duration / self.wall_time if self.wall_time > 0 else float("nan")
+
+    def format(self) -> str:
+        fell = f"fell at t = {self.fell_at:.2f} s" if self.fell else "no fall"
+        segments = ", ".join(f"{m:.3f}" for m in self.segment_mse_vx_x1000)
+        return (f"1000 x MSE vx [{METRIC_START:g}, {self.duration:g}] s: {self.mse_vx_x1000:.3f}  "
+                f"(per segment: {segments})\n"
+                f"1000 x MSE vy: {self.mse_vy_x1000:.3f}   1000 x MSE yaw rate: {self.mse_yaw_rate_x1000:.3f}\n"
+                f"mean CoM height: {self.mean_com_height:.4f} m   max |roll| {self.max_abs_roll_deg:.2f} deg  "
+                f"max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"
+                f"MPC update: median {self.mpc_solve_ms_median:.2f} ms, p99 {self.mpc_solve_ms_p99:.2f} ms   "
+                f"real-time factor {self.realtime_factor:.2f} ({self.duration:g} s in {self.wall_time:.1f} s)")
+
+
+def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, body_state: np.ndarray,
+              segment_bounds: list[tuple[float, float]], wall_time: float, solve_times: np.ndarray) -> RunSummary:
+    """The RunSummary of logged signals (each (dim, n) against `times`).
+
+    The command is in the heading frame; the measured velocities are the trunk's in W, compared
+    directly (the runs this is meant for keep the heading near zero, as the paper's protocol does).
+    """
+    duration = float(times[-1]) if len(times) else 0.0
+    start = METRIC_START
+    mse = [1000 * velocity_mse(times, command[i], trunk_state[9 + i] if i < 2 else trunk_state[8], start)
+           for i in range(3)]
+    segments = [1000 * velocity_mse(times, command[0], trunk_state[9], max(a, start), b) for a, b in segment_bounds
+                if b > start and a < duration]
+    mask = times >= start
+    falls = fall_time(times, trunk_state)
+    solve_ms = 1e3 * np.asarray(solve_times)
+    return RunSummary(
+        duration=duration, wall_time=wall_time, mse_vx_x1000=mse[0], mse_vy_x1000=mse[1],
+        mse_yaw_rate_x1000=mse[2], segment_mse_vx_x1000=segments,
+        mean_com_height=float(np.mean(body_state[5, mask])) if np.any(mask) else float("nan"),
+        max_abs_roll_deg=float(np.degrees(np.max(np.abs(trunk_state[0, mask])))) if np.any(mask) else float("nan"),
+        max_abs_pitch_deg=float(np.degrees(np.max(np.abs(trunk_state[1, mask])))) if np.any(mask) else float("nan"),
+        fell=falls is not None, fell_at=falls,
+        mpc_solve_ms_median=float(np.median(solve_ms)) if len(solve_ms) else float("nan"),
+        mpc_solve_ms_p99=float(np.percentile(solve_ms, 99)) if len(solve_ms) else float("nan"))

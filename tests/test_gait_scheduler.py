@@ -1,0 +1,75 @@
+import numpy as np
+import pytest
+
+from drake_a1.config import GaitConfig
+from drake_a1.systems.gait_scheduler import GaitScheduler
+
+DT = 0.026
+H = 16
+
+
+def outputs(system, t):
+    context = system.CreateDefaultContext()
+    context.SetTime(t)
+    return (system.get_contact_output_port().Eval(context),
+            system.get_contact_horizon_output_port().Eval(context).reshape(H, 4),
+            system.get_swing_phase_output_port().Eval(context))
+
+
+def test_ports_and_durations():
+    gait = GaitScheduler(GaitConfig(), DT, H)
+    assert [gait.get_output_port(i).get_name() for i in range(gait.num_output_ports())] == [
+        "contact", "contact_horizon", "swing_phase"]
+    assert gait.num_input_ports() == 0
+    assert gait.swing_duration() == pytest.approx(0.234)
+    assert gait.stance_duration() == pytest.approx(0.234)
+
+
+def test_trot_flags_at_known_times():
+    gait = GaitScheduler(GaitConfig(), DT, H)  # starts at tick 10 (0.26 s), 18 ticks per cycle
+    contact, _, swing = outputs(gait, 0.1)
+    np.testing.assert_array_equal(contact, [1, 1, 1, 1])  # standing before the start
+    np.testing.assert_array_equal(swing, 0)
+    contact, _, _ = outputs(gait, 10 * DT + 0.001)
+    np.testing.assert_array_equal(contact, [1, 0, 0, 1])  # FR + RL down, FL + RR swing
+    contact, _, swing = outputs(gait, (10 + 4.5) * DT)
+    np.testing.assert_allclose(swing, [0, 0.5, 0.5, 0])  # middle of the first swing
+    contact, _, _ = outputs(gait, 19 * DT + 0.001)
+    np.testing.assert_array_equal(contact, [0, 1, 1, 0])  # pairs swapped after 9 ticks
+    contact, _, _ = outputs(gait, 28 * DT + 0.001)
+    np.testing.assert_array_equal(contact, [1, 0, 0, 1])  # a full period later
+
+
+def test_time_a_hair_before_a_switch_counts_as_the_switch():
+    gait = GaitScheduler(GaitConfig(), DT, H)
+    t_switch = 19 * DT
+    contact, _, _ = outputs(gait, t_switch * (1 - 1e-12))
+    np.testing.assert_array_equal(contact, [0, 1, 1, 0])
+    contact, _, _ = outputs(gait, t_switch - 0.3 * DT)
+    np.testing.assert_array_equal(contact, [1, 0, 0, 1])
+
+
+def test_horizon_rows_are_the_flags_of_the_following_ticks():
+    gait = GaitScheduler(GaitConfig(), DT, H)
+    t = 13 * DT
+    _, horizon, _ = outputs(gait, t)
+    for i in range(H):
+        contact, _, _ = outputs(gait, t + i * DT + 1e-4)
+        np.testing.assert_array_equal(horizon[i], contact)
+    np.testing.assert_array_equal(horizon.sum(axis=1), 2)
+
+
+def test_stand_is_all_stance():
+    gait = GaitScheduler(GaitConfig(kind="stand"), DT, H)
+    contact, horizon, swing = outputs(gait, 3.0)
+    np.testing.assert_array_equal(contact, 1)
+    np.testing.assert_array_equal(horizon, 1)
+    np.testing.assert_array_equal(swing, 0)
+
+
+@pytest.mark.parametrize("changes, field", [
+    ({"duty": 1.0}, "gait.duty"), ({"duty": 0.0}, "gait.duty"), ({"period": 0.5}, "gait.period"),
+    ({"kind": "gallop"}, "gait.kind"), ({"phase_offsets": [0.0, 0.5]}, "gait.phase_offsets")])
+def test_bad_config_is_rejected_with_the_field_named(changes, field):
+    with pytest.raises(ValueError, match=field):
+        GaitScheduler(GaitConfig(**changes), DT, H)
