@@ -55,7 +55,8 @@ class RunSummary:
     mse_vy_x1000: float
     mse_yaw_rate_x1000: float
     segment_mse_vx_x1000: list[float] = field(default_factory=list)
-    mean_com_height: float = float("nan")  # m
+    mean_com_height: float = float("nan")  # m, over [METRIC_START, duration]
+    horizontal_drift: float = float("nan")  # m, largest CoM distance in x-y from where it started
     max_abs_roll_deg: float = float("nan")
     max_abs_pitch_deg: float = float("nan")
     fell: bool = False
@@ -74,8 +75,8 @@ class RunSummary:
         return (f"1000 x MSE vx [{METRIC_START:g}, {self.duration:g}] s: {self.mse_vx_x1000:.3f}  "
                 f"(per segment: {segments})\n"
                 f"1000 x MSE vy: {self.mse_vy_x1000:.3f}   1000 x MSE yaw rate: {self.mse_yaw_rate_x1000:.3f}\n"
-                f"mean CoM height: {self.mean_com_height:.4f} m   max |roll| {self.max_abs_roll_deg:.2f} deg  "
-                f"max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"
+                f"mean CoM height: {self.mean_com_height:.4f} m   CoM drift in x-y: {self.horizontal_drift:.4f} m\n"
+                f"max |roll| {self.max_abs_roll_deg:.2f} deg   max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"
                 f"MPC update: median {self.mpc_solve_ms_median:.2f} ms, p99 {self.mpc_solve_ms_p99:.2f} ms   "
                 f"real-time factor {self.realtime_factor:.2f} ({self.duration:g} s in {self.wall_time:.1f} s)")
 
@@ -100,6 +101,7 @@ def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, b
         duration=duration, wall_time=wall_time, mse_vx_x1000=mse[0], mse_vy_x1000=mse[1],
         mse_yaw_rate_x1000=mse[2], segment_mse_vx_x1000=segments,
         mean_com_height=float(np.mean(body_state[5, mask])) if np.any(mask) else float("nan"),
+        horizontal_drift=float(np.max(np.linalg.norm(body_state[3:5] - body_state[3:5, :1], axis=0))),
         max_abs_roll_deg=float(np.degrees(np.max(np.abs(trunk_state[0, mask])))) if np.any(mask) else float("nan"),
         max_abs_pitch_deg=float(np.degrees(np.max(np.abs(trunk_state[1, mask])))) if np.any(mask) else float("nan"),
         fell=falls is not None, fell_at=falls,

@@ -10,10 +10,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from pydrake.geometry import CollisionFilterDeclaration, GeometrySet, HalfSpace, ProximityProperties
+from pydrake.geometry import Box, CollisionFilterDeclaration, GeometrySet, ProximityProperties
 from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform
-from pydrake.multibody.math import SpatialVelocity  # noqa: F401  (re-exported for users)
 from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
@@ -30,6 +29,9 @@ NOMINAL_JOINT_ANGLES = {"hip": 0.0, "thigh": 0.8, "calf": -1.6}
 TRUNK_BODY = "trunk"
 # Half sizes of the trunk's collision box, m (used to detect a trunk touching the ground).
 TRUNK_HALF_EXTENTS = np.array([0.267, 0.194, 0.114]) / 2
+# The ground box, m.
+GROUND_SIZE = 200.0
+GROUND_THICKNESS = 1.0
 
 
 def add_package(package_map: PackageMap) -> None:
@@ -56,11 +58,17 @@ def add_a1(plant: MultibodyPlant, scene_graph: SceneGraph | None = None) -> Mode
 
 
 def add_ground(plant: MultibodyPlant, friction: float = 0.8) -> None:
-    """Adds a flat ground (the half-space z ≤ 0) with the given Coulomb friction."""
+    """Adds flat ground with its top face at z = 0 and the given Coulomb friction.
+
+    A large box rather than a HalfSpace: Meshcat draws boxes, not half-spaces, and a box draws no
+    warnings from the deformable-contact pipeline. 200 m × 200 m is far larger than any run.
+    """
     properties = ProximityProperties()
     properties.AddProperty("material", "coulomb_friction", CoulombFriction(friction, friction))
-    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground", properties)
-    plant.RegisterVisualGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground_visual",
+    X_WG = RigidTransform([0.0, 0.0, -0.5 * GROUND_THICKNESS])
+    ground = Box(GROUND_SIZE, GROUND_SIZE, GROUND_THICKNESS)
+    plant.RegisterCollisionGeometry(plant.world_body(), X_WG, ground, "ground", properties)
+    plant.RegisterVisualGeometry(plant.world_body(), X_WG, ground, "ground_visual",
                                  np.array([0.55, 0.6, 0.55, 1.0]))
 
 

@@ -1,0 +1,89 @@
+"""The acceptance runs on the full 3-D simulation (plant, gait, MPC, leg controller)."""
+
+import numpy as np
+import pytest
+
+from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario, protocol_segments
+from drake_a1.metrics import METRIC_START
+from diagrams.simulation import run_scenario
+
+from pathlib import Path
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "examples" / "scenarios"
+
+
+def report(name, result):
+    print(f"\n[{name}]\n{result.summary.format()}")
+
+
+@pytest.fixture(scope="module")
+def stand():
+    result = run_scenario(load_scenario(SCENARIOS / "stand.yaml"))
+    report("stand 10 s", result)
+    return result
+
+
+@pytest.fixture(scope="module")
+def protocol():
+    result = run_scenario(load_scenario(SCENARIOS / "trot.yaml"))
+    report("protocol 0 / 0.3 / 0.7 m/s", result)
+    return result
+
+
+def test_stand_holds_height_position_and_attitude(stand):
+    assert stand.summary.duration == pytest.approx(10.0, abs=0.01)
+    commanded = stand.scenario.mpc.body_height
+    settled = stand.times >= METRIC_START
+    height_error = np.abs(stand.body_state[5, settled] - commanded)
+    assert np.max(height_error) < 0.01
+    assert stand.summary.horizontal_drift < 0.02
+    assert np.degrees(np.max(np.abs(stand.trunk_state[0]))) < 2.0
+    assert np.degrees(np.max(np.abs(stand.trunk_state[1]))) < 2.0
+    assert not stand.summary.fell
+
+
+def test_protocol_trot_tracks_the_command(protocol):
+    summary = protocol.summary
+    assert summary.duration == pytest.approx(30.0, abs=0.01)
+    assert not summary.fell
+    assert np.min(protocol.trunk_state[5]) > 0.15
+    assert summary.mse_vx_x1000 <= 2.0
+    # It really went: about 0.3·10 + 0.7·10 m (less the ramps) along x.
+    assert protocol.trunk_state[3, -1] == pytest.approx(9.9, abs=0.3)
+
+
+@pytest.mark.parametrize("name, segment, index", [
+    ("forward 1.0 m/s", CommandSegment(duration=10.0, vx=1.0), 9),
+    ("lateral 0.3 m/s", CommandSegment(duration=10.0, vy=0.3), 10),
+    ("turning 0.5 rad/s", CommandSegment(duration=10.0, yaw_rate=0.5), 8),
+])
+def test_other_commands_do_not_fall_and_track(name, segment, index):
+    scenario = Scenario(duration=10.0)
+    scenario.command.segments = [segment]
+    result = run_scenario(scenario)
+    report(name, result)
+    assert not result.summary.fell
+    assert np.min(result.trunk_state[5]) > 0.15
+    # The mean of the tracked quantity over the last 5 s is within 15 % of its command.
+    late = result.times >= 5.0
+    commanded = result.command[{9: 0, 10: 1, 8: 2}[index], late]
+    if index == 8:
+        measured = result.trunk_state[8, late]
+    else:  # the heading stays near zero, so the world-frame velocity is the heading-frame one
+        assert np.max(np.abs(result.trunk_state[2])) < 0.1
+        measured = result.trunk_state[index, late]
+    assert np.mean(measured) == pytest.approx(np.mean(commanded), rel=0.15)
+
+
+def test_protocol_under_a_constant_10N_push_without_compensation():
+    scenario = load_scenario(SCENARIOS / "trot.yaml")
+    scenario.disturbance.terms = [ForceTerm(offset=10.0, direction=[1.0, 0.0, 0.0])]
+    result = run_scenario(scenario)
+    report("protocol, 10 N push along x", result)
+    assert result.summary.duration == pytest.approx(30.0, abs=0.01)
+    assert not result.summary.fell
+    np.testing.assert_allclose(result.disturbance[0], 10.0)
+
+
+def test_protocol_segments_match_the_yaml():
+    assert load_scenario(SCENARIOS / "trot.yaml").command.segments == protocol_segments()

@@ -1,0 +1,89 @@
+import numpy as np
+import pytest
+
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_a1.model import (FOOT_RADIUS, LEG_JOINTS, LEGS, A1Indices, add_a1, add_ground, nominal_positions)
+from drake_a1.systems.body_state import BodyState
+
+
+def test_mass_and_whole_body_inertia_come_from_the_plant(body):
+    assert body.mass == pytest.approx(13.741, abs=0.002)
+    np.testing.assert_allclose(np.diag(body.inertia), [0.152, 0.369, 0.388], rtol=0.02)
+
+
+def test_joints_actuators_and_limits(a1):
+    plant, model_instance = a1
+    assert plant.num_actuators() == 12
+    indices = A1Indices.from_plant(plant, model_instance)
+    np.testing.assert_allclose(indices.effort_limits, 33.5)
+    for leg in LEGS:
+        thigh = plant.GetJointByName(f"{leg}_thigh_joint")
+        assert thigh.position_lower_limits()[0] == pytest.approx(-1.0472)
+        calf = plant.GetJointByName(f"{leg}_calf_joint")
+        assert calf.position_upper_limits()[0] == pytest.approx(-0.916298)
+
+
+def test_nominal_pose_puts_the_feet_on_the_ground(a1):
+    plant, model_instance = a1
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, nominal_positions(plant, model_instance))
+    for frame in A1Indices.from_plant(plant, model_instance).foot_frames:
+        assert frame.CalcPoseInWorld(context).translation()[2] == pytest.approx(FOOT_RADIUS)
+    assert 0.28 < plant.GetPositions(context)[6] < 0.31
+
+
+def test_robot_collisions_are_filtered_except_with_the_ground():
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001, contact_model="point"), builder)
+    model_instance = add_a1(plant, scene_graph)
+    add_ground(plant)
+    plant.Finalize()
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    q = nominal_positions(plant, model_instance)
+    q[6] -= 0.01  # feet 1 cm into the ground
+    plant.SetPositions(plant_context, q)
+    query = scene_graph.get_query_output_port().Eval(scene_graph.GetMyContextFromRoot(context))
+    inspector = query.inspector()
+    pairs = query.ComputePointPairPenetration()
+    names = sorted({inspector.GetName(inspector.GetFrameId(p.id_A)) + "|" + inspector.GetName(inspector.GetFrameId(p.id_B))
+                    for p in pairs})
+    assert len(pairs) == 4, names  # the four feet, nothing between links of the robot
+    assert all("foot" in n for n in names)
+
+
+def test_body_state_reads_attitude_com_and_feet(a1):
+    plant, model_instance = a1
+    system = BodyState(plant, model_instance)
+    assert [system.get_output_port(i).get_name() for i in range(3)] == ["body_state", "trunk_state", "foot_positions"]
+    q = nominal_positions(plant, model_instance)
+    rpy = RollPitchYaw(0.1, -0.05, 2.0)
+    q[:4] = rpy.ToQuaternion().wxyz()
+    q[4:7] = [1.0, -2.0, 0.3]
+    v = np.zeros(plant.num_velocities())
+    v[:3] = [0.2, -0.1, 0.3]  # angular velocity in W
+    v[3:6] = [0.5, 0.1, 0.0]
+    context = system.CreateDefaultContext()
+    system.get_state_input_port().FixValue(context, np.concatenate([q, v]))
+    state = system.get_body_state_output_port().Eval(context)
+    trunk = system.get_trunk_state_output_port().Eval(context)
+    np.testing.assert_allclose(state[:3], rpy.vector(), atol=1e-12)
+    np.testing.assert_allclose(trunk[3:6], q[4:7])
+    np.testing.assert_allclose(trunk[6:9], v[:3])
+    np.testing.assert_allclose(trunk[9:12], v[3:6])
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(plant_context, np.concatenate([q, v]))
+    np.testing.assert_allclose(state[3:6], plant.CalcCenterOfMassPositionInWorld(plant_context))
+    np.testing.assert_allclose(state[9:12], plant.CalcCenterOfMassTranslationalVelocityInWorld(plant_context))
+    feet = system.get_foot_positions_output_port().Eval(context).reshape(4, 3)
+    X_WB = RigidTransform(rpy, q[4:7])
+    # FR's foot at the nominal angles sits below its hip: (0.1805, -0.047 - 0.0838, -(trunk height)).
+    p_B = X_WB.inverse().multiply(feet[0])
+    np.testing.assert_allclose(p_B[:2], [0.1805, -0.1308], atol=1e-9)
+    assert len(LEG_JOINTS) == 3
+
+
