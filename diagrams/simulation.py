@@ -63,6 +63,9 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     context = simulator.get_mutable_context()
     context.SetTime(0.0)
     set_standing_state(diagram, handles, context)
+    if meshcat is not None:
+        # Side view of the start, looking along the direction of travel.
+        meshcat.SetCameraPose(camera_in_world=[-0.8, -2.2, 0.9], target_in_world=[0.6, 0.0, 0.25])
     if handles.visualizer is not None and html is not None:
         handles.visualizer.StartRecording(False)
     simulator.Initialize()
