@@ -1,4 +1,4 @@
-"""The `drake-a1` command line: run a scenario, dump the diagram's Graphviz."""
+"""The `drake-a1` command line: run a scenario, reproduce Table 1, dump the diagram's Graphviz."""
 
 from __future__ import annotations
 
@@ -78,12 +78,53 @@ def write_graphviz(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    parser.add_argument("--out", type=Path, default=Path("table1"),
+                        help="directory for table1.md, the logs (npz) and the plots (default: ./table1)")
+    parser.add_argument("--plot", action="store_true",
+                        help="also write figure4_velocity.png and disturbance_estimate.png")
+    parser.add_argument("--scenario_text", default=None,
+                        help="YAML applied to the default Scenario before each run, e.g. \"{mpc: {horizon: 10}}\"")
+
+
+def table1_from_args(args: argparse.Namespace) -> int:
+    """Runs the paper's Table 1 (6 rows × 4 controllers) and prints and writes the table."""
+    from diagrams.experiments import plot_table1, run_table1
+
+    base = None
+    if args.scenario_text:
+        try:
+            base = load_scenario(scenario_text=args.scenario_text)
+        except (RuntimeError, ValueError) as error:
+            print(f"error: {error}", file=sys.stderr)
+            return 2
+        from drake_a1.config import protocol_segments
+        base.duration = 30.0
+        base.command.segments = protocol_segments()
+    args.out.mkdir(parents=True, exist_ok=True)
+    table = run_table1(workers=args.workers, base=base, npz_dir=args.out / "logs",
+                       progress=lambda line: print(line, flush=True))
+    text = table.markdown()
+    print()
+    print(text)
+    (args.out / "table1.md").write_text(text + "\n")
+    print(f"\nwrote {args.out / 'table1.md'} and the logs in {args.out / 'logs'}")
+    if args.plot:
+        for path in plot_table1(table, args.out):
+            print(f"wrote {path}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="drake-a1", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="simulate one scenario YAML and print its figures")
     add_run_arguments(run)
     run.set_defaults(handler=run_from_args)
+    table1 = commands.add_parser("table1", help="reproduce the paper's Table 1 (24 runs of 30 s, in parallel)")
+    add_table1_arguments(table1)
+    table1.set_defaults(handler=table1_from_args)
     graph = commands.add_parser("graphviz", help="write the diagram of a scenario as a Graphviz dot file")
     graph.add_argument("output", type=Path)
     graph.add_argument("--scenario", type=Path, default=None)

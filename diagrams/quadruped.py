@@ -11,11 +11,12 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink, LogVectorOutput
 
-from drake_a1.config import Scenario
+from drake_a1.config import CONTROLLERS, Scenario
 from drake_a1.model import (TRUNK_BODY, add_a1, add_ground, nominal_foot_positions_in_trunk, nominal_positions,
                             whole_body_parameters)
 from drake_a1.systems.body_state import BodyState
 from drake_a1.systems.convex_mpc import ConvexMpc
+from drake_a1.systems.disturbance_regressor import DisturbanceRegressor
 from drake_a1.systems.gait_scheduler import GaitScheduler, whole_ticks
 from drake_a1.systems.leg_controller import LegController
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
@@ -35,12 +36,15 @@ class QuadrupedHandles:
     mpc: ConvexMpc
     leg_controller: LegController
     force_source: PeriodicForceSource
+    regressor: DisturbanceRegressor  # in mode "none" (estimating, not compensating) unless static/periodic
     command_logger: VectorLogSink  # [vx, vy, yaw_rate] at the leg-control rate
     body_logger: VectorLogSink  # BodyState.body_state (CoM-based MPC state)
     trunk_logger: VectorLogSink  # BodyState.trunk_state (trunk origin; the tracking metric's)
     forces_logger: VectorLogSink  # ConvexMpc.forces
     contact_logger: VectorLogSink  # GaitScheduler.contact
     disturbance_logger: VectorLogSink  # PeriodicForceSource.wrench (the applied [f, tau])
+    parameters_logger: VectorLogSink  # DisturbanceRegressor.parameters, at the MPC rate
+    residual_logger: VectorLogSink  # DisturbanceRegressor.residual (raw w*), at the MPC rate
     visualizer: MeshcatVisualizer | None
 
 
@@ -50,6 +54,8 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     Returns the Diagram and the handles of its parts. Raises ValueError for an invalid scenario.
     """
     whole_ticks(scenario.mpc.period, scenario.leg_control.period, "mpc.period")
+    if scenario.controller not in CONTROLLERS:
+        raise ValueError(f"controller = {scenario.controller!r} is not one of {CONTROLLERS}")
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     model_instance = add_a1(plant, scene_graph)
@@ -85,6 +91,17 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
         scenario.disturbance, trunk.index(), scenario.mpc.horizon, scenario.mpc.period))
     builder.Connect(force_source.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
 
+    mode = scenario.controller if scenario.controller in ("static", "periodic") else "none"
+    regressor = builder.AddNamedSystem("disturbance_regressor", DisturbanceRegressor(
+        scenario.regressor, mode, body, scenario.mpc.period, scenario.mpc.horizon))
+    builder.Connect(body_state.get_body_state_output_port(), regressor.get_body_state_input_port())
+    builder.Connect(body_state.get_foot_positions_output_port(), regressor.get_foot_positions_input_port())
+    builder.Connect(mpc.get_forces_output_port(), regressor.get_forces_input_port())
+    if mode != "none":
+        builder.Connect(regressor.get_disturbance_output_port(), mpc.get_disturbance_input_port())
+    elif scenario.controller == "oracle":
+        builder.Connect(force_source.get_wrench_horizon_output_port(), mpc.get_disturbance_input_port())
+
     period = scenario.leg_control.period
     loggers = {
         "command_logger": command.get_command_output_port(),
@@ -94,11 +111,16 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
         "contact_logger": gait.get_contact_output_port(),
         "disturbance_logger": force_source.get_wrench_output_port(),
     }
+    slow_loggers = {
+        "parameters_logger": regressor.get_parameters_output_port(),
+        "residual_logger": regressor.get_residual_output_port(),
+    }
     logger_systems = {}
-    for name, port in loggers.items():
-        logger = LogVectorOutput(port, builder, publish_period=period)
-        logger.set_name(name)
-        logger_systems[name] = logger
+    for loggers_at, publish_period in ((loggers, period), (slow_loggers, scenario.mpc.period)):
+        for name, port in loggers_at.items():
+            logger = LogVectorOutput(port, builder, publish_period=publish_period)
+            logger.set_name(name)
+            logger_systems[name] = logger
 
     visualizer = None
     if meshcat is not None:
@@ -109,7 +131,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     diagram.set_name("a1_convex_mpc")
     handles = QuadrupedHandles(plant=plant, scene_graph=scene_graph, model_instance=model_instance, gait=gait,
                                command=command, body_state=body_state, mpc=mpc, leg_controller=leg_controller,
-                               force_source=force_source,
+                               force_source=force_source, regressor=regressor,
                                visualizer=visualizer, **logger_systems)
     return diagram, handles
 

@@ -30,12 +30,16 @@ class RunResult:
     forces: np.ndarray  # MPC ground-reaction forces, W
     contact: np.ndarray  # gait flags
     disturbance: np.ndarray  # applied [f, tau], W
+    regressor_times: np.ndarray  # the MPC ticks at which the next two were logged
+    parameters: np.ndarray  # (24, m): per axis offset, amplitude, frequency, phase (DisturbanceRegressor)
+    residual: np.ndarray  # (6, m): raw w* samples
     summary: RunSummary
 
     def save_npz(self, filename: str | Path) -> None:
         np.savez_compressed(filename, times=self.times, command=self.command, trunk_state=self.trunk_state,
                             body_state=self.body_state, forces=self.forces, contact=self.contact,
-                            disturbance=self.disturbance)
+                            disturbance=self.disturbance, regressor_times=self.regressor_times,
+                            parameters=self.parameters, residual=self.residual)
 
 
 def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:
@@ -102,4 +106,7 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
                         handles.mpc.solve_times())
     return RunResult(scenario=scenario, times=times, command=command.data(), trunk_state=trunk, body_state=body,
                      forces=log(handles.forces_logger).data(), contact=log(handles.contact_logger).data(),
-                     disturbance=log(handles.disturbance_logger).data(), summary=summary)
+                     disturbance=log(handles.disturbance_logger).data(),
+                     regressor_times=log(handles.parameters_logger).sample_times(),
+                     parameters=log(handles.parameters_logger).data(), residual=log(handles.residual_logger).data(),
+                     summary=summary)

@@ -115,6 +115,28 @@ class LegControlConfig:
 
 
 @dataclass
+class RegressorConfig:
+    """The disturbance regressor (paper eqs. 9–10) and its static / periodic separation."""
+
+    # Length of the window of residual samples, s.
+    window: float = 10.0
+    # Diagonal of S, the weight of each state row in the residual least squares, in the order
+    # roll pitch yaw x y z wx wy wz vx vy vz. The default uses the rows that the wrench drives
+    # directly (w and v), as the paper's Q_d does.
+    residual_weights: list[float] = field(
+        default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+    # Samples (in s of window) needed before a sinusoid is fitted; before that the window mean.
+    min_fit_duration: float = 3.0
+    # Band searched for the frequency, Hz.
+    min_frequency: float = 0.1
+    max_frequency: float = 2.0
+    # F statistic a sinusoid must reach to be kept (noise alone stays below ~10).
+    min_f_statistic: float = 25.0
+    # Feed the estimated torques to the MPC too (False: forces only, torques still estimated).
+    compensate_torque: bool = False
+
+
+@dataclass
 class ForceTerm:
     """One term ``offset + amplitude sin(2 pi frequency t + phase)`` of an external disturbance."""
 
@@ -141,6 +163,9 @@ class DisturbanceConfig:
     point: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
+CONTROLLERS = ("baseline", "static", "periodic", "oracle")
+
+
 @dataclass
 class Scenario:
     """Everything one simulation run needs."""
@@ -156,6 +181,10 @@ class Scenario:
     mpc: MpcConfig = field(default_factory=MpcConfig)
     leg_control: LegControlConfig = field(default_factory=LegControlConfig)
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
+    # What the MPC's disturbance input gets: "baseline" (nothing), "static" (the regressor's window
+    # mean), "periodic" (the regressor's offset + sinusoid fit), "oracle" (the true applied wrench).
+    controller: str = "baseline"
+    regressor: RegressorConfig = field(default_factory=RegressorConfig)
     # Drake's own settings: a discrete plant at 1 ms with point contact (sphere feet on a
     # half-space), SAP's lagged approximation.
     plant_config: MultibodyPlantConfig = field(

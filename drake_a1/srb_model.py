@@ -77,6 +77,22 @@ def discretize(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.ndarray, dt:
     return DiscreteSrbModel(A=eye + Ac * dt, B=integrator @ Bc, d=np.einsum("nij,nj->ni", integrator, dc))
 
 
+def wrench_input_matrix(yaw: float, dt: float, mass: float, inertia_B: np.ndarray) -> np.ndarray:
+    """Q_d (12, 6): how an external wrench [f, tau] on the CoM, held for one step, moves the state.
+
+    The units the paper leaves out are here: the v rows are ``dt/m`` and the w rows ``dt I_W^-1``
+    (with the exact ``dt²/2`` terms in the p and theta rows)."""
+    Rz = _yaw_rotations(np.array([yaw]))[0]
+    inertia_W_inv = Rz @ np.linalg.inv(inertia_B) @ Rz.T
+    Bw = np.zeros((STATE_SIZE, 6))
+    Bw[OMEGA, 3:] = inertia_W_inv
+    Bw[VELOCITY, :3] = np.eye(3) / mass
+    Ac = np.zeros((STATE_SIZE, STATE_SIZE))
+    Ac[THETA, OMEGA] = Rz.T
+    Ac[POSITION, VELOCITY] = np.eye(3)
+    return (np.eye(STATE_SIZE) * dt + Ac * (0.5 * dt * dt)) @ Bw
+
+
 @dataclass(frozen=True)
 class CondensedPrediction:
     """Predicted states ``X = S_x x0 + S_u u + c`` for the stacked x_1..x_N, with u only the forces

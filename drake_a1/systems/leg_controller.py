@@ -35,7 +35,9 @@ class LegController(LeafSystem):
     - ``actuation`` (12): joint torques in the plant's actuator order, N·m, held between ticks.
 
     Stance: ``tau = J_legᵀ(−f)`` with ``J_leg`` the foot-centre Jacobian in W restricted to the leg's
-    joints (the torques that make the ground push on the foot with f). Swing: a Cartesian PD in the
+    joints (the torques that make the ground push on the foot with f), plus ``stance_kd`` damping
+    of the foot's velocity relative to the trunk about the relative velocity the commanded trunk
+    motion gives a foot fixed in the world (so it damps tracking error, not the walking). Swing: a Cartesian PD in the
     trunk frame on the foot's position error and on its velocity relative to the trunk, where the
     trunk is taken to move with the command, so that the trunk's own oscillation does not kick the
     swing foot. With ``gravity_compensation`` every leg also cancels its own weight
@@ -110,34 +112,32 @@ class LegController(LeafSystem):
         swinging = ~contact
         liftoff = np.array(context.get_discrete_state(self._liftoff_index).get_value()).reshape(len(LEGS), 3)
         was_swinging = np.asarray(context.get_discrete_state(self._swinging_index).get_value()) > 0.5
-        if np.any(swinging) or cfg.stance_kd > 0:
-            feet = kinematics.foot_positions()
-            v = kinematics.velocities()
-            legs = np.arange(len(LEGS))[:, None]
-            J_leg = jacobians[legs, :, self._velocity_indices].transpose(0, 2, 1)  # (4, 3, 3)
-            v_rel = np.einsum("lij,lj->li", J_leg, v[self._velocity_indices])  # foot w.r.t. trunk, W
+
+        feet = kinematics.foot_positions()
+        body = kinematics.body_state()
+        X_WB = kinematics.trunk_pose()
+        legs = np.arange(len(LEGS))[:, None]
+        J_leg = jacobians[legs, :, self._velocity_indices].transpose(0, 2, 1)  # (4, 3 rows, 3 joints)
+        v_rel = np.einsum("lij,lj->li", J_leg, kinematics.velocities()[self._velocity_indices])  # foot − trunk, W
+        # The trunk is expected to move with the command (velocity and yaw rate); a point fixed in
+        # the world then moves relative to the trunk with −(v_cmd + w_cmd × r).
+        v_cmd_W = rotation_z(body[2]) @ np.array([command[0], command[1], 0.0])
+        r_W = feet - X_WB.translation()
+        v_rel_fixed = -v_cmd_W - command[2] * np.column_stack([-r_W[:, 1], r_W[:, 0], np.zeros(len(LEGS))])
         if cfg.stance_kd > 0:
-            damping = -cfg.stance_kd * v_rel
+            # Damps the deviation from the commanded motion, not the motion itself.
+            damping = -cfg.stance_kd * (v_rel - v_rel_fixed)
             torques += np.where(contact[:, None], np.einsum("lij,li->lj", J_leg, damping), 0.0)
         if np.any(swinging):
             starting = swinging & ~was_swinging
             liftoff[starting] = feet[starting]
-            body = kinematics.body_state()
-            X_WB = kinematics.trunk_pose()
             R_WB = X_WB.rotation().matrix()
             footholds = raibert_footholds(body[3:6], body[2], body[9:12], command,
                                           (1.0 - phase) * self._swing_duration, self._stance_duration,
                                           cfg.raibert_gain, self._anchors, FOOT_RADIUS)
             p_des, v_des = swing_reference(liftoff, footholds, phase, self._swing_duration, cfg.swing_height)
-            # The trunk is expected to move with the command: its velocity and yaw rate.
-            v_cmd_W = rotation_z(body[2]) @ np.array([command[0], command[1], 0.0])
-            r_W = feet - X_WB.translation()
-            # w_cmd × r with w_cmd = [0, 0, yaw_rate].
-            v_rel_des = v_des - v_cmd_W
-            v_rel_des[:, 0] += command[2] * r_W[:, 1]
-            v_rel_des[:, 1] -= command[2] * r_W[:, 0]
             error_B = (p_des - feet) @ R_WB
-            error_rate_B = (v_rel_des - v_rel) @ R_WB
+            error_rate_B = (v_des + v_rel_fixed - v_rel) @ R_WB
             force_W = (self._kp * error_B + self._kd * error_rate_B) @ R_WB.T
             swing_torques = np.einsum("lij,li->lj", J_leg, force_W)
             torques = np.where(swinging[:, None], swing_torques, torques)

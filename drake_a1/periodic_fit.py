@@ -1,0 +1,112 @@
+"""Fitting ``c + A sin(2 pi f t + phi)`` to a window of samples, with the frequency found online.
+
+The frequency comes from the peak of a zero-padded, Hann-windowed FFT of the window inside
+``[f_min, f_max]``, refined by a bounded 1-D search (Brent) on the residual sum of squares of the
+linear least-squares fit of ``c + a sin(w t) + b cos(w t)`` — so it is not locked to FFT bins.
+Offset, amplitude ``sqrt(a² + b²)`` and phase ``atan2(b, a)`` come from that linear fit. The
+periodic part is kept only when it is significant: the F statistic of the three extra parameters
+against an offset-only fit must reach ``min_f_statistic`` (white noise alone, searched over all
+frequencies of a 10 s window, stays below about 10).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+# Fewer samples than this give an offset-only fit.
+MIN_SAMPLES = 8
+
+
+@dataclass(frozen=True)
+class SinusoidFit:
+    """``offset + amplitude sin(2 pi frequency t + phase)``; amplitude 0 when not significant."""
+
+    offset: float
+    amplitude: float = 0.0
+    frequency: float = 0.0  # Hz
+    phase: float = 0.0  # rad, at t = 0
+    f_statistic: float = 0.0
+
+    def __call__(self, times: np.ndarray) -> np.ndarray:
+        return self.offset + self.amplitude * np.sin(2 * np.pi * self.frequency * np.asarray(times) + self.phase)
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.offset, self.amplitude, self.frequency, self.phase])
+
+
+def _linear_fit(tau: np.ndarray, y: np.ndarray, omega: float) -> tuple[np.ndarray, float]:
+    """Coefficients [c, a, b] of c + a sin(w tau) + b cos(w tau) and the residual sum of squares,
+    from the 3 × 3 normal equations (cheap enough to evaluate inside a 1-D search)."""
+    sin, cos = np.sin(omega * tau), np.cos(omega * tau)
+    n, ss, cc, sc = len(tau), sin @ sin, cos @ cos, sin @ cos
+    s1, c1 = sin.sum(), cos.sum()
+    normal = np.array([[n, s1, c1], [s1, ss, sc], [c1, sc, cc]])
+    rhs = np.array([y.sum(), y @ sin, y @ cos])
+    try:
+        coefficients = np.linalg.solve(normal, rhs)
+    except np.linalg.LinAlgError:
+        coefficients = np.linalg.lstsq(normal, rhs, rcond=None)[0]
+    rss = max(float(y @ y - coefficients @ rhs), 0.0)
+    return coefficients, rss
+
+
+def offset_only(samples: np.ndarray) -> SinusoidFit:
+    return SinusoidFit(offset=float(np.mean(samples)) if len(samples) else 0.0)
+
+
+def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: float,
+                 min_f_statistic: float = 25.0, zero_padding: int = 4) -> SinusoidFit:
+    """Fits offset plus one sinusoid to uniformly sampled `samples` at `times` (s).
+
+    Always returns finite numbers: an offset-only fit (the mean) for short, constant or
+    non-periodic windows, and 0 for an empty one.
+    """
+    times = np.asarray(times, dtype=float)
+    samples = np.asarray(samples, dtype=float)
+    finite = np.isfinite(times) & np.isfinite(samples)
+    times, samples = times[finite], samples[finite]
+    n = len(samples)
+    if n < MIN_SAMPLES:
+        return offset_only(samples)
+    mean = float(np.mean(samples))
+    centred = samples - mean
+    rss_offset = float(centred @ centred)
+    scale = max(1.0, float(np.max(np.abs(samples))))
+    if rss_offset <= (1e-12 * scale) ** 2 * n:
+        return SinusoidFit(offset=mean)
+    dt = float(np.median(np.diff(times)))
+    if not dt > 0:
+        return SinusoidFit(offset=mean)
+    # Coarse frequency: the FFT peak in the band.
+    length = zero_padding * n
+    spectrum = np.abs(np.fft.rfft(centred * np.hanning(n), length))
+    frequencies = np.fft.rfftfreq(length, dt)
+    band = (frequencies >= f_min) & (frequencies <= f_max)
+    if not np.any(band):
+        return SinusoidFit(offset=mean)
+    peak = float(frequencies[band][np.argmax(spectrum[band])])
+    # Refined: Brent's bounded search on the least-squares residual within one natural bin.
+    # Times are taken from the window's end so that the fit is well conditioned.
+    t_ref = float(times[-1])
+    tau = times - t_ref
+    width = 1.0 / (n * dt)
+    low, high = max(f_min, peak - width), min(f_max, peak + width)
+    if high > low:
+        result = minimize_scalar(lambda f: _linear_fit(tau, samples, 2 * np.pi * f)[1], bounds=(low, high),
+                                 method="bounded", options={"xatol": 1e-5 * max(peak, 1e-3)})
+        frequency = float(result.x)
+    else:
+        frequency = peak
+    omega = 2 * np.pi * frequency
+    (offset, a, b), rss = _linear_fit(tau, samples, omega)
+    f_statistic = ((rss_offset - rss) / 3.0) / max(rss / max(n - 4, 1), 1e-300)
+    if not (np.isfinite(f_statistic) and f_statistic >= min_f_statistic):
+        return SinusoidFit(offset=mean, f_statistic=float(f_statistic) if np.isfinite(f_statistic) else 0.0)
+    amplitude = float(np.hypot(a, b))
+    # a sin(w tau) + b cos(w tau) = A sin(w tau + p), and w tau = w t − w t_ref.
+    phase = float(np.angle(np.exp(1j * (np.arctan2(b, a) - omega * t_ref))))
+    return SinusoidFit(offset=float(offset), amplitude=amplitude, frequency=frequency, phase=phase,
+                       f_statistic=float(f_statistic))

@@ -1,0 +1,200 @@
+"""DisturbanceRegressor: the external wrench from the MPC model's residual, split into a static
+and a periodic part and predicted over the MPC horizon (paper eqs. 9–10)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_a1.config import RegressorConfig
+from drake_a1.model import LEGS, RigidBodyParameters
+from drake_a1.periodic_fit import fit_sinusoid
+from drake_a1.srb_model import STATE_SIZE, discretize, wrench_input_matrix
+
+WRENCH_SIZE = 6
+MODES = ("none", "static", "periodic")
+PARAMETERS_PER_AXIS = 4  # offset, amplitude, frequency, phase
+# Layout of the "previous" state: x (12), foot positions (12), valid flag (1).
+_PREVIOUS_SIZE = STATE_SIZE + 3 * len(LEGS) + 1
+
+
+class DisturbanceRegressor(LeafSystem):
+    """Estimates the wrench on the robot from consecutive MPC ticks and predicts it.
+
+    .. pydrake_system::
+
+        name: DisturbanceRegressor
+        input_ports:
+        - body_state
+        - foot_positions
+        - forces
+        output_ports:
+        - disturbance
+        - parameters
+        - residual
+
+    At every MPC tick (period ``mpc_period``):
+
+    1. The residual estimate ``w*`` (N, N·m, W) of paper eq. 10: the weighted least squares
+       ``min ||x_k − A x_{k−1} − B u_{k−1} − G − Q_d w||²_S`` with A, B of the MPC's discrete model
+       at the previous tick's state and lever arms, and ``u_{k−1}`` the forces the MPC commanded
+       for the interval (read from its ``forces`` output, which holds them until its update at
+       this same tick). ``w`` is the wrench acting on the robot; the paper's ``xi`` is ``−w``.
+       With the default S (the w and v rows) the force part is exactly
+       ``m (v_k − v_{k−1}) / dt − m g − sum u``.
+    2. The sample enters a window of the last ``window`` s (a ring buffer in discrete state).
+       Non-finite samples are dropped.
+    3. The window is summarised per axis: ``static`` its mean; ``periodic`` an offset-plus-sinusoid
+       fit (see `drake_a1.periodic_fit`), kept only where significant, otherwise the mean.
+
+    Outputs, computed from the fitted parameters in state and the current time:
+
+    - ``disturbance`` (N × 6): the predicted wrench at the middle of each of the N MPC steps that
+      start now, for `ConvexMpc`'s ``disturbance`` input (torque columns zero unless
+      ``compensate_torque``); zeros in mode ``none``.
+    - ``parameters`` (6 × 4): per axis (fx fy fz tx ty tz) offset, amplitude, frequency (Hz),
+      phase (rad at t = 0); amplitude 0 where no sinusoid is kept.
+    - ``residual`` (6): the latest raw sample ``w*``.
+
+    Warm-up: with no sample yet every output is zero; until the window holds
+    ``min_fit_duration`` s of samples the periodic mode outputs the window mean (the static
+    estimate). Outputs are always finite.
+    """
+
+    def __init__(self, config: RegressorConfig, mode: str, body: RigidBodyParameters, mpc_period: float,
+                 horizon: int):
+        super().__init__()
+        if mode not in MODES:
+            raise ValueError(f"regressor mode {mode!r} is not one of {MODES}")
+        if not (np.isfinite(config.window) and config.window > 0):
+            raise ValueError(f"regressor.window = {config.window} must be > 0 (s)")
+        if len(config.residual_weights) != STATE_SIZE or np.any(np.asarray(config.residual_weights) < 0):
+            raise ValueError(f"regressor.residual_weights needs {STATE_SIZE} values ≥ 0, got {config.residual_weights}")
+        if not 0 <= config.min_frequency < config.max_frequency:
+            raise ValueError(f"regressor frequency band [{config.min_frequency}, {config.max_frequency}] Hz is empty")
+        self._config = config
+        self._mode = mode
+        self._body = body
+        self._dt = mpc_period
+        self._horizon = horizon
+        self._capacity = max(1, int(round(config.window / mpc_period)))
+        self._min_fit_samples = int(round(config.min_fit_duration / mpc_period))
+        self._weights = np.asarray(config.residual_weights, dtype=float)
+        self._fit_axes = range(WRENCH_SIZE if config.compensate_torque else 3)
+        self._output_mask = np.array([1.0] * 3 + [1.0 if config.compensate_torque else 0.0] * 3)
+
+        legs = len(LEGS)
+        self._body_port = self.DeclareVectorInputPort("body_state", STATE_SIZE)
+        self._feet_port = self.DeclareVectorInputPort("foot_positions", 3 * legs)
+        self._forces_port = self.DeclareVectorInputPort("forces", 3 * legs)
+        self._previous_index = self.DeclareDiscreteState(_PREVIOUS_SIZE)
+        # Ring buffer: times (capacity), samples (capacity × 6), then [count, next slot].
+        self._window_index = self.DeclareDiscreteState(self._capacity * (1 + WRENCH_SIZE) + 2)
+        self._parameters_index = self.DeclareDiscreteState(WRENCH_SIZE * PARAMETERS_PER_AXIS)
+        self._residual_index = self.DeclareDiscreteState(WRENCH_SIZE)
+        self.DeclarePeriodicDiscreteUpdateEvent(mpc_period, 0.0, self._update)
+        self.DeclareForcedDiscreteUpdateEvent(self._update)
+        state_only = {self.discrete_state_ticket(self._parameters_index), self.time_ticket()}
+        self._disturbance_port = self.DeclareVectorOutputPort(
+            "disturbance", horizon * WRENCH_SIZE, self._calc_disturbance, prerequisites_of_calc=state_only)
+        self._parameters_port = self.DeclareStateOutputPort("parameters", self._parameters_index)
+        self._residual_port = self.DeclareStateOutputPort("residual", self._residual_index)
+
+    def get_body_state_input_port(self):
+        return self._body_port
+
+    def get_foot_positions_input_port(self):
+        return self._feet_port
+
+    def get_forces_input_port(self):
+        return self._forces_port
+
+    def get_disturbance_output_port(self):
+        return self._disturbance_port
+
+    def get_parameters_output_port(self):
+        return self._parameters_port
+
+    def get_residual_output_port(self):
+        return self._residual_port
+
+    def mode(self) -> str:
+        return self._mode
+
+    def window_samples(self, context) -> tuple[np.ndarray, np.ndarray]:
+        """The window's (times (n,), samples (n, 6)) in time order."""
+        return self._unpack_window(context.get_discrete_state(self._window_index).get_value())
+
+    # The estimate.
+    def residual_estimate(self, x_prev: np.ndarray, feet_prev: np.ndarray, forces: np.ndarray,
+                          x_now: np.ndarray) -> np.ndarray:
+        """w* (6,) of paper eq. 10 for one interval (wrench on the robot, W)."""
+        body, dt = self._body, self._dt
+        model = discretize(np.array([x_prev[2]]), (feet_prev - x_prev[3:6])[None], np.zeros((1, WRENCH_SIZE)), dt,
+                           body.mass, body.inertia)
+        x_now = x_now.copy()
+        x_now[2] = x_prev[2] + np.angle(np.exp(1j * (x_now[2] - x_prev[2])))  # unwrap yaw
+        residual = x_now - model.A[0] @ x_prev - model.B[0] @ forces - model.d[0]
+        Q = wrench_input_matrix(x_prev[2], dt, body.mass, body.inertia)
+        weighted = Q.T * self._weights
+        estimate, *_ = np.linalg.lstsq(weighted @ Q, weighted @ residual, rcond=None)
+        return estimate
+
+    def _unpack_window(self, window: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        capacity = self._capacity
+        count, head = int(window[-2]), int(window[-1])
+        times = window[:capacity]
+        samples = window[capacity:capacity * (1 + WRENCH_SIZE)].reshape(capacity, WRENCH_SIZE)
+        order = (np.arange(head - count, head)) % capacity
+        return times[order], samples[order]
+
+    def _summarise(self, times: np.ndarray, samples: np.ndarray) -> np.ndarray:
+        """(6, 4) parameters of the window."""
+        parameters = np.zeros((WRENCH_SIZE, PARAMETERS_PER_AXIS))
+        if len(samples) == 0:
+            return parameters
+        parameters[:, 0] = samples.mean(axis=0)
+        if self._mode != "periodic" or len(samples) < self._min_fit_samples:
+            return parameters
+        cfg = self._config
+        for axis in self._fit_axes:
+            fit = fit_sinusoid(times, samples[:, axis], cfg.min_frequency, cfg.max_frequency, cfg.min_f_statistic)
+            if fit.amplitude > 0:
+                parameters[axis] = fit.as_array()
+        return parameters
+
+    def _update(self, context, discrete_state):
+        x = np.asarray(self._body_port.Eval(context))
+        feet = np.asarray(self._feet_port.Eval(context))
+        forces = np.asarray(self._forces_port.Eval(context))
+        previous = np.asarray(context.get_discrete_state(self._previous_index).get_value())
+        window = np.array(context.get_discrete_state(self._window_index).get_value())
+        n_x, n_f = STATE_SIZE, 3 * len(LEGS)
+        if previous[-1] > 0.5:
+            sample = self.residual_estimate(previous[:n_x], previous[n_x:n_x + n_f].reshape(-1, 3), forces, x)
+            if np.all(np.isfinite(sample)):
+                capacity = self._capacity
+                count, head = int(window[-2]), int(window[-1])
+                # The sample is the mean wrench over the interval: time-stamp its middle.
+                window[head] = context.get_time() - 0.5 * self._dt
+                window[capacity + WRENCH_SIZE * head:capacity + WRENCH_SIZE * (head + 1)] = sample
+                window[-2], window[-1] = min(count + 1, capacity), (head + 1) % capacity
+                discrete_state.get_mutable_vector(self._window_index).SetFromVector(window)
+                discrete_state.get_mutable_vector(self._residual_index).SetFromVector(sample)
+        # The forces read now were commanded at the previous tick for the interval that ends now;
+        # the ones the MPC commands at this tick are read at the next one.
+        valid = 1.0 if np.all(np.isfinite(x)) and np.all(np.isfinite(feet)) else 0.0
+        discrete_state.get_mutable_vector(self._previous_index).SetFromVector(np.concatenate([x, feet, [valid]]))
+        parameters = self._summarise(*self._unpack_window(window))
+        discrete_state.get_mutable_vector(self._parameters_index).SetFromVector(parameters.ravel())
+
+    def _calc_disturbance(self, context, output: BasicVector):
+        if self._mode == "none":
+            output.SetFromVector(np.zeros(self._horizon * WRENCH_SIZE))
+            return
+        parameters = np.asarray(context.get_discrete_state(self._parameters_index).get_value()).reshape(
+            WRENCH_SIZE, PARAMETERS_PER_AXIS)
+        times = context.get_time() + (np.arange(self._horizon) + 0.5) * self._dt
+        offset, amplitude, frequency, phase = parameters.T
+        wrench = offset + amplitude * np.sin(2 * np.pi * np.outer(times, frequency) + phase)
+        output.SetFromVector(np.nan_to_num(wrench * self._output_mask).ravel())

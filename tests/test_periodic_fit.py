@@ -1,0 +1,60 @@
+"""The offset + sinusoid fit on synthetic signals (no simulation)."""
+
+import numpy as np
+import pytest
+
+from drake_a1.periodic_fit import fit_sinusoid
+
+MPC_PERIOD = 0.026
+TIMES = np.arange(0.0, 10.0, MPC_PERIOD)  # a 10 s window at the MPC rate (385 samples)
+
+
+def noisy(frequency, seed, sigma=5.0, offset=-10.0, amplitude=15.0, phase=0.7):
+    rng = np.random.default_rng(seed)
+    return offset + amplitude * np.sin(2 * np.pi * frequency * TIMES + phase) + rng.normal(0.0, sigma, len(TIMES))
+
+
+def within_bars(fit, frequency):
+    return (abs(fit.frequency / frequency - 1) <= 0.01 and abs(fit.amplitude / 15.0 - 1) <= 0.05
+            and abs(np.angle(np.exp(1j * (fit.phase - 0.7)))) <= 0.1 and abs(fit.offset + 10.0) <= 0.5)
+
+
+@pytest.mark.parametrize("frequency", [0.33, 0.5, 1.2])
+def test_fit_recovers_frequency_amplitude_phase_offset(frequency):
+    fit = fit_sinusoid(TIMES, noisy(frequency, seed=0), 0.1, 2.0)
+    assert fit.frequency == pytest.approx(frequency, rel=0.01)
+    assert fit.amplitude == pytest.approx(15.0, rel=0.05)
+    assert abs(np.angle(np.exp(1j * (fit.phase - 0.7)))) < 0.1
+    assert fit.offset == pytest.approx(-10.0, abs=0.5)
+
+
+@pytest.mark.parametrize("frequency", [0.33, 0.5, 1.2])
+def test_fit_meets_the_bars_for_most_noise_draws(frequency):
+    # With sigma 5 N and 385 samples the estimator's own spread is about 0.25 N in offset and
+    # 0.35 N in amplitude, so the bars are roughly two standard deviations: about one draw in ten
+    # misses one of them. A biased or inefficient fit would miss far more often.
+    hits = sum(within_bars(fit_sinusoid(TIMES, noisy(frequency, seed), 0.1, 2.0), frequency) for seed in range(100))
+    assert hits >= 80
+
+
+def test_frequency_is_not_locked_to_fft_bins():
+    # 0.337 Hz lies between the bins of a 10 s window (0.1 Hz apart, 0.025 Hz zero-padded).
+    fit = fit_sinusoid(TIMES, 15.0 * np.sin(2 * np.pi * 0.337 * TIMES), 0.1, 2.0)
+    assert fit.frequency == pytest.approx(0.337, rel=1e-4)
+    assert fit.amplitude == pytest.approx(15.0, rel=1e-3)
+
+
+def test_constant_and_pure_noise_give_no_sinusoid():
+    constant = fit_sinusoid(TIMES, np.full(len(TIMES), -10.0), 0.1, 2.0)
+    assert constant.amplitude < 0.5 and constant.offset == pytest.approx(-10.0)
+    rng = np.random.default_rng(3)
+    noise = fit_sinusoid(TIMES, 4.0 + rng.normal(0.0, 5.0, len(TIMES)), 0.1, 2.0)
+    assert noise.amplitude == 0.0 and noise.offset == pytest.approx(4.0, abs=0.8)
+
+
+@pytest.mark.parametrize("times, samples", [
+    (np.array([]), np.array([])), (TIMES[:3], np.ones(3)), (TIMES, np.full(len(TIMES), 2.5)),
+    (TIMES, np.where(np.arange(len(TIMES)) % 7 == 0, np.nan, 1.0)), (np.zeros(20), np.arange(20.0))])
+def test_short_empty_constant_and_degenerate_windows_give_finite_output(times, samples):
+    fit = fit_sinusoid(times, samples, 0.1, 2.0)
+    assert np.all(np.isfinite(fit.as_array()))
