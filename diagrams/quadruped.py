@@ -17,6 +17,7 @@ from drake_a1.model import (TRUNK_BODY, add_a1, add_ground, nominal_foot_positio
 from drake_a1.systems.body_state import BodyState
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.disturbance_regressor import DisturbanceRegressor
+from drake_a1.systems.force_arrow import ForceArrow
 from drake_a1.systems.gait_scheduler import GaitScheduler, whole_ticks
 from drake_a1.systems.leg_controller import LegController
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
@@ -126,6 +127,10 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     if meshcat is not None:
         visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / 60))
+        if scenario.disturbance.terms:
+            arrow = builder.AddNamedSystem("force_arrow", ForceArrow(meshcat))
+            builder.Connect(body_state.get_trunk_state_output_port(), arrow.get_trunk_state_input_port())
+            builder.Connect(force_source.get_wrench_output_port(), arrow.get_wrench_input_port())
 
     diagram = builder.Build()
     diagram.set_name("a1_convex_mpc")

@@ -69,7 +69,7 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     set_standing_state(diagram, handles, context)
     if meshcat is not None:
         # Side view of the start, looking along the direction of travel.
-        meshcat.SetCameraPose(camera_in_world=[-0.8, -2.2, 0.9], target_in_world=[0.6, 0.0, 0.25])
+        meshcat.SetCameraPose(camera_in_world=[-0.3, -1.6, 0.7], target_in_world=[0.5, 0.0, 0.25])
     if handles.visualizer is not None and html is not None:
         handles.visualizer.StartRecording(False)
     simulator.Initialize()
