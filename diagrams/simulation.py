@@ -103,7 +103,7 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     trunk = log(handles.trunk_logger).data()
     body = log(handles.body_logger).data()
     summary = summarize(times, command.data(), trunk, body, segment_bounds(scenario), wall_time,
-                        handles.mpc.solve_times())
+                        handles.mpc.solve_times(), handles.regressor.update_times())
     return RunResult(scenario=scenario, times=times, command=command.data(), trunk_state=trunk, body_state=body,
                      forces=log(handles.forces_logger).data(), contact=log(handles.contact_logger).data(),
                      disturbance=log(handles.disturbance_logger).data(),

@@ -63,6 +63,7 @@ class RunSummary:
     fell_at: float | None = None  # s
     mpc_solve_ms_median: float = float("nan")
     mpc_solve_ms_p99: float = float("nan")
+    regressor_update_ms_median: float = float("nan")
 
     @property
     def realtime_factor(self) -> float:
@@ -78,11 +79,13 @@ class RunSummary:
                 f"mean CoM height: {self.mean_com_height:.4f} m   CoM drift in x-y: {self.horizontal_drift:.4f} m\n"
                 f"max |roll| {self.max_abs_roll_deg:.2f} deg   max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"
                 f"MPC update: median {self.mpc_solve_ms_median:.2f} ms, p99 {self.mpc_solve_ms_p99:.2f} ms   "
+                f"regressor update: median {self.regressor_update_ms_median:.2f} ms\n"
                 f"real-time factor {self.realtime_factor:.2f} ({self.duration:g} s in {self.wall_time:.1f} s)")
 
 
 def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, body_state: np.ndarray,
-              segment_bounds: list[tuple[float, float]], wall_time: float, solve_times: np.ndarray) -> RunSummary:
+              segment_bounds: list[tuple[float, float]], wall_time: float, solve_times: np.ndarray,
+              regressor_times: np.ndarray = np.zeros(0)) -> RunSummary:
     """The RunSummary of logged signals (each (dim, n) against `times`).
 
     The command is in the heading frame; the measured velocities are the trunk's in W, compared
@@ -106,4 +109,5 @@ def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, b
         max_abs_pitch_deg=float(np.degrees(np.max(np.abs(trunk_state[1, mask])))) if np.any(mask) else float("nan"),
         fell=falls is not None, fell_at=falls,
         mpc_solve_ms_median=float(np.median(solve_ms)) if len(solve_ms) else float("nan"),
-        mpc_solve_ms_p99=float(np.percentile(solve_ms, 99)) if len(solve_ms) else float("nan"))
+        mpc_solve_ms_p99=float(np.percentile(solve_ms, 99)) if len(solve_ms) else float("nan"),
+        regressor_update_ms_median=float(1e3 * np.median(regressor_times)) if len(regressor_times) else float("nan"))

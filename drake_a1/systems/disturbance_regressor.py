@@ -3,6 +3,8 @@ and a periodic part and predicted over the MPC horizon (paper eqs. 9–10)."""
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
@@ -82,6 +84,7 @@ class DisturbanceRegressor(LeafSystem):
         self._weights = np.asarray(config.residual_weights, dtype=float)
         self._fit_axes = range(WRENCH_SIZE if config.compensate_torque else 3)
         self._output_mask = np.array([1.0] * 3 + [1.0 if config.compensate_torque else 0.0] * 3)
+        self._update_times: list[float] = []
 
         legs = len(LEGS)
         self._body_port = self.DeclareVectorInputPort("body_state", STATE_SIZE)
@@ -120,6 +123,10 @@ class DisturbanceRegressor(LeafSystem):
 
     def mode(self) -> str:
         return self._mode
+
+    def update_times(self) -> np.ndarray:
+        """Wall time of every update so far (residual, window, fit), s. A diagnostic, not state."""
+        return np.array(self._update_times)
 
     def window_samples(self, context) -> tuple[np.ndarray, np.ndarray]:
         """The window's (times (n,), samples (n, 6)) in time order."""
@@ -164,6 +171,7 @@ class DisturbanceRegressor(LeafSystem):
         return parameters
 
     def _update(self, context, discrete_state):
+        start = time.perf_counter()
         x = np.asarray(self._body_port.Eval(context))
         feet = np.asarray(self._feet_port.Eval(context))
         forces = np.asarray(self._forces_port.Eval(context))
@@ -187,6 +195,7 @@ class DisturbanceRegressor(LeafSystem):
         discrete_state.get_mutable_vector(self._previous_index).SetFromVector(np.concatenate([x, feet, [valid]]))
         parameters = self._summarise(*self._unpack_window(window))
         discrete_state.get_mutable_vector(self._parameters_index).SetFromVector(parameters.ravel())
+        self._update_times.append(time.perf_counter() - start)
 
     def _calc_disturbance(self, context, output: BasicVector):
         if self._mode == "none":
