@@ -38,12 +38,11 @@ class QuadrupedHandles:
     leg_controller: LegController
     force_source: PeriodicForceSource
     regressor: DisturbanceRegressor  # in mode "none" (estimating, not compensating) unless static/periodic
-    command_logger: VectorLogSink  # [vx, vy, yaw_rate] at the leg-control rate
-    body_logger: VectorLogSink  # BodyState.body_state (CoM-based MPC state)
-    trunk_logger: VectorLogSink  # BodyState.trunk_state (trunk origin; the tracking metric's)
-    forces_logger: VectorLogSink  # ConvexMpc.forces
-    contact_logger: VectorLogSink  # GaitScheduler.contact
-    disturbance_logger: VectorLogSink  # PeriodicForceSource.wrench (the applied [f, tau])
+    # Loggers read only ports computed in C++ (state ports), so logging adds no Python calls; the
+    # command, gait flags, applied wrench and trunk/CoM states are functions of these and of time
+    # (see diagrams.simulation.run_scenario).
+    state_logger: VectorLogSink  # the A1's plant state [q, v], at the leg-control rate
+    forces_logger: VectorLogSink  # ConvexMpc.forces, at the leg-control rate
     parameters_logger: VectorLogSink  # DisturbanceRegressor.parameters, at the MPC rate
     residual_logger: VectorLogSink  # DisturbanceRegressor.residual (raw w*), at the MPC rate
     visualizer: MeshcatVisualizer | None
@@ -105,12 +104,8 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
 
     period = scenario.leg_control.period
     loggers = {
-        "command_logger": command.get_command_output_port(),
-        "body_logger": body_state.get_body_state_output_port(),
-        "trunk_logger": body_state.get_trunk_state_output_port(),
+        "state_logger": state,
         "forces_logger": mpc.get_forces_output_port(),
-        "contact_logger": gait.get_contact_output_port(),
-        "disturbance_logger": force_source.get_wrench_output_port(),
     }
     slow_loggers = {
         "parameters_logger": regressor.get_parameters_output_port(),

@@ -10,9 +10,12 @@ from pathlib import Path
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from threadpoolctl import threadpool_limits
 
 from drake_a1.config import Scenario
 from drake_a1.metrics import FALL_HEIGHT, RunSummary, summarize
+from drake_a1.model import TRUNK_BODY
+from drake_a1.systems.robot_kinematics import RobotKinematics
 from diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
 _log = logging.getLogger(__name__)
@@ -74,14 +77,18 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         handles.visualizer.StartRecording(False)
     simulator.Initialize()
 
+    trunk_z = handles.plant.GetBodyByName(TRUNK_BODY, handles.model_instance).floating_positions_start() + 6
     wall_start = time.perf_counter()
     t, chunk = 0.0, min(1.0, scenario.duration)
     while t < scenario.duration - 1e-9:
         t = min(scenario.duration, t + chunk)
-        simulator.AdvanceTo(t)
+        # The controllers' matrices are small: BLAS threads only add overhead and, with parallel
+        # runs, oversubscribe the cores.
+        with threadpool_limits(limits=1, user_api="blas"):
+            simulator.AdvanceTo(t)
         if progress_interval and (round(t / chunk) % max(1, round(progress_interval / chunk)) == 0):
             _log.info("t = %.1f / %.1f s (%.1f s wall)", t, scenario.duration, time.perf_counter() - wall_start)
-        if stop_on_fall and handles.trunk_logger.FindLog(context).data()[5, -1] < FALL_HEIGHT:
+        if stop_on_fall and handles.state_logger.FindLog(context).data()[trunk_z, -1] < FALL_HEIGHT:
             _log.warning("the robot fell before t = %.2f s; stopping", t)
             break
     wall_time = time.perf_counter() - wall_start
@@ -98,15 +105,23 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     def log(logger):
         return logger.FindLog(context)
 
-    command = log(handles.command_logger)
-    times = command.sample_times()
-    trunk = log(handles.trunk_logger).data()
-    body = log(handles.body_logger).data()
-    summary = summarize(times, command.data(), trunk, body, segment_bounds(scenario), wall_time,
+    states = log(handles.state_logger)
+    times = states.sample_times()
+    kinematics = RobotKinematics(handles.plant, handles.model_instance)
+    trunk = np.empty((12, len(times)))
+    body = np.empty((12, len(times)))
+    for k, state in enumerate(states.data().T):
+        kinematics.set_state(state)
+        trunk[:, k] = kinematics.trunk_state()
+        body[:, k] = kinematics.body_state()
+    command = handles.command.value_at(times).T
+    ticks = [handles.gait.tick(t)[0] for t in times]
+    contact = handles.gait.contact_at(ticks).T.astype(float)
+    disturbance = handles.force_source.wrench_at(times).T
+    summary = summarize(times, command, trunk, body, segment_bounds(scenario), wall_time,
                         handles.mpc.solve_times(), handles.regressor.update_times())
-    return RunResult(scenario=scenario, times=times, command=command.data(), trunk_state=trunk, body_state=body,
-                     forces=log(handles.forces_logger).data(), contact=log(handles.contact_logger).data(),
-                     disturbance=log(handles.disturbance_logger).data(),
+    return RunResult(scenario=scenario, times=times, command=command, trunk_state=trunk, body_state=body,
+                     forces=log(handles.forces_logger).data(), contact=contact, disturbance=disturbance,
                      regressor_times=log(handles.parameters_logger).sample_times(),
                      parameters=log(handles.parameters_logger).data(), residual=log(handles.residual_logger).data(),
                      summary=summary)

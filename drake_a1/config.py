@@ -89,7 +89,9 @@ class MpcConfig:
     # Lever arms of each horizon step from the planned CoM and planned footholds (the paper's
     # time-varying linearisation); False takes every step's lever arms from the feet now.
     time_varying_lever_arms: bool = True
-    # OSQP tolerances (absolute and relative) and iteration cap.
+    # QP solver: "daqp" (dense active set) or "osqp" (persistent, warm-started workspace).
+    solver: str = "daqp"
+    # Solver tolerance (DAQP primal; OSQP absolute and relative) and iteration cap.
     solver_tolerance: float = 1e-6
     solver_max_iterations: int = 4000
 
@@ -126,7 +128,7 @@ class RegressorConfig:
     residual_weights: list[float] = field(
         default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
     # Samples (in s of window) needed before a sinusoid is fitted; before that the window mean.
-    min_fit_duration: float = 3.0
+    min_fit_duration: float = 1.5
     # Band searched for the frequency, Hz.
     min_frequency: float = 0.1
     max_frequency: float = 2.0

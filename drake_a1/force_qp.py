@@ -1,9 +1,14 @@
-"""The force QP of the convex MPC on a persistent OSQP workspace.
+"""The force QP of the convex MPC: a dense active-set solver (DAQP) or a persistent OSQP workspace.
 
 Variables are the forces of the stance feet only (3 each). For a given number of stance
-foot-steps the sparsity of the QP never changes (dense Hessian, block-diagonal friction pyramid),
-so one OSQP workspace per count is set up once and afterwards only its Hessian values and linear
-term are updated, warm-started from the previous plan. A trot has the same count at every tick.
+foot-steps the structure of the QP never changes (dense Hessian, block-diagonal friction pyramid),
+so the constraint matrix is built once per count and afterwards only the Hessian and the linear
+term change. A trot has the same count at every tick.
+
+- ``daqp`` (default): DAQP, a dual active-set method for small dense QPs; exact to its tolerances
+  and several times faster than OSQP on this problem (see `drake-a1 bench`).
+- ``osqp``: one OSQP workspace per count, its Hessian values and linear term updated in place and
+  warm-started from the previous plan.
 """
 
 from __future__ import annotations
@@ -11,9 +16,14 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 
+import daqp
 import numpy as np
 import osqp
 from scipy import sparse
+
+SOLVERS = ("daqp", "osqp")
+# DAQP's stand-in for an infinite bound.
+_DAQP_INF = 1e30
 
 _log = logging.getLogger(__name__)
 
@@ -47,9 +57,22 @@ def friction_pyramid(settings: ForceQpSettings) -> tuple[np.ndarray, np.ndarray,
 class ForceQp:
     """min ½ uᵀHu + gᵀu subject to the friction pyramid on each stance foot."""
 
-    def __init__(self, settings: ForceQpSettings):
+    def __init__(self, settings: ForceQpSettings, solver: str = "daqp"):
+        if solver not in SOLVERS:
+            raise ValueError(f"mpc.solver = {solver!r} is not one of {SOLVERS}")
         self._settings = settings
+        self._solver = solver
         self._workspaces: dict[int, tuple[osqp.OSQP, tuple[np.ndarray, np.ndarray]]] = {}
+        self._constraints: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def _dense_constraints(self, n_var: int):
+        if n_var not in self._constraints:
+            feet = n_var // 3
+            rows, lower, upper = friction_pyramid(self._settings)
+            self._constraints[n_var] = (np.ascontiguousarray(np.kron(np.eye(feet), rows)),
+                                        np.tile(np.clip(upper, -_DAQP_INF, _DAQP_INF), feet),
+                                        np.tile(np.clip(lower, -_DAQP_INF, _DAQP_INF), feet))
+        return self._constraints[n_var]
 
     def _workspace(self, n_var: int):
         if n_var not in self._workspaces:
@@ -70,10 +93,18 @@ class ForceQp:
         n_var = len(gradient)
         if n_var == 0:
             return ForceQpResult(np.zeros(0), True, "no variables", 0)
-        solver, (i, j) = self._workspace(n_var)
         # The weights make the Hessian tiny (≈ 1e-4); scaling the cost leaves the minimiser unchanged
-        # and keeps OSQP's tolerances meaningful.
+        # and keeps the solvers' tolerances meaningful.
         scale = 1.0 / max(float(np.mean(np.diag(hessian))), 1e-12)
+        if self._solver == "daqp":
+            A, upper, lower = self._dense_constraints(n_var)
+            x, _, exitflag, info = daqp.solve(np.ascontiguousarray(hessian * scale), gradient * scale, A, upper, lower,
+                                              primal_tol=self._settings.tolerance,
+                                              iter_limit=self._settings.max_iterations)
+            x = np.asarray(x)
+            solved = exitflag > 0 and np.all(np.isfinite(x))
+            return ForceQpResult(x, solved, f"daqp exit flag {exitflag}", int(info.get("iterations", 0)))
+        solver, (i, j) = self._workspace(n_var)
         solver.update(Px=hessian[i, j] * scale, q=gradient * scale)
         if warm_start is not None:
             solver.warm_start(x=warm_start)

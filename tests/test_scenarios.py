@@ -28,13 +28,13 @@ def test_there_are_scenario_files():
 def test_scenario_file_loads_and_runs(path):
     scenario = load_scenario(path)
     handles, context = advance(scenario)
-    trunk = handles.trunk_logger.FindLog(context).data()
-    assert trunk.shape[1] > 10 and np.all(np.isfinite(trunk))
+    states = handles.state_logger.FindLog(context).data()
+    assert states.shape == (handles.plant.num_multibody_states(), 51) and np.all(np.isfinite(states))
 
 
 def test_defaults_work():
     handles, context = advance(Scenario())
-    assert handles.body_logger.FindLog(context).data()[5, -1] > 0.2
+    assert handles.state_logger.FindLog(context).data()[6, -1] > 0.25  # trunk z
 
 
 def test_unknown_keys_are_rejected():

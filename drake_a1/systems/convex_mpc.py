@@ -69,8 +69,10 @@ class ConvexMpc(LeafSystem):
         self._raibert_gain = (leg_config or LegControlConfig()).raibert_gain
         n, legs = config.horizon, len(LEGS)
         self._weights = np.tile(np.asarray(config.state_weights, dtype=float), n)
+        self._weighted_rows = np.flatnonzero(self._weights)
         self._qp = ForceQp(ForceQpSettings(config.friction, config.fz_min, config.fz_max,
-                                           config.solver_tolerance, config.solver_max_iterations))
+                                           config.solver_tolerance, config.solver_max_iterations),
+                           solver=config.solver)
         self._solve_times: list[float] = []
 
         self._body_port = self.DeclareVectorInputPort("body_state", STATE_SIZE)
@@ -159,15 +161,15 @@ class ConvexMpc(LeafSystem):
         v_W = rotation_z(yaws) @ np.array([command[0], command[1], 0.0])
         com = np.tile(x[3:6], (n, 1))
         com[1:, :2] += np.cumsum(v_W[:-1, :2] * dt, axis=0)
-        # A touchdown at step i ≥ 1: stance at i after swing at i − 1.
+        # A touchdown at step i ≥ 1: stance at i after swing at i − 1. All footholds in one call.
         touchdown = np.zeros_like(contact)
         touchdown[1:] = contact[1:] & ~contact[:-1]
         planned = np.broadcast_to(feet, (n, len(LEGS), 3)).copy()
-        for leg in range(len(LEGS)):
-            for step in np.flatnonzero(touchdown[:, leg]):
-                times = np.full(len(LEGS), step * dt)
-                foothold = raibert_footholds(x[3:6], x[2], x[9:12], command, times, self._stance_duration,
-                                             self._raibert_gain, self._anchors, FOOT_RADIUS)[leg]
+        steps, legs = np.nonzero(touchdown)  # ascending steps: a later touchdown overrides an earlier one
+        if len(steps):
+            footholds = raibert_footholds(x[3:6], x[2], x[9:12], command, steps * dt, self._stance_duration,
+                                          self._raibert_gain, self._anchors[legs], FOOT_RADIUS)
+            for step, leg, foothold in zip(steps, legs, footholds):
                 planned[step:, leg] = foothold
         return planned - com[:, None, :]
 
@@ -193,10 +195,13 @@ class ConvexMpc(LeafSystem):
         model = discretize(x_ref[:, 2], self._lever_arms(x, feet, contact, command), wrench, cfg.period,
                            self._body.mass, self._body.inertia)
         prediction = condense(model, contact)
-        weighted_S_u = prediction.S_u * self._weights[:, None]
-        hessian = 2.0 * (prediction.S_u.T @ weighted_S_u)
+        # Only the weighted rows of the prediction enter the cost.
+        rows = self._weighted_rows
+        S_u = prediction.S_u[rows]
+        weighted_S_u = S_u * self._weights[rows, None]
+        hessian = 2.0 * (S_u.T @ weighted_S_u)
         hessian[np.diag_indices_from(hessian)] += 2.0 * cfg.force_weight
-        free = prediction.S_x @ x + prediction.c - x_ref.ravel()
+        free = prediction.S_x[rows] @ x + prediction.c[rows] - x_ref.ravel()[rows]
         gradient = 2.0 * (weighted_S_u.T @ free)
 
         mask = np.repeat(contact.ravel(), 3)
