@@ -116,6 +116,25 @@ def table1_from_args(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", type=Path, default=Path("benchmark.json"), help="write the figures here")
+    parser.add_argument("--table1", type=int, nargs="*", default=[], metavar="WORKERS",
+                        help="also time `drake-a1 table1` with these worker counts, e.g. --table1 1 2 (slow)")
+
+
+def bench_from_args(args: argparse.Namespace) -> int:
+    """Runs the benchmark and prints its table."""
+    logging.basicConfig(level=logging.WARNING, format="%(message)s")
+    from diagrams.benchmark import format_benchmark, run_benchmark
+
+    figures = run_benchmark(table1_workers=tuple(args.table1), output=args.json,
+                            progress=lambda line: print(line, flush=True))
+    print()
+    print(format_benchmark(figures))
+    print(f"\nwrote {args.json}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="drake-a1", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -125,6 +144,9 @@ def main(argv: list[str] | None = None) -> int:
     table1 = commands.add_parser("table1", help="reproduce the paper's Table 1 (24 runs of 30 s, in parallel)")
     add_table1_arguments(table1)
     table1.set_defaults(handler=table1_from_args)
+    bench = commands.add_parser("bench", help="time the MPC, regressor, leg controller and closed loop")
+    add_bench_arguments(bench)
+    bench.set_defaults(handler=bench_from_args)
     graph = commands.add_parser("graphviz", help="write the diagram of a scenario as a Graphviz dot file")
     graph.add_argument("output", type=Path)
     graph.add_argument("--scenario", type=Path, default=None)

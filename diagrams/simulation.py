@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -36,13 +36,18 @@ class RunResult:
     regressor_times: np.ndarray  # the MPC ticks at which the next two were logged
     parameters: np.ndarray  # (24, m): per axis offset, amplitude, frequency, phase (DisturbanceRegressor)
     residual: np.ndarray  # (6, m): raw w* samples
+    plant_states: np.ndarray  # the A1's plant state [q, v]
     summary: RunSummary
+    # Wall time of each update of the MPC, the regressor and the leg controller, s (diagnostics).
+    mpc_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    regressor_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    leg_controller_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def save_npz(self, filename: str | Path) -> None:
         np.savez_compressed(filename, times=self.times, command=self.command, trunk_state=self.trunk_state,
                             body_state=self.body_state, forces=self.forces, contact=self.contact,
                             disturbance=self.disturbance, regressor_times=self.regressor_times,
-                            parameters=self.parameters, residual=self.residual)
+                            parameters=self.parameters, residual=self.residual, plant_states=self.plant_states)
 
 
 def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:
@@ -124,4 +129,6 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
                      forces=log(handles.forces_logger).data(), contact=contact, disturbance=disturbance,
                      regressor_times=log(handles.parameters_logger).sample_times(),
                      parameters=log(handles.parameters_logger).data(), residual=log(handles.residual_logger).data(),
-                     summary=summary)
+                     plant_states=states.data(), summary=summary, mpc_update_times=handles.mpc.solve_times(),
+                     regressor_update_times=handles.regressor.update_times(),
+                     leg_controller_update_times=handles.leg_controller.update_times())

@@ -39,18 +39,28 @@ class SinusoidFit:
 
 def _linear_fit(tau: np.ndarray, y: np.ndarray, omega: float) -> tuple[np.ndarray, float]:
     """Coefficients [c, a, b] of c + a sin(w tau) + b cos(w tau) and the residual sum of squares,
-    from the 3 × 3 normal equations (cheap enough to evaluate inside a 1-D search)."""
+    from the 3 × 3 normal equations solved in closed form (cheap inside a 1-D search)."""
     sin, cos = np.sin(omega * tau), np.cos(omega * tau)
-    n, ss, cc, sc = len(tau), sin @ sin, cos @ cos, sin @ cos
-    s1, c1 = sin.sum(), cos.sum()
-    normal = np.array([[n, s1, c1], [s1, ss, sc], [c1, sc, cc]])
-    rhs = np.array([y.sum(), y @ sin, y @ cos])
-    try:
-        coefficients = np.linalg.solve(normal, rhs)
-    except np.linalg.LinAlgError:
-        coefficients = np.linalg.lstsq(normal, rhs, rcond=None)[0]
-    rss = max(float(y @ y - coefficients @ rhs), 0.0)
+    n = float(len(tau))
+    s1, c1, ss, cc, sc = sin.sum(), cos.sum(), sin @ sin, cos @ cos, sin @ cos
+    r0, r1, r2 = y.sum(), y @ sin, y @ cos
+    # Cramer's rule on [[n, s1, c1], [s1, ss, sc], [c1, sc, cc]] [c, a, b] = [r0, r1, r2].
+    m00, m01, m02 = ss * cc - sc * sc, c1 * sc - s1 * cc, s1 * sc - c1 * ss
+    det = n * m00 + s1 * m01 + c1 * m02
+    if abs(det) < 1e-12 * max(n, 1.0) ** 3:
+        coefficients = np.linalg.lstsq(np.array([[n, s1, c1], [s1, ss, sc], [c1, sc, cc]]),
+                                       np.array([r0, r1, r2]), rcond=None)[0]
+    else:
+        m11, m12, m22 = n * cc - c1 * c1, c1 * s1 - n * sc, n * ss - s1 * s1
+        coefficients = np.array([m00 * r0 + m01 * r1 + m02 * r2, m01 * r0 + m11 * r1 + m12 * r2,
+                                 m02 * r0 + m12 * r1 + m22 * r2]) / det
+    rss = max(float(y @ y - coefficients @ np.array([r0, r1, r2])), 0.0)
     return coefficients, rss
+
+
+def _f_statistic(rss_offset: float, rss: float, n: int) -> float:
+    """F statistic of the three sinusoid parameters against an offset-only fit."""
+    return ((rss_offset - rss) / 3.0) / max(rss / max(n - 4, 1), 1e-300)
 
 
 def offset_only(samples: np.ndarray) -> SinusoidFit:
@@ -88,10 +98,15 @@ def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: fl
     if not np.any(band):
         return SinusoidFit(offset=mean)
     peak = float(frequencies[band][np.argmax(spectrum[band])])
-    # Refined: Brent's bounded search on the least-squares residual within one natural bin.
     # Times are taken from the window's end so that the fit is well conditioned.
     t_ref = float(times[-1])
     tau = times - t_ref
+    # A peak far from significant is not worth refining: refinement within a bin of a zero-padded
+    # peak lowers the residual only a little.
+    peak_f_statistic = _f_statistic(rss_offset, _linear_fit(tau, samples, 2 * np.pi * peak)[1], n)
+    if peak_f_statistic < 0.5 * min_f_statistic:
+        return SinusoidFit(offset=mean, f_statistic=peak_f_statistic)
+    # Refined: Brent's bounded search on the least-squares residual within one natural bin.
     width = 1.0 / (n * dt)
     low, high = max(f_min, peak - width), min(f_max, peak + width)
     if high > low:
@@ -102,7 +117,7 @@ def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: fl
         frequency = peak
     omega = 2 * np.pi * frequency
     (offset, a, b), rss = _linear_fit(tau, samples, omega)
-    f_statistic = ((rss_offset - rss) / 3.0) / max(rss / max(n - 4, 1), 1e-300)
+    f_statistic = _f_statistic(rss_offset, rss, n)
     if not (np.isfinite(f_statistic) and f_statistic >= min_f_statistic):
         return SinusoidFit(offset=mean, f_statistic=float(f_statistic) if np.isfinite(f_statistic) else 0.0)
     amplitude = float(np.hypot(a, b))

@@ -173,25 +173,23 @@ class ConvexMpc(LeafSystem):
                 planned[step:, leg] = foothold
         return planned - com[:, None, :]
 
-    def _update(self, context, discrete_state):
-        start = time.perf_counter()
-        cfg, n, legs = self._config, self._config.horizon, len(LEGS)
-        x = np.array(self._body_port.Eval(context))
-        feet = np.asarray(self._feet_port.Eval(context)).reshape(legs, 3)
-        contact = np.asarray(self._contact_port.Eval(context)).reshape(n, legs) > 0.5
-        command = np.asarray(self._command_port.Eval(context))
-        if self._disturbance_port.HasValue(context):
-            wrench = np.asarray(self._disturbance_port.Eval(context)).reshape(n, WRENCH_SIZE)
-        else:
-            wrench = np.zeros((n, WRENCH_SIZE))
+    def build_qp(self, reference: np.ndarray, x: np.ndarray, feet: np.ndarray, contact: np.ndarray,
+                 command: np.ndarray, wrench: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The condensed force QP of one tick: ``min ½ uᵀHu + gᵀu`` over the stance forces.
 
-        reference = np.array(context.get_discrete_state(self._reference_index).get_value())
+        Args:
+            reference: the "reference" state [x_des, y_des, yaw_des, initialised] before this tick.
+            x, feet (4, 3), contact (N, 4) bool, command (3,), wrench (N, 6): the inputs.
+        Returns:
+            H, g, the mask of the N·12 force components that are variables, the updated reference.
+        """
+        cfg = self._config
+        x = np.array(x, dtype=float)
         # Measured yaw unwrapped next to the desired one, so a turn can go past ±pi.
         if reference[_REF_INIT] != 0.0:
             x[2] += 2 * np.pi * np.round((reference[_REF_YAW] - x[2]) / (2 * np.pi))
         reference = self._advance_reference(reference, x, command)
         x_ref = self._reference_trajectory(reference, command)
-
         model = discretize(x_ref[:, 2], self._lever_arms(x, feet, contact, command), wrench, cfg.period,
                            self._body.mass, self._body.inertia)
         prediction = condense(model, contact)
@@ -203,8 +201,22 @@ class ConvexMpc(LeafSystem):
         hessian[np.diag_indices_from(hessian)] += 2.0 * cfg.force_weight
         free = prediction.S_x[rows] @ x + prediction.c[rows] - x_ref.ravel()[rows]
         gradient = 2.0 * (weighted_S_u.T @ free)
+        return hessian, gradient, np.repeat(contact.ravel(), 3), reference
 
-        mask = np.repeat(contact.ravel(), 3)
+    def _update(self, context, discrete_state):
+        start = time.perf_counter()
+        n, legs = self._config.horizon, len(LEGS)
+        feet = np.asarray(self._feet_port.Eval(context)).reshape(legs, 3)
+        contact = np.asarray(self._contact_port.Eval(context)).reshape(n, legs) > 0.5
+        if self._disturbance_port.HasValue(context):
+            wrench = np.asarray(self._disturbance_port.Eval(context)).reshape(n, WRENCH_SIZE)
+        else:
+            wrench = np.zeros((n, WRENCH_SIZE))
+        reference = np.array(context.get_discrete_state(self._reference_index).get_value())
+        hessian, gradient, mask, reference = self.build_qp(
+            reference, self._body_port.Eval(context), feet, contact, np.asarray(self._command_port.Eval(context)),
+            wrench)
+
         previous = np.asarray(context.get_discrete_state(self._plan_index).get_value()).reshape(n, 3 * legs)
         shifted = np.vstack([previous[1:], previous[-1:]]).ravel()
         result = self._qp.solve(hessian, gradient, warm_start=shifted[mask])
@@ -222,4 +234,3 @@ class ConvexMpc(LeafSystem):
         discrete_state.get_mutable_vector(self._forces_index).SetFromVector(plan[:3 * legs])
         discrete_state.get_mutable_vector(self._reference_index).SetFromVector(reference)
         self._solve_times.append(time.perf_counter() - start)
-

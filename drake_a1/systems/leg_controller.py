@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
@@ -74,6 +76,7 @@ class LegController(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.5 * config.period, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         self._actuation_port = self.DeclareStateOutputPort("actuation", self._actuation_index)
+        self._update_times: list[float] = []
 
     def get_state_input_port(self):
         return self._state_port
@@ -93,6 +96,10 @@ class LegController(LeafSystem):
     def get_actuation_output_port(self):
         return self._actuation_port
 
+    def update_times(self) -> np.ndarray:
+        """Wall time of every 500 Hz update so far, s. A diagnostic, not state."""
+        return np.array(self._update_times)
+
     def stance_torques(self, jacobians: np.ndarray, forces: np.ndarray) -> np.ndarray:
         """(4, 3) joint torques −J_legᵀ f for each leg, given (4, 3, nv) Jacobians and (4, 3) forces."""
         legs = np.arange(len(LEGS))[:, None]
@@ -100,6 +107,7 @@ class LegController(LeafSystem):
         return -np.einsum("lij,li->lj", J_leg, forces)
 
     def _update(self, context, discrete_state):
+        start = time.perf_counter()
         cfg = self._config
         kinematics = self._kinematics.Eval(context)
         contact = np.asarray(self._contact_port.Eval(context)) > 0.5
@@ -149,3 +157,4 @@ class LegController(LeafSystem):
         discrete_state.get_mutable_vector(self._actuation_index).SetFromVector(actuation)
         discrete_state.get_mutable_vector(self._liftoff_index).SetFromVector(liftoff.ravel())
         discrete_state.get_mutable_vector(self._swinging_index).SetFromVector(swinging.astype(float))
+        self._update_times.append(time.perf_counter() - start)

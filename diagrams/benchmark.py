@@ -1,0 +1,225 @@
+"""`drake-a1 bench`: where the time goes, against the obvious alternatives, on the same inputs."""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.solvers import MathematicalProgram, OsqpSolver
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+from threadpoolctl import threadpool_limits
+
+from drake_a1.config import MpcConfig, Scenario
+from drake_a1.force_qp import friction_pyramid, ForceQpSettings
+from drake_a1.model import (A1Indices, add_a1, add_ground, nominal_foot_positions_in_trunk, nominal_positions,
+                            whole_body_parameters)
+from drake_a1.systems.convex_mpc import ConvexMpc
+from drake_a1.systems.gait_scheduler import GaitScheduler
+from drake_a1.systems.periodic_force_source import PeriodicForceSource
+from drake_a1.systems.robot_kinematics import RobotKinematics
+from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
+from diagrams.quadruped import build_quadruped_diagram
+from diagrams.simulation import RunResult, run_scenario
+
+_log = logging.getLogger(__name__)
+
+
+def _stats_ms(seconds) -> dict:
+    ms = 1e3 * np.asarray(seconds, dtype=float)
+    return {"median_ms": float(np.median(ms)), "p99_ms": float(np.percentile(ms, 99)), "count": int(len(ms))}
+
+
+@dataclass
+class MpcInputs:
+    """The MPC's inputs at one tick of a recorded run."""
+
+    time: float
+    body_state: np.ndarray
+    feet: np.ndarray
+    contact: np.ndarray
+    command: np.ndarray
+    disturbance: np.ndarray
+
+
+def recorded_mpc_inputs(result: RunResult, horizon: int) -> list[MpcInputs]:
+    """Rebuilds the MPC's inputs at every MPC tick of a run from its logged plant states."""
+    scenario = result.scenario
+    diagram, handles = build_quadruped_diagram(scenario)
+    kinematics = RobotKinematics(handles.plant, handles.model_instance)
+    gait = GaitScheduler(scenario.gait, scenario.mpc.period, horizon)
+    source = PeriodicForceSource(scenario.disturbance, handles.plant.GetBodyByName("trunk").index(), horizon,
+                                 scenario.mpc.period)
+    states = result.plant_states
+    ticks = np.round(np.arange(0.0, result.times[-1], scenario.mpc.period) / (result.times[1] - result.times[0]))
+    inputs = []
+    for k in ticks.astype(int):
+        t = result.times[k]
+        kinematics.set_state(states[:, k])
+        n, _ = gait.tick(t)
+        times = t + (np.arange(horizon) + 0.5) * scenario.mpc.period
+        inputs.append(MpcInputs(t, kinematics.body_state(), kinematics.foot_positions().ravel(),
+                                gait.contact_at(np.arange(n, n + horizon)).astype(float).ravel(),
+                                handles.command.value_at(t), source.wrench_at(times).ravel()))
+    return inputs
+
+
+def time_project_mpc(mpc: ConvexMpc, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
+    """Per-tick wall time of the project's MPC update (reference, condensing, QP), in sequence."""
+    context = mpc.CreateDefaultContext()
+    state = mpc.AllocateDiscreteVariables()
+    times, forces = [], []
+    for tick in inputs:
+        context.SetTime(tick.time)
+        mpc.get_body_state_input_port().FixValue(context, tick.body_state)
+        mpc.get_foot_positions_input_port().FixValue(context, tick.feet)
+        mpc.get_contact_horizon_input_port().FixValue(context, tick.contact)
+        mpc.get_command_input_port().FixValue(context, tick.command)
+        mpc.get_disturbance_input_port().FixValue(context, tick.disturbance)
+        start = time.perf_counter()
+        mpc.CalcForcedDiscreteVariableUpdate(context, state)
+        times.append(time.perf_counter() - start)
+        context.SetDiscreteState(state)
+        forces.append(np.array(mpc.get_forces_output_port().Eval(context)))
+    return times, np.array(forces)
+
+
+def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
+    """The straightforward pydrake path on the same ticks: the same condensed QP (the project's
+    condensing, `ConvexMpc.build_qp`) written as a `MathematicalProgram` built afresh every tick
+    and solved by Drake's `OsqpSolver`."""
+    solver = OsqpSolver()
+    rows, lower, upper = friction_pyramid(ForceQpSettings(config.friction, config.fz_min, config.fz_max, 1e-6, 4000))
+    reference = np.zeros(4)
+    times, forces = [], []
+    for tick in inputs:
+        start = time.perf_counter()
+        contact = tick.contact.reshape(config.horizon, 4) > 0.5
+        H, g, mask, reference = mpc.build_qp(reference, tick.body_state, tick.feet.reshape(4, 3), contact,
+                                             tick.command, tick.disturbance.reshape(config.horizon, 6))
+        prog = MathematicalProgram()
+        u = prog.NewContinuousVariables(len(g), "u")
+        prog.AddQuadraticCost(H, g, u, is_convex=True)
+        for foot in range(len(u) // 3):
+            prog.AddLinearConstraint(rows, lower, upper, u[3 * foot:3 * foot + 3])
+        result = solver.Solve(prog)
+        solution = np.zeros(len(mask))
+        solution[mask] = result.GetSolution(u)
+        times.append(time.perf_counter() - start)
+        forces.append(solution[:12])
+    return times, np.array(forces)
+
+
+def plant_alone_realtime_factor(scenario: Scenario, duration: float = 5.0) -> float:
+    """Simulated s per wall s of the same plant with its torques held at the standing values."""
+    builder = DiagramBuilder()
+    from pydrake.multibody.plant import AddMultibodyPlant
+
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    model_instance = add_a1(plant, scene_graph)
+    add_ground(plant, scenario.ground_friction)
+    plant.Finalize()
+    q = nominal_positions(plant, model_instance)
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q)
+    indices = A1Indices.from_plant(plant, model_instance)
+    gravity = plant.CalcGravityGeneralizedForces(context)
+    weight = whole_body_parameters(plant, model_instance).mass * 9.81 / 4
+    tau = np.zeros(plant.num_actuators())
+    for leg, frame in enumerate(indices.foot_frames):
+        J = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3),
+                                                    plant.world_frame(), plant.world_frame())
+        tau[indices.actuation_indices[leg]] = (-J[:, indices.velocity_indices[leg]].T @ [0, 0, weight]
+                                               - gravity[indices.velocity_indices[leg]])
+    source = builder.AddSystem(ConstantVectorSource(tau))
+    builder.Connect(source.get_output_port(), plant.get_actuation_input_port(model_instance))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(simulator.get_mutable_context()), q)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration)
+    return duration / (time.perf_counter() - start)
+
+
+def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = None, progress=print) -> dict:
+    """Measures everything `drake-a1 bench` reports; returns the figures (and writes them as JSON)."""
+    row = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))
+    scenario = protocol_scenario(row, "periodic")
+    progress("closed loop: the protocol with the periodic controller (30 s) ...")
+    result = run_scenario(scenario, progress_interval=0)
+    figures = {
+        "closed_loop": {"realtime_factor": result.summary.realtime_factor, "wall_s": result.summary.wall_time,
+                        "mse_vx_x1000": result.summary.mse_vx_x1000},
+        "leg_controller": _stats_ms(result.leg_controller_update_times),
+        "regressor_periodic_10s_window": _stats_ms(result.regressor_update_times),
+    }
+    progress("plant alone, torques held (5 s) ...")
+    with threadpool_limits(limits=1, user_api="blas"):
+        figures["plant_alone"] = {"realtime_factor": plant_alone_realtime_factor(scenario)}
+    figures["closed_loop"]["ratio_to_plant_alone"] = (figures["closed_loop"]["realtime_factor"]
+                                                      / figures["plant_alone"]["realtime_factor"])
+    diagram, handles = build_quadruped_diagram(scenario)
+    body = whole_body_parameters(handles.plant, handles.model_instance)
+    anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
+    figures["mpc"] = {}
+    for horizon in (16, 10):
+        progress(f"MPC replay, horizon {horizon} ...")
+        config = MpcConfig(**{**scenario.mpc.__dict__, "horizon": horizon})
+        inputs = recorded_mpc_inputs(result, horizon)
+        with threadpool_limits(limits=1, user_api="blas"):
+            project_times, project_forces = time_project_mpc(
+                ConvexMpc(config, body, anchors, handles.gait.stance_duration(), scenario.leg_control), inputs)
+            osqp_config = MpcConfig(**{**config.__dict__, "solver": "osqp"})
+            osqp_times, osqp_forces = time_project_mpc(
+                ConvexMpc(osqp_config, body, anchors, handles.gait.stance_duration(), scenario.leg_control), inputs)
+            program_times, program_forces = time_mathematical_program(
+                ConvexMpc(config, body, anchors, handles.gait.stance_duration(), scenario.leg_control), config, inputs)
+        difference = np.abs(project_forces - program_forces)
+        figures["mpc"][f"h{horizon}"] = {
+            "project_daqp": _stats_ms(project_times), "project_osqp_workspace": _stats_ms(osqp_times),
+            "mathematical_program_osqp": _stats_ms(program_times),
+            "speedup_median": float(np.median(program_times) / np.median(project_times)),
+            "max_force_difference_N": float(np.max(difference)),
+            "max_relative_difference": float(np.max(difference) / max(np.max(np.abs(program_forces)), 1e-9)),
+        }
+    for workers in table1_workers:
+        progress(f"table1 with {workers} worker(s) ...")
+        start = time.perf_counter()
+        run_table1(workers=workers, progress=lambda line: None)
+        figures[f"table1_wall_s_{workers}_workers"] = time.perf_counter() - start
+    if output is not None:
+        Path(output).write_text(json.dumps(figures, indent=2))
+    return figures
+
+
+def format_benchmark(figures: dict) -> str:
+    lines = ["| what | median | p99 | note |", "| --- | --- | --- | --- |"]
+    for horizon, mpc in figures["mpc"].items():
+        for name, label in (("project_daqp", "MPC tick, project (DAQP)"),
+                            ("project_osqp_workspace", "MPC tick, project with OSQP workspace"),
+                            ("mathematical_program_osqp", "MPC tick, MathematicalProgram + OsqpSolver")):
+            s = mpc[name]
+            note = ""
+            if name == "project_daqp":
+                note = (f"{mpc['speedup_median']:.1f}× faster than MathematicalProgram; forces differ by "
+                        f"≤ {mpc['max_force_difference_N']:.1e} N (relative {mpc['max_relative_difference']:.1e})")
+            lines.append(f"| {label}, horizon {horizon[1:]} | {s['median_ms']:.3f} ms | {s['p99_ms']:.3f} ms | {note} |")
+    reg, leg = figures["regressor_periodic_10s_window"], figures["leg_controller"]
+    lines.append(f"| regressor update (periodic, 10 s window) | {reg['median_ms']:.3f} ms | {reg['p99_ms']:.3f} ms | |")
+    lines.append(f"| leg controller tick (500 Hz) | {leg['median_ms']:.3f} ms | {leg['p99_ms']:.3f} ms | |")
+    closed, alone = figures["closed_loop"], figures["plant_alone"]
+    lines.append(f"| real-time factor, closed loop (protocol, periodic) | {closed['realtime_factor']:.2f} | | "
+                 f"{closed['ratio_to_plant_alone']:.2f} × the plant alone |")
+    lines.append(f"| real-time factor, plant alone (torques held) | {alone['realtime_factor']:.2f} | | |")
+    for key, value in figures.items():
+        if key.startswith("table1_wall_s_"):
+            lines.append(f"| `drake-a1 table1`, {key.split('_')[3]} worker(s) | {value:.0f} s | | 24 runs of 30 s |")
+    return "\n".join(lines)
