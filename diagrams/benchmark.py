@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.solvers import MathematicalProgram, OsqpSolver
+from pydrake.solvers import MathematicalProgram, OsqpSolver, SolverOptions
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -49,7 +49,11 @@ class MpcInputs:
 
 
 def recorded_mpc_inputs(result: RunResult, horizon: int) -> list[MpcInputs]:
-    """Rebuilds the MPC's inputs at every MPC tick of a run from its logged plant states."""
+    """Rebuilds the MPC's inputs at every MPC tick of a run from its logged plant states.
+
+    The logger samples the state after the plant's update at each tick (1 ms on from what the MPC
+    read at that tick), and the disturbance input is the true wrench (the oracle's), so the replay
+    is a faithful workload, not a bit-exact rerun of the closed loop."""
     scenario = result.scenario
     diagram, handles = build_quadruped_diagram(scenario)
     kinematics = RobotKinematics(handles.plant, handles.model_instance)
@@ -95,6 +99,10 @@ def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[Mp
     condensing, `ConvexMpc.build_qp`) written as a `MathematicalProgram` built afresh every tick
     and solved by Drake's `OsqpSolver`."""
     solver = OsqpSolver()
+    # Tolerances as tight as the project's, and no polishing (it prints from C at every solve).
+    options = SolverOptions()
+    for name, value in (("eps_abs", 1e-6), ("eps_rel", 1e-6), ("polishing", 0), ("max_iter", 4000)):
+        options.SetOption(OsqpSolver.id(), name, value)
     rows, lower, upper = friction_pyramid(ForceQpSettings(config.friction, config.fz_min, config.fz_max, 1e-6, 4000))
     reference = np.zeros(4)
     times, forces = [], []
@@ -103,12 +111,13 @@ def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[Mp
         contact = tick.contact.reshape(config.horizon, 4) > 0.5
         H, g, mask, reference = mpc.build_qp(reference, tick.body_state, tick.feet.reshape(4, 3), contact,
                                              tick.command, tick.disturbance.reshape(config.horizon, 6))
+        scale = 1.0 / np.mean(np.diag(H))  # the same cost scaling as the project's solvers
         prog = MathematicalProgram()
         u = prog.NewContinuousVariables(len(g), "u")
-        prog.AddQuadraticCost(H, g, u, is_convex=True)
+        prog.AddQuadraticCost(H * scale, g * scale, u, is_convex=True)
         for foot in range(len(u) // 3):
             prog.AddLinearConstraint(rows, lower, upper, u[3 * foot:3 * foot + 3])
-        result = solver.Solve(prog)
+        result = solver.Solve(prog, None, options)
         solution = np.zeros(len(mask))
         solution[mask] = result.GetSolution(u)
         times.append(time.perf_counter() - start)

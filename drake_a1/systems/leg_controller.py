@@ -70,6 +70,7 @@ class LegController(LeafSystem):
         self._velocity_indices = indices.velocity_indices
         self._actuation_indices = indices.actuation_indices
         self._effort_limits = indices.effort_limits
+        self._leg_rows = np.arange(len(LEGS))[:, None]
         self._actuation_index = self.DeclareDiscreteState(plant.num_actuators())
         self._liftoff_index = self.DeclareDiscreteState(3 * legs)
         self._swinging_index = self.DeclareDiscreteState(legs)
@@ -102,53 +103,54 @@ class LegController(LeafSystem):
 
     def stance_torques(self, jacobians: np.ndarray, forces: np.ndarray) -> np.ndarray:
         """(4, 3) joint torques −J_legᵀ f for each leg, given (4, 3, nv) Jacobians and (4, 3) forces."""
-        legs = np.arange(len(LEGS))[:, None]
-        J_leg = jacobians[legs, :, self._velocity_indices].transpose(0, 2, 1)  # (4, 3 rows, 3 joints)
-        return -np.einsum("lij,li->lj", J_leg, forces)
+        return -(self._leg_transpose(jacobians) @ forces[:, :, None])[:, :, 0]
+
+    def _leg_transpose(self, jacobians: np.ndarray) -> np.ndarray:
+        """(4, 3 joints, 3 rows) J_legᵀ: each leg's foot Jacobian restricted to its own joints."""
+        return jacobians[self._leg_rows, :, self._velocity_indices]
 
     def _update(self, context, discrete_state):
         start = time.perf_counter()
         cfg = self._config
         kinematics = self._kinematics.Eval(context)
         contact = np.asarray(self._contact_port.Eval(context)) > 0.5
-        phase = np.asarray(self._swing_port.Eval(context))
         forces = np.asarray(self._forces_port.Eval(context)).reshape(len(LEGS), 3)
         command = np.asarray(self._command_port.Eval(context))
-
-        jacobians = kinematics.foot_jacobians()
-        torques = self.stance_torques(jacobians, np.where(contact[:, None], forces, 0.0))
         swinging = ~contact
-        liftoff = np.array(context.get_discrete_state(self._liftoff_index).get_value()).reshape(len(LEGS), 3)
-        was_swinging = np.asarray(context.get_discrete_state(self._swinging_index).get_value()) > 0.5
 
+        J_leg_T = self._leg_transpose(kinematics.foot_jacobians())  # (4, 3 joints, 3 rows)
         feet = kinematics.foot_positions()
-        body = kinematics.body_state()
         X_WB = kinematics.trunk_pose()
-        legs = np.arange(len(LEGS))[:, None]
-        J_leg = jacobians[legs, :, self._velocity_indices].transpose(0, 2, 1)  # (4, 3 rows, 3 joints)
-        v_rel = np.einsum("lij,lj->li", J_leg, kinematics.velocities()[self._velocity_indices])  # foot − trunk, W
+        R_WB = X_WB.rotation().matrix()
+        yaw = np.arctan2(R_WB[1, 0], R_WB[0, 0])
+        v_rel = (kinematics.velocities()[self._velocity_indices][:, None, :] @ J_leg_T)[:, 0]  # foot − trunk, W
         # The trunk is expected to move with the command (velocity and yaw rate); a point fixed in
         # the world then moves relative to the trunk with −(v_cmd + w_cmd × r).
-        v_cmd_W = rotation_z(body[2]) @ np.array([command[0], command[1], 0.0])
+        c, s_ = np.cos(yaw), np.sin(yaw)
         r_W = feet - X_WB.translation()
-        v_rel_fixed = -v_cmd_W - command[2] * np.column_stack([-r_W[:, 1], r_W[:, 0], np.zeros(len(LEGS))])
-        if cfg.stance_kd > 0:
-            # Damps the deviation from the commanded motion, not the motion itself.
-            damping = -cfg.stance_kd * (v_rel - v_rel_fixed)
-            torques += np.where(contact[:, None], np.einsum("lij,li->lj", J_leg, damping), 0.0)
+        v_rel_fixed = np.empty((len(LEGS), 3))
+        v_rel_fixed[:, 0] = -(c * command[0] - s_ * command[1]) + command[2] * r_W[:, 1]
+        v_rel_fixed[:, 1] = -(s_ * command[0] + c * command[1]) - command[2] * r_W[:, 0]
+        v_rel_fixed[:, 2] = 0.0
+        # The Cartesian force each leg applies at its foot (the ground then pushes back with its
+        # negative): stance −f plus the damping of the deviation from the commanded motion.
+        foot_force = -forces - cfg.stance_kd * (v_rel - v_rel_fixed)
+        liftoff_state = context.get_discrete_state(self._liftoff_index).get_value()
+        liftoff = np.array(liftoff_state).reshape(len(LEGS), 3)
         if np.any(swinging):
+            was_swinging = np.asarray(context.get_discrete_state(self._swinging_index).get_value()) > 0.5
             starting = swinging & ~was_swinging
             liftoff[starting] = feet[starting]
-            R_WB = X_WB.rotation().matrix()
-            footholds = raibert_footholds(body[3:6], body[2], body[9:12], command,
-                                          (1.0 - phase) * self._swing_duration, self._stance_duration,
-                                          cfg.raibert_gain, self._anchors, FOOT_RADIUS)
+            phase = np.asarray(self._swing_port.Eval(context))
+            p_com, v_com = kinematics.com_position_velocity()
+            footholds = raibert_footholds(p_com, yaw, v_com, command, (1.0 - phase) * self._swing_duration,
+                                          self._stance_duration, cfg.raibert_gain, self._anchors, FOOT_RADIUS)
             p_des, v_des = swing_reference(liftoff, footholds, phase, self._swing_duration, cfg.swing_height)
             error_B = (p_des - feet) @ R_WB
             error_rate_B = (v_des + v_rel_fixed - v_rel) @ R_WB
-            force_W = (self._kp * error_B + self._kd * error_rate_B) @ R_WB.T
-            swing_torques = np.einsum("lij,li->lj", J_leg, force_W)
-            torques = np.where(swinging[:, None], swing_torques, torques)
+            swing_force = (self._kp * error_B + self._kd * error_rate_B) @ R_WB.T
+            foot_force[swinging] = swing_force[swinging]
+        torques = (J_leg_T @ foot_force[:, :, None])[:, :, 0]
         if cfg.gravity_compensation:
             torques -= kinematics.gravity_generalized_forces()[self._velocity_indices]
         torques = np.clip(torques, -self._effort_limits, self._effort_limits)

@@ -94,6 +94,10 @@ class PeriodicForceSource(LeafSystem):
         return wrench
 
     def _calc_spatial_forces(self, context, output):
+        # Evaluated at every plant step: with no terms the list stays empty.
+        if not self._terms:
+            output.set_value([])
+            return
         wrench = self.wrench_at(context.get_time())[0]
         force = ExternallyAppliedSpatialForce()
         force.body_index = self._body_index

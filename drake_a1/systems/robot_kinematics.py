@@ -56,6 +56,11 @@ class RobotKinematics:
         v_com = self.plant.CalcCenterOfMassTranslationalVelocityInWorld(self.context, self._model_instances)
         return np.concatenate([trunk[:3], p_com, trunk[6:9], v_com])
 
+    def com_position_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        """Whole-robot CoM position and velocity in W."""
+        return (self.plant.CalcCenterOfMassPositionInWorld(self.context, self._model_instances),
+                self.plant.CalcCenterOfMassTranslationalVelocityInWorld(self.context, self._model_instances))
+
     def foot_positions(self) -> np.ndarray:
         """(4, 3) world positions of the foot sphere centres, in LEGS order."""
         return np.array([frame.CalcPoseInWorld(self.context).translation() for frame in self.indices.foot_frames])

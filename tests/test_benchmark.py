@@ -1,0 +1,28 @@
+"""The benchmark's two MPC paths solve the same QP on the same recorded ticks."""
+
+import numpy as np
+
+from diagrams.benchmark import recorded_mpc_inputs, time_mathematical_program, time_project_mpc
+from diagrams.experiments import PAPER_TABLE1, protocol_scenario
+from diagrams.quadruped import build_quadruped_diagram
+from diagrams.simulation import run_scenario
+from drake_a1.model import nominal_foot_positions_in_trunk, whole_body_parameters
+from drake_a1.systems.convex_mpc import ConvexMpc
+
+
+def test_project_and_mathematical_program_agree_on_recorded_ticks():
+    scenario = protocol_scenario(PAPER_TABLE1[4], "oracle")
+    scenario.duration = 1.5
+    result = run_scenario(scenario, progress_interval=0)
+    _, handles = build_quadruped_diagram(scenario)
+    body = whole_body_parameters(handles.plant, handles.model_instance)
+    anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
+    inputs = recorded_mpc_inputs(result, scenario.mpc.horizon)
+    assert len(inputs) == 58  # ticks 0, 0.026, ... < 1.5 s
+
+    def mpc():
+        return ConvexMpc(scenario.mpc, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
+
+    _, project = time_project_mpc(mpc(), inputs)
+    _, program = time_mathematical_program(mpc(), scenario.mpc, inputs)
+    np.testing.assert_allclose(project, program, atol=1e-3)
