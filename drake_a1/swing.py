@@ -69,15 +69,16 @@ def swing_reference(p0: np.ndarray, pf: np.ndarray, phase: np.ndarray, duration:
     `apex_height` in the first half of the swing and comes down to `pf` in the second, each half a
     cubic Bézier, so it leaves and lands with zero velocity.
     """
-    s = np.clip(np.asarray(phase, dtype=float), 0.0, 1.0)[:, None]
-    blend, rate = 3 * s**2 - 2 * s**3, 6 * s * (1 - s) / duration
-    position = p0 + (pf - p0) * blend
-    velocity = (pf - p0) * rate
-    apex = p0[:, 2:3] + apex_height
+    s = np.clip(phase, 0.0, 1.0)
     first = s < 0.5
-    s2 = np.where(first, 2 * s, 2 * s - 1)
-    blend2, rate2 = 3 * s2**2 - 2 * s2**3, 12 * s2 * (1 - s2) / duration
-    z_from, z_to = np.where(first, p0[:, 2:3], apex), np.where(first, apex, pf[:, 2:3])
-    position[:, 2:3] = z_from + (z_to - z_from) * blend2
-    velocity[:, 2:3] = (z_to - z_from) * rate2
-    return position, velocity
+    s2 = np.where(first, 2.0 * s, 2.0 * s - 1.0)
+    # Blends (3s² − 2s³) and their time derivatives for the whole swing (xy) and each half (z).
+    blend = np.stack([s * s * (3.0 - 2.0 * s), s2 * s2 * (3.0 - 2.0 * s2)], axis=1)  # (n, 2)
+    rate = np.stack([6.0 * s * (1.0 - s), 12.0 * s2 * (1.0 - s2)], axis=1) / duration
+    apex = p0[:, 2] + apex_height
+    start = p0.copy()
+    delta = pf - p0
+    start[:, 2] = np.where(first, p0[:, 2], apex)
+    delta[:, 2] = np.where(first, apex, pf[:, 2]) - start[:, 2]
+    column = [0, 0, 1]  # x, y use the whole-swing blend; z the half-swing one
+    return start + delta * blend[:, column], delta * rate[:, column]

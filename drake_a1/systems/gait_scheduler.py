@@ -64,6 +64,7 @@ class GaitScheduler(LeafSystem):
             raise ValueError(f"gait.duty = {config.duty} leaves no stance or no swing tick in "
                              f"{self._period_ticks} ticks")
         self._offset_ticks = np.array([round(o * self._period_ticks) for o in config.phase_offsets])
+        self._offset_ticks_list = [int(o) for o in self._offset_ticks]
         self._start_tick = round(config.start_time / mpc_period)
         n = len(LEGS)
         time_only = {self.time_ticket()}
@@ -112,7 +113,14 @@ class GaitScheduler(LeafSystem):
 
     def _calc_contact(self, context, output: BasicVector):
         n, _ = self.tick(context.get_time())
-        output.SetFromVector(self.contact_at([n])[0].astype(float))
+        output.SetFromVector(self._contact_now(n))
+
+    def _contact_now(self, n: int) -> np.ndarray:
+        """Stance flags (4,) as floats at tick n; integer arithmetic only (evaluated at 500 Hz)."""
+        if self._config.kind == "stand" or n < self._start_tick:
+            return np.ones(len(LEGS))
+        return np.array([float((n - self._start_tick - offset) % self._period_ticks < self._stance_ticks)
+                         for offset in self._offset_ticks_list])
 
     def _calc_contact_horizon(self, context, output: BasicVector):
         n, _ = self.tick(context.get_time())
@@ -121,7 +129,11 @@ class GaitScheduler(LeafSystem):
 
     def _calc_swing_phase(self, context, output: BasicVector):
         n, fraction = self.tick(context.get_time())
-        phase = self.phase_ticks([n])[0]
-        swing_ticks = self._period_ticks - self._stance_ticks
-        swing = (phase - self._stance_ticks + fraction) / swing_ticks
-        output.SetFromVector(np.where(phase >= self._stance_ticks, swing, 0.0))
+        swing = np.zeros(len(LEGS))
+        if self._config.kind != "stand" and n >= self._start_tick:
+            swing_ticks = self._period_ticks - self._stance_ticks
+            for leg, offset in enumerate(self._offset_ticks_list):
+                phase = (n - self._start_tick - offset) % self._period_ticks
+                if phase >= self._stance_ticks:
+                    swing[leg] = (phase - self._stance_ticks + fraction) / swing_ticks
+        output.SetFromVector(swing)

@@ -137,7 +137,7 @@ class LegController(LeafSystem):
         foot_force = -forces - cfg.stance_kd * (v_rel - v_rel_fixed)
         liftoff_state = context.get_discrete_state(self._liftoff_index).get_value()
         liftoff = np.array(liftoff_state).reshape(len(LEGS), 3)
-        if np.any(swinging):
+        if swinging.any():
             was_swinging = np.asarray(context.get_discrete_state(self._swinging_index).get_value()) > 0.5
             starting = swinging & ~was_swinging
             liftoff[starting] = feet[starting]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
@@ -98,7 +100,12 @@ class PeriodicForceSource(LeafSystem):
         if not self._terms:
             output.set_value([])
             return
-        wrench = self.wrench_at(context.get_time())[0]
+        # Scalar arithmetic: this runs at every plant step (1 kHz).
+        t = context.get_time()
+        wrench = np.zeros(WRENCH_SIZE)
+        for term, (axis, start) in zip(self._terms, self._axes):
+            value = term.offset + term.amplitude * math.sin(2 * math.pi * term.frequency * t + term.phase)
+            wrench[start:start + 3] += value * axis
         force = ExternallyAppliedSpatialForce()
         force.body_index = self._body_index
         force.p_BoBq_B = self._point
