@@ -18,14 +18,13 @@ from threadpoolctl import threadpool_limits
 
 from drake_a1.config import MpcConfig, Scenario
 from drake_a1.force_qp import friction_pyramid, ForceQpSettings
-from drake_a1.model import (A1Indices, add_a1, add_ground, nominal_foot_positions_in_trunk, nominal_positions,
-                            whole_body_parameters)
+from drake_a1.model import A1Indices, nominal_foot_positions_in_trunk, nominal_positions, whole_body_parameters
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
 from drake_a1.systems.robot_kinematics import RobotKinematics
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
-from diagrams.quadruped import build_quadruped_diagram
+from diagrams.quadruped import add_a1_plant, build_quadruped_diagram
 from diagrams.simulation import RunResult, run_scenario
 
 _log = logging.getLogger(__name__)
@@ -128,12 +127,7 @@ def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[Mp
 def plant_alone_realtime_factor(scenario: Scenario, duration: float = 5.0) -> float:
     """Simulated s per wall s of the same plant with its torques held at the standing values."""
     builder = DiagramBuilder()
-    from pydrake.multibody.plant import AddMultibodyPlant
-
-    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    model_instance = add_a1(plant, scene_graph)
-    add_ground(plant, scenario.ground_friction)
-    plant.Finalize()
+    plant, _, model_instance = add_a1_plant(builder, scenario)
     q = nominal_positions(plant, model_instance)
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, q)

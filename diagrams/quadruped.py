@@ -48,6 +48,15 @@ class QuadrupedHandles:
     visualizer: MeshcatVisualizer | None
 
 
+def add_a1_plant(builder: DiagramBuilder, scenario: Scenario) -> tuple[MultibodyPlant, SceneGraph, ModelInstanceIndex]:
+    """Adds the scenario's finalized plant (the A1 on flat ground) and scene graph to `builder`."""
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    model_instance = add_a1(plant, scene_graph)
+    add_ground(plant, scenario.ground_friction)
+    plant.Finalize()
+    return plant, scene_graph, model_instance
+
+
 def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[Diagram, QuadrupedHandles]:
     """Builds the closed-loop diagram of `scenario`; with `meshcat`, adds a visualizer.
 
@@ -57,10 +66,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     if scenario.controller not in CONTROLLERS:
         raise ValueError(f"controller = {scenario.controller!r} is not one of {CONTROLLERS}")
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    model_instance = add_a1(plant, scene_graph)
-    add_ground(plant, scenario.ground_friction)
-    plant.Finalize()
+    plant, scene_graph, model_instance = add_a1_plant(builder, scenario)
 
     body = whole_body_parameters(plant, model_instance)
     anchors = nominal_foot_positions_in_trunk(plant, model_instance)

@@ -11,7 +11,7 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_a1.config import LegControlConfig
 from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices
-from drake_a1.swing import raibert_footholds, rotation_z, swing_reference
+from drake_a1.swing import raibert_footholds, swing_reference
 from drake_a1.systems.robot_kinematics import declare_kinematics_cache
 
 
