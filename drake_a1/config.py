@@ -6,7 +6,6 @@ rejects unknown keys; `load_scenario` also applies a text override such as
 """
 
 
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,7 +13,6 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_a1.model import LEGS
 
 
 @dataclass
@@ -217,11 +215,3 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
 def protocol_segments(speeds=(0.0, 0.3, 0.7), duration: float = 10.0) -> "list[CommandSegment]":
     """The experiment protocol's command: one forward-velocity segment per speed."""
     return [CommandSegment(duration=duration, vx=speed) for speed in speeds]
-
-
-def replace(config, **changes):
-    """`dataclasses.replace`, re-exported so callers need not import dataclasses."""
-    return dataclasses.replace(config, **changes)
-
-
-assert len(GaitConfig().phase_offsets) == len(LEGS)

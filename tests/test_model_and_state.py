@@ -5,7 +5,7 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_a1.model import (FOOT_RADIUS, LEG_JOINTS, LEGS, A1Indices, add_a1, add_ground, nominal_positions)
+from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices, add_a1, add_ground, nominal_positions
 from drake_a1.systems.body_state import BodyState
 
 
@@ -84,6 +84,5 @@ def test_body_state_reads_attitude_com_and_feet(a1):
     # FR's foot at the nominal angles sits below its hip: (0.1805, -0.047 - 0.0838, -(trunk height)).
     p_B = X_WB.inverse().multiply(feet[0])
     np.testing.assert_allclose(p_B[:2], [0.1805, -0.1308], atol=1e-9)
-    assert len(LEG_JOINTS) == 3
 
 

@@ -48,7 +48,7 @@ class ConvexMpc(LeafSystem):
     - ``force_plan`` (N × 12): the whole planned force sequence.
 
     Every ``period`` s a periodic discrete update builds the condensed QP from the measured state
-    and solves it on a persistent OSQP workspace; the solution is held in state, so the outputs have
+    and solves it (`mpc.solver`: DAQP, or a persistent OSQP workspace); the solution is held in state, so the outputs have
     no direct feedthrough. The desired x, y and yaw are integrated from the command (and kept within
     ``max_position_error`` / ``max_yaw_error`` of the robot) so that drift is pulled back.
     """

@@ -14,7 +14,7 @@ from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from drake_a1.model import LEGS, A1Indices
+from drake_a1.model import A1Indices
 
 
 class RobotKinematics:
@@ -94,5 +94,3 @@ def declare_kinematics_cache(system: LeafSystem, plant: MultibodyPlant, model_in
         description="robot kinematics", value_producer=ValueProducer(allocate=allocate, calc=calc),
         prerequisites_of_calc={state_port.ticket()})
 
-
-assert len(LEGS) == 4

@@ -1,0 +1,54 @@
+import numpy as np
+import pytest
+
+from pydrake.multibody.tree import BodyIndex
+
+from drake_a1.config import DisturbanceConfig, ForceTerm
+from drake_a1.systems.periodic_force_source import PeriodicForceSource
+
+DT, H = 0.026, 16
+
+
+def source(*terms, point=(0.0, 0.0, 0.0)):
+    return PeriodicForceSource(DisturbanceConfig(terms=list(terms), point=list(point)), BodyIndex(1), H, DT)
+
+
+def test_ports():
+    system = source()
+    assert [system.get_output_port(i).get_name() for i in range(3)] == ["spatial_forces", "wrench", "wrench_horizon"]
+
+
+def test_force_and_torque_terms_sum_along_their_directions():
+    system = source(ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.33, phase=0.7, direction=[2.0, 0.0, 0.0]),
+                    ForceTerm(offset=3.0, direction=[0.0, 1.0, 1.0]),
+                    ForceTerm(kind="torque", amplitude=2.0, frequency=1.0, direction=[0.0, 0.0, -1.0]),
+                    point=(0.1, 0.0, 0.05))
+    context = system.CreateDefaultContext()
+    t = 1.7
+    context.SetTime(t)
+    fx = -10.0 + 15.0 * np.sin(2 * np.pi * 0.33 * t + 0.7)
+    tz = -2.0 * np.sin(2 * np.pi * t)
+    expected = [fx, 3 / np.sqrt(2), 3 / np.sqrt(2), 0.0, 0.0, tz]
+    np.testing.assert_allclose(system.get_wrench_output_port().Eval(context), expected, atol=1e-12)
+    (force,) = system.get_spatial_forces_output_port().Eval(context)
+    assert int(force.body_index) == 1
+    np.testing.assert_allclose(force.p_BoBq_B, [0.1, 0.0, 0.05])
+    np.testing.assert_allclose(force.F_Bq_W.translational(), expected[:3], atol=1e-12)
+    np.testing.assert_allclose(force.F_Bq_W.rotational(), expected[3:], atol=1e-12)
+    horizon = system.get_wrench_horizon_output_port().Eval(context).reshape(H, 6)
+    np.testing.assert_allclose(horizon, system.wrench_at(t + (np.arange(H) + 0.5) * DT), atol=1e-12)
+
+
+def test_no_terms_gives_no_force():
+    system = source()
+    context = system.CreateDefaultContext()
+    assert system.get_spatial_forces_output_port().Eval(context) == []
+    np.testing.assert_array_equal(system.get_wrench_horizon_output_port().Eval(context), 0.0)
+
+
+@pytest.mark.parametrize("term, field", [
+    (ForceTerm(direction=[0.0, 0.0, 0.0]), "direction"), (ForceTerm(kind="moment"), "kind"),
+    (ForceTerm(frequency=-1.0), "frequency"), (ForceTerm(amplitude=float("nan")), "amplitude")])
+def test_bad_terms_are_rejected(term, field):
+    with pytest.raises(ValueError, match=rf"disturbance.terms\[0\].{field}"):
+        source(term)
