@@ -38,7 +38,7 @@ def run_from_args(args: argparse.Namespace) -> int:
 
     try:
         scenario = load_scenario(args.scenario, args.scenario_text)
-    except (RuntimeError, ValueError, OSError) as error:
+    except (ValueError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     meshcat = None
@@ -96,7 +96,7 @@ def table1_from_args(args: argparse.Namespace) -> int:
     if args.scenario_text:
         try:
             base = load_scenario(scenario_text=args.scenario_text)
-        except (RuntimeError, ValueError) as error:
+        except ValueError as error:
             print(f"error: {error}", file=sys.stderr)
             return 2
         from drake_a1.config import protocol_segments

@@ -11,14 +11,15 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink, LogVectorOutput
 
-from drake_a1.config import CONTROLLERS, Scenario
+from drake_a1.config import Scenario
+from drake_a1.validation import validate_scenario
 from drake_a1.model import (TRUNK_BODY, add_a1, add_ground, nominal_foot_positions_in_trunk, nominal_positions,
                             whole_body_parameters)
 from drake_a1.systems.body_state import BodyState
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.disturbance_regressor import DisturbanceRegressor
 from drake_a1.systems.force_arrow import ForceArrow
-from drake_a1.systems.gait_scheduler import GaitScheduler, whole_ticks
+from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.systems.leg_controller import LegController
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
 from drake_a1.systems.velocity_command import VelocityCommand
@@ -62,9 +63,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
 
     Returns the Diagram and the handles of its parts. Raises ValueError for an invalid scenario.
     """
-    whole_ticks(scenario.mpc.period, scenario.leg_control.period, "mpc.period")
-    if scenario.controller not in CONTROLLERS:
-        raise ValueError(f"controller = {scenario.controller!r} is not one of {CONTROLLERS}")
+    validate_scenario(scenario)
     builder = DiagramBuilder()
     plant, scene_graph, model_instance = add_a1_plant(builder, scenario)
 

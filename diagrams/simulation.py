@@ -13,8 +13,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from threadpoolctl import threadpool_limits
 
 from drake_a1.config import Scenario
-from drake_a1.metrics import FALL_HEIGHT, RunSummary, summarize
-from drake_a1.model import TRUNK_BODY
+from drake_a1.metrics import RunSummary, fall_time, summarize
 from drake_a1.systems.robot_kinematics import RobotKinematics
 from diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
@@ -64,7 +63,8 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     Args:
         html: write a self-contained Meshcat recording of the run to this file.
         meshcat: show the run live in this Meshcat (one is created for `html` if not given).
-        stop_on_fall: stop once the trunk is below the fall height.
+        stop_on_fall: stop (within a simulated second) once the robot has fallen; the result then
+            says when (`summary.fell_at`) and its tracking figures are marked invalid.
         progress_interval: log progress every this many simulated seconds (logging.INFO).
     """
     if html is not None and meshcat is None:
@@ -82,7 +82,6 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         handles.visualizer.StartRecording(False)
     simulator.Initialize()
 
-    trunk_z = handles.plant.GetBodyByName(TRUNK_BODY, handles.model_instance).floating_positions_start() + 6
     wall_start = time.perf_counter()
     t, chunk = 0.0, min(1.0, scenario.duration)
     while t < scenario.duration - 1e-9:
@@ -93,7 +92,7 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
             simulator.AdvanceTo(t)
         if progress_interval and (round(t / chunk) % max(1, round(progress_interval / chunk)) == 0):
             _log.info("t = %.1f / %.1f s (%.1f s wall)", t, scenario.duration, time.perf_counter() - wall_start)
-        if stop_on_fall and handles.state_logger.FindLog(context).data()[trunk_z, -1] < FALL_HEIGHT:
+        if stop_on_fall and _fallen(handles, context):
             _log.warning("the robot fell before t = %.2f s; stopping", t)
             break
     wall_time = time.perf_counter() - wall_start
@@ -104,6 +103,17 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         Path(html).write_text(meshcat.StaticHtml())
         _log.info("wrote %s", html)
     return _collect(scenario, handles, context, wall_time)
+
+
+def _fallen(handles: QuadrupedHandles, context) -> bool:
+    """Whether the last logged samples show a fall (height, trunk contact or tilt)."""
+    states = handles.state_logger.FindLog(context).data()[:, -50:]
+    kinematics = RobotKinematics(handles.plant, handles.model_instance)
+    trunk = np.empty((12, states.shape[1]))
+    for k, state in enumerate(states.T):
+        kinematics.set_state(state)
+        trunk[:, k] = kinematics.trunk_state()
+    return fall_time(np.arange(states.shape[1], dtype=float), trunk) is not None
 
 
 def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: float) -> RunResult:

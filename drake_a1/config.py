@@ -202,13 +202,21 @@ class Scenario:
 def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | None" = None) -> Scenario:
     """Loads a Scenario from a YAML file and/or a YAML text override (applied last).
 
-    Unknown keys raise an error naming them.
+    Unknown keys raise a ValueError naming them, values of the wrong type one naming the value
+    (pydrake's parser does not say which key held it); the values themselves
+    are checked by `drake_a1.validation.validate_scenario` when a diagram is built.
     """
     scenario = Scenario()
-    if filename is not None:
-        scenario = yaml_load_typed(schema=Scenario, filename=str(filename), defaults=scenario)
-    if scenario_text:
-        scenario = yaml_load_typed(schema=Scenario, data=scenario_text, defaults=scenario)
+    try:
+        if filename is not None:
+            scenario = yaml_load_typed(schema=Scenario, filename=str(filename), defaults=scenario)
+        if scenario_text:
+            scenario = yaml_load_typed(schema=Scenario, data=scenario_text, defaults=scenario)
+    except (RuntimeError, ValueError, TypeError) as error:  # unknown keys (named), wrong types
+        where = f"{filename}" if filename is not None else "scenario text"
+        if scenario_text and filename is not None:
+            where += " + scenario text"
+        raise ValueError(f"{where}: {error}") from error
     return scenario
 
 

@@ -9,8 +9,9 @@ from pydrake.math import RollPitchYaw
 
 from drake_a1.model import TRUNK_HALF_EXTENTS
 
-# A trunk below this height (m) counts as a fall.
+# A trunk below this height (m), touching the ground, or tilted past FALL_TILT counts as a fall.
 FALL_HEIGHT = 0.15
+FALL_TILT = np.radians(60.0)
 # Metrics start after this time, s (the protocol's [1, T] window).
 METRIC_START = 1.0
 
@@ -38,8 +39,10 @@ def lowest_trunk_corner(trunk_state: np.ndarray) -> np.ndarray:
 
 
 def fall_time(times: np.ndarray, trunk_state: np.ndarray) -> float | None:
-    """First time the trunk is below FALL_HEIGHT or touches the ground, or None."""
-    fallen = (trunk_state[5] < FALL_HEIGHT) | (lowest_trunk_corner(trunk_state) < 0.0)
+    """First time the trunk is below FALL_HEIGHT, touches the ground, or has |roll| or |pitch| past
+    FALL_TILT; None if it never does."""
+    tilted = (np.abs(trunk_state[0]) > FALL_TILT) | (np.abs(trunk_state[1]) > FALL_TILT)
+    fallen = (trunk_state[5] < FALL_HEIGHT) | (lowest_trunk_corner(trunk_state) < 0.0) | tilted
     if not np.any(fallen):
         return None
     return float(times[np.argmax(fallen)])
@@ -66,6 +69,11 @@ class RunSummary:
     regressor_update_ms_median: float = float("nan")
 
     @property
+    def mse_valid(self) -> bool:
+        """Tracking figures mean something only for a run that did not fall."""
+        return not self.fell
+
+    @property
     def realtime_factor(self) -> float:
         """Simulated seconds per wall second."""
         return self.duration / self.wall_time if self.wall_time > 0 else float("nan")
@@ -73,8 +81,9 @@ class RunSummary:
     def format(self) -> str:
         fell = f"fell at t = {self.fell_at:.2f} s" if self.fell else "no fall"
         segments = ", ".join(f"{m:.3f}" for m in self.segment_mse_vx_x1000)
+        invalid = "" if self.mse_valid else "  [INVALID: the robot fell]"
         return (f"1000 x MSE vx [{METRIC_START:g}, {self.duration:g}] s: {self.mse_vx_x1000:.3f}  "
-                f"(per segment: {segments})\n"
+                f"(per segment: {segments}){invalid}\n"
                 f"1000 x MSE vy: {self.mse_vy_x1000:.3f}   1000 x MSE yaw rate: {self.mse_yaw_rate_x1000:.3f}\n"
                 f"mean CoM height: {self.mean_com_height:.4f} m   CoM drift in x-y: {self.horizontal_drift:.4f} m\n"
                 f"max |roll| {self.max_abs_roll_deg:.2f} deg   max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"

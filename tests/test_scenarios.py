@@ -38,7 +38,7 @@ def test_defaults_work():
 
 
 def test_unknown_keys_are_rejected():
-    with pytest.raises(RuntimeError, match="bogus"):
+    with pytest.raises(ValueError, match="bogus"):
         load_scenario(scenario_text="{mpc: {bogus: 1}}")
 
 

@@ -1,0 +1,101 @@
+"""Every invalid Scenario field is a ValueError naming the field, before anything is simulated;
+the CLI prints that one line and exits 2."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from drake_a1.config import Scenario, load_scenario
+from drake_a1.validation import validate_scenario
+from diagrams import build_quadruped_diagram
+
+CASES = [
+    ("{duration: 0}", "duration"),
+    ("{gait: {period: -0.468}}", "gait.period"),
+    ("{gait: {period: .nan}}", "gait.period"),
+    ("{gait: {period: 0.5}}", "gait.period"),  # not whole MPC periods
+    ("{gait: {duty: 1.0}}", "gait.duty"),
+    ("{gait: {duty: 0}}", "gait.duty"),
+    ("{gait: {kind: gallop}}", "gait.kind"),
+    ("{mpc: {horizon: 0}}", "mpc.horizon"),
+    ("{mpc: {period: 0.025}}", "mpc.period"),  # not a whole number of 2 ms leg ticks
+    ("{mpc: {period: .nan}}", "mpc.period"),
+    ("{mpc: {force_weight: -1e-5}}", "mpc.force_weight"),
+    ("{mpc: {state_weights: [1, 1, 1]}}", "mpc.state_weights"),
+    ("{mpc: {solver: quadprog}}", "mpc.solver"),
+    ("{leg_control: {period: 0}}", "leg_control.period"),
+    ("{leg_control: {swing_kp: [900, -1, 900]}}", "leg_control.swing_kp"),
+    ("{leg_control: {stance_kd: .nan}}", "leg_control.stance_kd"),
+    ("{regressor: {window: 0}}", "regressor.window"),
+    ("{regressor: {window: .nan}}", "regressor.window"),
+    ("{regressor: {max_frequency: 0.05}}", "regressor.max_frequency"),
+    ("{controller: adaptive}", "controller"),
+    ("{disturbance: {terms: [{frequency: -0.33}]}}", r"disturbance.terms\[0\].frequency"),
+    ("{disturbance: {terms: [{frequency: .nan}]}}", r"disturbance.terms\[0\].frequency"),
+    ("{disturbance: {terms: [{direction: [0, 0, 0]}]}}", r"disturbance.terms\[0\].direction"),
+    ("{disturbance: {terms: [{kind: moment}]}}", r"disturbance.terms\[0\].kind"),
+    ("{command: {segments: []}}", "command.segments"),
+    ("{command: {max_acceleration: 0}}", "command.max_acceleration"),
+]
+
+
+def test_defaults_are_valid():
+    validate_scenario(Scenario())
+
+
+@pytest.mark.parametrize("text, field", CASES, ids=[c[1] for c in CASES])
+def test_invalid_field_is_named(text, field):
+    scenario = load_scenario(scenario_text=text)
+    with pytest.raises(ValueError, match=rf"^{field}(\[\d+\])? = .+: "):
+        validate_scenario(scenario)
+    with pytest.raises(ValueError, match=field):
+        build_quadruped_diagram(scenario)
+
+
+@pytest.mark.parametrize("text, key", [("{mpc: {bogus: 1}}", "bogus"), ("{typo_key: 3}", "typo_key"),
+                                       ("{mpc: {horizon: ten}}", "'ten'")])
+def test_unknown_keys_and_bad_types_are_value_errors_naming_them(text, key):
+    # An unknown key is named; for a value of the wrong type pydrake's parser names the value only.
+    with pytest.raises(ValueError, match=key):
+        load_scenario(scenario_text=text)
+
+
+def test_cli_prints_one_line_and_exits_2(tmp_path):
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text("gait: {duty: 1.5}\n")
+    result = subprocess.run([sys.executable, "-m", "diagrams.cli", "run", str(scenario), "--quiet"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    errors = [line for line in result.stderr.splitlines() if line.strip()]
+    assert errors == ["error: gait.duty = 1.5: must be in (0, 1)"]
+    assert "Traceback" not in result.stderr + result.stdout
+    unknown = tmp_path / "unknown.yaml"
+    unknown.write_text("mpc: {horizn: 10}\n")
+    result = subprocess.run([sys.executable, "-m", "diagrams.cli", "run", str(unknown), "--quiet"],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "horizn" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_a_fall_stops_the_run_early_and_invalidates_its_figures():
+    from diagrams.simulation import run_scenario
+    from drake_a1.config import ForceTerm
+
+    scenario = Scenario(duration=6.0)
+    scenario.disturbance.terms = [ForceTerm(offset=400.0, direction=[0.0, 1.0, 0.0])]  # shoved sideways
+    result = run_scenario(scenario)
+    assert result.summary.fell and 0.0 < result.summary.fell_at < 3.0
+    assert result.summary.duration < 4.0  # stopped within a second of the fall
+    assert not result.summary.mse_valid and "INVALID" in result.summary.format()
+
+
+def test_the_same_scenario_twice_gives_identical_logs():
+    from diagrams.experiments import PAPER_TABLE1, protocol_scenario
+    from diagrams.simulation import run_scenario
+
+    scenario = protocol_scenario(PAPER_TABLE1[5], "periodic")
+    scenario.duration = 3.0
+    first, second = run_scenario(scenario, progress_interval=0), run_scenario(scenario, progress_interval=0)
+    for name in ("plant_states", "forces", "parameters", "residual"):
+        np.testing.assert_array_equal(getattr(first, name), getattr(second, name), err_msg=name)
