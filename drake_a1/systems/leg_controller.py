@@ -101,10 +101,6 @@ class LegController(LeafSystem):
         """Wall time of every 500 Hz update so far, s. A diagnostic, not state."""
         return np.array(self._update_times)
 
-    def stance_torques(self, jacobians: np.ndarray, forces: np.ndarray) -> np.ndarray:
-        """(4, 3) joint torques −J_legᵀ f for each leg, given (4, 3, nv) Jacobians and (4, 3) forces."""
-        return -(self._leg_transpose(jacobians) @ forces[:, :, None])[:, :, 0]
-
     def _leg_transpose(self, jacobians: np.ndarray) -> np.ndarray:
         """(4, 3 joints, 3 rows) J_legᵀ: each leg's foot Jacobian restricted to its own joints."""
         return jacobians[self._leg_rows, :, self._velocity_indices]
