@@ -135,6 +135,7 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     disturbance = handles.force_source.wrench_at(times).T
     summary = summarize(times, command, trunk, body, segment_bounds(scenario), wall_time,
                         handles.mpc.solve_times(), handles.regressor.update_times())
+    summary.mpc_failures = handles.mpc.failure_count(handles.mpc.GetMyContextFromRoot(context))
     return RunResult(scenario=scenario, times=times, command=command, trunk_state=trunk, body_state=body,
                      forces=log(handles.forces_logger).data(), contact=contact, disturbance=disturbance,
                      regressor_times=log(handles.parameters_logger).sample_times(),

@@ -67,6 +67,7 @@ class RunSummary:
     mpc_solve_ms_median: float = float("nan")
     mpc_solve_ms_p99: float = float("nan")
     regressor_update_ms_median: float = float("nan")
+    mpc_failures: int = 0  # MPC solves that failed (the previous plan, shifted, was used)
 
     @property
     def mse_valid(self) -> bool:
@@ -88,7 +89,8 @@ class RunSummary:
                 f"mean CoM height: {self.mean_com_height:.4f} m   CoM drift in x-y: {self.horizontal_drift:.4f} m\n"
                 f"max |roll| {self.max_abs_roll_deg:.2f} deg   max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"
                 f"MPC update: median {self.mpc_solve_ms_median:.2f} ms, p99 {self.mpc_solve_ms_p99:.2f} ms   "
-                f"regressor update: median {self.regressor_update_ms_median:.2f} ms\n"
+                f"regressor update: median {self.regressor_update_ms_median:.2f} ms   "
+                f"failed MPC solves: {self.mpc_failures}\n"
                 f"real-time factor {self.realtime_factor:.2f} ({self.duration:g} s in {self.wall_time:.1f} s)")
 
 

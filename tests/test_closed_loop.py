@@ -48,6 +48,7 @@ def test_protocol_trot_tracks_the_command(protocol):
     assert not summary.fell
     assert np.min(protocol.trunk_state[5]) > 0.15
     assert summary.mse_vx_x1000 <= 2.0
+    assert summary.mpc_failures == 0
     # It really went: about 0.3·10 + 0.7·10 m (less the ramps) along x.
     assert protocol.trunk_state[3, -1] == pytest.approx(9.9, abs=0.3)
 
