@@ -50,6 +50,17 @@ class DiscreteSrbModel:
     d: np.ndarray  # (N, 12): affine term from gravity and the known external wrench
 
 
+def _continuous_parts(yaws: np.ndarray, dt: float, inertia_B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per step: I_W^-1 (N, 3, 3), A_c (N, 12, 12) and ∫_0^dt exp(A_c s) ds = I dt + A_c dt²/2."""
+    Rz = _yaw_rotations(np.asarray(yaws, dtype=float))
+    inertia_W_inv = Rz @ np.linalg.inv(inertia_B) @ Rz.transpose(0, 2, 1)
+    Ac = np.zeros((len(Rz), STATE_SIZE, STATE_SIZE))
+    Ac[:, THETA, OMEGA] = Rz.transpose(0, 2, 1)
+    Ac[:, POSITION, VELOCITY] = np.eye(3)
+    integrator = np.eye(STATE_SIZE) * dt + Ac * (0.5 * dt * dt)
+    return inertia_W_inv, Ac, integrator
+
+
 def discretize(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.ndarray, dt: float, mass: float,
                inertia_B: np.ndarray) -> DiscreteSrbModel:
     """The discrete model for each step.
@@ -61,20 +72,15 @@ def discretize(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.ndarray, dt:
         dt: step, s. mass: kg. inertia_B: (3, 3) about the CoM in the body frame, kg·m².
     """
     n = len(yaws)
-    Rz = _yaw_rotations(np.asarray(yaws, dtype=float))
-    inertia_W_inv = Rz @ np.linalg.inv(inertia_B) @ Rz.transpose(0, 2, 1)  # (N, 3, 3)
-    Ac = np.zeros((n, STATE_SIZE, STATE_SIZE))
-    Ac[:, THETA, OMEGA] = Rz.transpose(0, 2, 1)
-    Ac[:, POSITION, VELOCITY] = np.eye(3)
+    inertia_W_inv, Ac, integrator = _continuous_parts(yaws, dt, inertia_B)
     Bc = np.zeros((n, STATE_SIZE, 12))
     Bc[:, OMEGA, :] = np.einsum("nij,nfjk->nifk", inertia_W_inv, skew(lever_arms)).reshape(n, 3, 12)
     Bc[:, VELOCITY, :] = np.tile(np.eye(3), (1, 4)) / mass
     dc = np.zeros((n, STATE_SIZE))
     dc[:, OMEGA] = np.einsum("nij,nj->ni", inertia_W_inv, wrench[:, 3:])
     dc[:, VELOCITY] = GRAVITY + wrench[:, :3] / mass
-    eye = np.eye(STATE_SIZE)
-    integrator = eye * dt + Ac * (0.5 * dt * dt)  # ∫_0^dt exp(A_c s) ds
-    return DiscreteSrbModel(A=eye + Ac * dt, B=integrator @ Bc, d=np.einsum("nij,nj->ni", integrator, dc))
+    return DiscreteSrbModel(A=np.eye(STATE_SIZE) + Ac * dt, B=integrator @ Bc,
+                            d=np.einsum("nij,nj->ni", integrator, dc))
 
 
 def wrench_input_matrix(yaw: float, dt: float, mass: float, inertia_B: np.ndarray) -> np.ndarray:
@@ -82,15 +88,11 @@ def wrench_input_matrix(yaw: float, dt: float, mass: float, inertia_B: np.ndarra
 
     The units the paper leaves out are here: the v rows are ``dt/m`` and the w rows ``dt I_W^-1``
     (with the exact ``dt²/2`` terms in the p and theta rows)."""
-    Rz = _yaw_rotations(np.array([yaw]))[0]
-    inertia_W_inv = Rz @ np.linalg.inv(inertia_B) @ Rz.T
+    inertia_W_inv, _, integrator = _continuous_parts(np.array([yaw]), dt, inertia_B)
     Bw = np.zeros((STATE_SIZE, 6))
-    Bw[OMEGA, 3:] = inertia_W_inv
+    Bw[OMEGA, 3:] = inertia_W_inv[0]
     Bw[VELOCITY, :3] = np.eye(3) / mass
-    Ac = np.zeros((STATE_SIZE, STATE_SIZE))
-    Ac[THETA, OMEGA] = Rz.T
-    Ac[POSITION, VELOCITY] = np.eye(3)
-    return (np.eye(STATE_SIZE) * dt + Ac * (0.5 * dt * dt)) @ Bw
+    return integrator[0] @ Bw
 
 
 @dataclass(frozen=True)
