@@ -1,8 +1,10 @@
-"""The `drake-a1` command line: run a scenario, reproduce Table 1, dump the diagram's Graphviz."""
+"""The `drake-a1` command line: run a scenario, reproduce Table 1, sweep random disturbances, dump
+the diagram's Graphviz."""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import sys
 import time
@@ -135,6 +137,60 @@ def bench_from_args(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of `drake-a1 sweep` and examples/sweep.py."""
+    from drake_a1.config import CONTROLLERS
+
+    parser.add_argument("-n", "--scenarios", type=int, default=20,
+                        help="random scenarios, each run with every controller (default: 20)")
+    parser.add_argument("--seed", type=int, default=0, help="the sweep's seed (default: 0)")
+    parser.add_argument("--duration", type=float, default=None, help="simulated time of each run, s (default: 15)")
+    parser.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=None,
+                        help="controllers each scenario is run with (default: baseline static periodic)")
+    parser.add_argument("--scenario", type=Path, default=None,
+                        help="base scenario YAML: everything but the disturbance terms, command, controller, "
+                             "duration and random_seed")
+    parser.add_argument("--scenario_text", default=None, help="YAML applied on top of the base scenario")
+    parser.add_argument("--output", type=Path, default=Path("sweep.csv"),
+                        help="a .csv or .parquet file, appended to as runs finish and resumed if it exists "
+                             "(default: ./sweep.csv)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="run on this Dask distributed scheduler, e.g. tcp://10.0.0.5:8786 (needs drake-a1[dask])")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar (none when not on a terminal)")
+    parser.add_argument("--summary-only", type=Path, default=None, metavar="FILE",
+                        help="only print the summary of this sweep file")
+
+
+def sweep_from_args(args: argparse.Namespace) -> int:
+    """Runs the sweep the arguments describe (or reads one back) and prints its summary."""
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    from diagrams.sweep import DEFAULT_DURATION, SWEEP_CONTROLLERS, dask_executor, run_sweep, summarize_sweep
+
+    try:
+        if args.summary_only is None:
+            base = None
+            if args.scenario is not None or args.scenario_text:
+                base = load_scenario(args.scenario, args.scenario_text)
+            cluster = dask_executor(args.scheduler) if args.scheduler else contextlib.nullcontext()
+            with cluster as executor:
+                run_sweep(args.scenarios, args.output, seed=args.seed,
+                          duration=DEFAULT_DURATION if args.duration is None else args.duration, base=base,
+                          controllers=args.controllers or SWEEP_CONTROLLERS, executor=executor,
+                          workers=args.workers, progress=False if args.no_progress else None)
+            print()
+        summary = summarize_sweep(args.summary_only or args.output)
+    except (ValueError, ImportError, OSError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the finished runs are in {args.output}; the same command resumes", file=sys.stderr)
+        return 130
+    print(summary.markdown())
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="drake-a1", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -147,6 +203,10 @@ def main(argv: list[str] | None = None) -> int:
     bench = commands.add_parser("bench", help="time the MPC, regressor, leg controller and closed loop")
     add_bench_arguments(bench)
     bench.set_defaults(handler=bench_from_args)
+    sweep = commands.add_parser("sweep", help="run seeded random disturbances with several controllers; "
+                                              "resumable, on local processes or a Dask cluster")
+    add_sweep_arguments(sweep)
+    sweep.set_defaults(handler=sweep_from_args)
     graph = commands.add_parser("graphviz", help="write the diagram of a scenario as a Graphviz dot file")
     graph.add_argument("output", type=Path)
     graph.add_argument("--scenario", type=Path, default=None)

@@ -22,6 +22,7 @@ from drake_a1.systems.force_arrow import ForceArrow
 from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.systems.leg_controller import LegController
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
+from drake_a1.systems.sensor_noise import SensorNoise
 from drake_a1.systems.velocity_command import VelocityCommand
 
 
@@ -47,6 +48,8 @@ class QuadrupedHandles:
     parameters_logger: VectorLogSink  # DisturbanceRegressor.parameters, at the MPC rate
     residual_logger: VectorLogSink  # DisturbanceRegressor.residual (raw w*), at the MPC rate
     visualizer: MeshcatVisualizer | None
+    # Between body_state and the MPC and regressor when `Scenario.sensor_noise` is on; else None.
+    sensor_noise: SensorNoise | None = None
 
 
 def add_a1_plant(builder: DiagramBuilder, scenario: Scenario) -> tuple[MultibodyPlant, SceneGraph, ModelInstanceIndex]:
@@ -74,13 +77,22 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     command = builder.AddNamedSystem("velocity_command", VelocityCommand(scenario.command))
     body_state = builder.AddNamedSystem("body_state", BodyState(plant, model_instance))
     mpc = builder.AddNamedSystem("convex_mpc", ConvexMpc(scenario.mpc, body, anchors, gait.stance_duration(),
-                                                         scenario.leg_control))
+                                                         scenario.leg_control, scenario.random_seed))
     leg_controller = builder.AddNamedSystem("leg_controller", LegController(
         scenario.leg_control, plant, model_instance, anchors, gait.swing_duration(), gait.stance_duration()))
 
     state = plant.get_state_output_port(model_instance)
     builder.Connect(state, body_state.get_state_input_port())
-    builder.Connect(body_state.get_body_state_output_port(), mpc.get_body_state_input_port())
+    # What the controllers measure: the body state, through the sensor-noise fault when it is on
+    # (when it is off the system is not added at all).
+    measured_body_state = body_state.get_body_state_output_port()
+    sensor_noise = None
+    if scenario.sensor_noise.enabled:
+        sensor_noise = builder.AddNamedSystem("sensor_noise", SensorNoise(
+            scenario.sensor_noise, scenario.mpc.period, scenario.random_seed))
+        builder.Connect(measured_body_state, sensor_noise.get_body_state_input_port())
+        measured_body_state = sensor_noise.get_body_state_output_port()
+    builder.Connect(measured_body_state, mpc.get_body_state_input_port())
     builder.Connect(body_state.get_foot_positions_output_port(), mpc.get_foot_positions_input_port())
     builder.Connect(gait.get_contact_horizon_output_port(), mpc.get_contact_horizon_input_port())
     builder.Connect(command.get_command_output_port(), mpc.get_command_input_port())
@@ -99,7 +111,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     mode = scenario.controller if scenario.controller in ("static", "periodic") else "none"
     regressor = builder.AddNamedSystem("disturbance_regressor", DisturbanceRegressor(
         scenario.regressor, mode, body, scenario.mpc.period, scenario.mpc.horizon))
-    builder.Connect(body_state.get_body_state_output_port(), regressor.get_body_state_input_port())
+    builder.Connect(measured_body_state, regressor.get_body_state_input_port())
     builder.Connect(body_state.get_foot_positions_output_port(), regressor.get_foot_positions_input_port())
     builder.Connect(mpc.get_forces_output_port(), regressor.get_forces_input_port())
     if mode != "none":
@@ -137,7 +149,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     handles = QuadrupedHandles(plant=plant, scene_graph=scene_graph, model_instance=model_instance, gait=gait,
                                command=command, body_state=body_state, mpc=mpc, leg_controller=leg_controller,
                                force_source=force_source, regressor=regressor,
-                               visualizer=visualizer, **logger_systems)
+                               visualizer=visualizer, sensor_noise=sensor_noise, **logger_systems)
     return diagram, handles
 
 

@@ -135,7 +135,9 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     disturbance = handles.force_source.wrench_at(times).T
     summary = summarize(times, command, trunk, body, segment_bounds(scenario), wall_time,
                         handles.mpc.solve_times(), handles.regressor.update_times())
-    summary.mpc_failures = handles.mpc.failure_count(handles.mpc.GetMyContextFromRoot(context))
+    mpc_context = handles.mpc.GetMyContextFromRoot(context)
+    summary.mpc_failures = handles.mpc.failure_count(mpc_context)
+    summary.mpc_dropped = handles.mpc.dropped_count(mpc_context)
     return RunResult(scenario=scenario, times=times, command=command, trunk_state=trunk, body_state=body,
                      forces=log(handles.forces_logger).data(), contact=contact, disturbance=disturbance,
                      regressor_times=log(handles.parameters_logger).sample_times(),

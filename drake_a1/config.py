@@ -92,6 +92,10 @@ class MpcConfig:
     # Solver tolerance (DAQP primal; OSQP absolute and relative) and iteration cap.
     solver_tolerance: float = 1e-6
     solver_max_iterations: int = 4000
+    # Fault: probability in [0, 1) that an MPC tick is skipped (no solve; the previous plan,
+    # shifted one step, is used, as after a failed solve). Drawn from the scenario's random_seed
+    # and the tick index. 0 = off.
+    drop_probability: float = 0.0
 
 
 @dataclass
@@ -163,6 +167,24 @@ class DisturbanceConfig:
     point: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
+@dataclass
+class SensorNoiseConfig:
+    """Fault: zero-mean Gaussian noise on the measured trunk state that the MPC and the regressor
+    see, a fresh sample at every MPC tick (see `SensorNoise`). All zero = off (no noise system)."""
+
+    # Standard deviation on each component of the CoM velocity in W, m/s.
+    velocity_std: float = 0.0
+    # Standard deviation on each component of the trunk angular velocity in W, rad/s.
+    angular_velocity_std: float = 0.0
+    # Standard deviation on each of roll, pitch and yaw, rad.
+    rpy_std: float = 0.0
+
+    @property
+    def enabled(self) -> bool:
+        """Whether any standard deviation is non-zero."""
+        return any(std != 0.0 for std in (self.velocity_std, self.angular_velocity_std, self.rpy_std))
+
+
 CONTROLLERS = ("baseline", "static", "periodic", "oracle")
 
 
@@ -172,7 +194,7 @@ class Scenario:
 
     # Simulated time, s.
     duration: float = 10.0
-    # Seed for every random source of the run.
+    # Seed for every random source of the run (the fault options' draws), a whole number in [0, 2³²).
     random_seed: int = 0
     # Coulomb friction of the ground (feet carry the same value, so the pair's is this), unitless.
     ground_friction: float = 0.8
@@ -185,6 +207,8 @@ class Scenario:
     # mean), "periodic" (the regressor's offset + sinusoid fit), "oracle" (the true applied wrench).
     controller: str = "baseline"
     regressor: RegressorConfig = field(default_factory=RegressorConfig)
+    # Noise on the measured body state (off by default).
+    sensor_noise: SensorNoiseConfig = field(default_factory=SensorNoiseConfig)
     # Drake's own settings: a discrete plant at 1 ms with point contact (sphere feet on a
     # half-space), SAP's lagged approximation.
     plant_config: MultibodyPlantConfig = field(

@@ -68,6 +68,7 @@ class RunSummary:
     mpc_solve_ms_p99: float = float("nan")
     regressor_update_ms_median: float = float("nan")
     mpc_failures: int = 0  # MPC solves that failed (the previous plan, shifted, was used)
+    mpc_dropped: int = 0  # MPC ticks dropped by the fault option (not solved; the previous plan, shifted)
 
     @property
     def mse_valid(self) -> bool:
@@ -90,7 +91,7 @@ class RunSummary:
                 f"max |roll| {self.max_abs_roll_deg:.2f} deg   max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"
                 f"MPC update: median {self.mpc_solve_ms_median:.2f} ms, p99 {self.mpc_solve_ms_p99:.2f} ms   "
                 f"regressor update: median {self.regressor_update_ms_median:.2f} ms   "
-                f"failed MPC solves: {self.mpc_failures}\n"
+                f"failed MPC solves: {self.mpc_failures}   dropped MPC ticks: {self.mpc_dropped}\n"
                 f"real-time factor {self.realtime_factor:.2f} ({self.duration:g} s in {self.wall_time:.1f} s)")
 
 

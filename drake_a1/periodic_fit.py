@@ -1,7 +1,7 @@
 """Fitting ``c + A sin(2 pi f t + phi)`` to a window of samples, with the frequency found online.
 
 The frequency comes from the peak of a zero-padded, Hann-windowed FFT of the window inside
-``[f_min, f_max]``, refined by a bounded 1-D search (Brent) on the residual sum of squares of the
+``[f_min, f_max]``, refined by a bounded 1-D search (Brent's method, compiled) on the residual sum of squares of the
 linear least-squares fit of ``c + a sin(w t) + b cos(w t)`` — so it is not locked to FFT bins.
 Offset, amplitude ``sqrt(a² + b²)`` and phase ``atan2(b, a)`` come from that linear fit. The
 periodic part is kept only when it is significant: the F statistic of the three extra parameters
@@ -13,8 +13,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import functools
+import math
+
 import numpy as np
-from scipy.optimize import minimize_scalar
+from numba import njit
 
 # Fewer samples than this give an offset-only fit.
 MIN_SAMPLES = 8
@@ -37,25 +40,103 @@ class SinusoidFit:
         return np.array([self.offset, self.amplitude, self.frequency, self.phase])
 
 
+@njit(cache=True)
 def _linear_fit(tau: np.ndarray, y: np.ndarray, omega: float) -> tuple[np.ndarray, float]:
     """Coefficients [c, a, b] of c + a sin(w tau) + b cos(w tau) and the residual sum of squares,
     from the 3 × 3 normal equations solved in closed form (cheap inside a 1-D search)."""
-    sin, cos = np.sin(omega * tau), np.cos(omega * tau)
     n = float(len(tau))
-    s1, c1, ss, cc, sc = sin.sum(), cos.sum(), sin @ sin, cos @ cos, sin @ cos
-    r0, r1, r2 = y.sum(), y @ sin, y @ cos
+    s1 = c1 = ss = cc = sc = r0 = r1 = r2 = yy = 0.0
+    for i in range(len(tau)):
+        sin, cos = math.sin(omega * tau[i]), math.cos(omega * tau[i])
+        s1 += sin
+        c1 += cos
+        ss += sin * sin
+        cc += cos * cos
+        sc += sin * cos
+        r0 += y[i]
+        r1 += y[i] * sin
+        r2 += y[i] * cos
+        yy += y[i] * y[i]
     # Cramer's rule on [[n, s1, c1], [s1, ss, sc], [c1, sc, cc]] [c, a, b] = [r0, r1, r2].
     m00, m01, m02 = ss * cc - sc * sc, c1 * sc - s1 * cc, s1 * sc - c1 * ss
     det = n * m00 + s1 * m01 + c1 * m02
     if abs(det) < 1e-12 * max(n, 1.0) ** 3:
         coefficients = np.linalg.lstsq(np.array([[n, s1, c1], [s1, ss, sc], [c1, sc, cc]]),
-                                       np.array([r0, r1, r2]), rcond=None)[0]
+                                       np.array([r0, r1, r2]), rcond=-1.0)[0]
     else:
         m11, m12, m22 = n * cc - c1 * c1, c1 * s1 - n * sc, n * ss - s1 * s1
         coefficients = np.array([m00 * r0 + m01 * r1 + m02 * r2, m01 * r0 + m11 * r1 + m12 * r2,
                                  m02 * r0 + m12 * r1 + m22 * r2]) / det
-    rss = max(float(y @ y - coefficients @ np.array([r0, r1, r2])), 0.0)
+    rss = max(yy - (coefficients[0] * r0 + coefficients[1] * r1 + coefficients[2] * r2), 0.0)
     return coefficients, rss
+
+
+@njit(cache=True)
+def _refine_frequency(tau: np.ndarray, y: np.ndarray, low: float, high: float, xatol: float,
+                      max_iterations: int = 100) -> float:
+    """The frequency in [low, high] (Hz) of the least residual of `_linear_fit`: Brent's bounded
+    minimisation (golden-section steps, parabolic ones where the parabola is trusted)."""
+    golden = 0.5 * (3.0 - math.sqrt(5.0))
+    sqrt_eps = math.sqrt(2.2e-16)
+    a, b = low, high
+    x = w = v = a + golden * (b - a)
+    fx = _linear_fit(tau, y, 2 * math.pi * x)[1]
+    fw = fv = fx
+    d = e = 0.0
+    for _ in range(max_iterations):
+        middle = 0.5 * (a + b)
+        tol1 = sqrt_eps * abs(x) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if abs(x - middle) <= tol2 - 0.5 * (b - a):
+            break
+        golden_step = True
+        if abs(e) > tol1:
+            # The parabola through (x, fx), (w, fw), (v, fv); its vertex at x + p / q.
+            r = (x - w) * (fx - fv)
+            q = (x - v) * (fx - fw)
+            p = (x - v) * q - (x - w) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            e_previous, e = e, d
+            if abs(p) < abs(0.5 * q * e_previous) and q * (a - x) < p < q * (b - x):
+                d = p / q
+                if (x + d - a) < tol2 or (b - x - d) < tol2:
+                    d = tol1 if x < middle else -tol1
+                golden_step = False
+        if golden_step:
+            e = (b - x) if x < middle else (a - x)
+            d = golden * e
+        u = x + (d if abs(d) >= tol1 else (tol1 if d > 0.0 else -tol1))
+        fu = _linear_fit(tau, y, 2 * math.pi * u)[1]
+        if fu <= fx:
+            if u < x:
+                b = x
+            else:
+                a = x
+            v, fv, w, fw, x, fx = w, fw, x, fx, u, fu
+        else:
+            if u < x:
+                a = u
+            else:
+                b = u
+            if fu <= fw or w == x:
+                v, fv, w, fw = w, fw, u, fu
+            elif fu <= fv or v == x or v == w:
+                v, fv = u, fu
+    return x
+
+
+@njit(cache=True)
+def _median_interval(times: np.ndarray) -> float:
+    """The median spacing of the sample times (robust to a gap left by a dropped sample)."""
+    return float(np.median(np.diff(times)))
+
+
+@functools.lru_cache(maxsize=8)
+def _hann(n: int) -> np.ndarray:
+    return np.hanning(n)
 
 
 def _f_statistic(rss_offset: float, rss: float, n: int) -> float:
@@ -87,12 +168,12 @@ def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: fl
     scale = max(1.0, float(np.max(np.abs(samples))))
     if rss_offset <= (1e-12 * scale) ** 2 * n:
         return SinusoidFit(offset=mean)
-    dt = float(np.median(np.diff(times)))
+    dt = _median_interval(times)
     if not dt > 0:
         return SinusoidFit(offset=mean)
     # Coarse frequency: the FFT peak in the band.
     length = zero_padding * n
-    spectrum = np.abs(np.fft.rfft(centred * np.hanning(n), length))
+    spectrum = np.abs(np.fft.rfft(centred * _hann(n), length))
     frequencies = np.fft.rfftfreq(length, dt)
     band = (frequencies >= f_min) & (frequencies <= f_max)
     if not np.any(band):
@@ -110,9 +191,7 @@ def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: fl
     width = 1.0 / (n * dt)
     low, high = max(f_min, peak - width), min(f_max, peak + width)
     if high > low:
-        result = minimize_scalar(lambda f: _linear_fit(tau, samples, 2 * np.pi * f)[1], bounds=(low, high),
-                                 method="bounded", options={"xatol": 1e-5 * max(peak, 1e-3)})
-        frequency = float(result.x)
+        frequency = _refine_frequency(tau, samples, low, high, 1e-5 * max(peak, 1e-3))
     else:
         frequency = peak
     omega = 2 * np.pi * frequency

@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 STATE_SIZE = 12
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -83,16 +84,25 @@ def discretize(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.ndarray, dt:
                             d=np.einsum("nij,nj->ni", integrator, dc))
 
 
+@njit(cache=True)
 def wrench_input_matrix(yaw: float, dt: float, mass: float, inertia_B: np.ndarray) -> np.ndarray:
     """Q_d (12, 6): how an external wrench [f, tau] on the CoM, held for one step, moves the state.
 
     The units the paper leaves out are here: the v rows are ``dt/m`` and the w rows ``dt I_W^-1``
-    (with the exact ``dt²/2`` terms in the p and theta rows)."""
-    inertia_W_inv, _, integrator = _continuous_parts(np.array([yaw]), dt, inertia_B)
-    Bw = np.zeros((STATE_SIZE, 6))
-    Bw[OMEGA, 3:] = inertia_W_inv[0]
-    Bw[VELOCITY, :3] = np.eye(3) / mass
-    return integrator[0] @ Bw
+    (with the exact ``dt²/2`` terms in the p and theta rows: ``(I dt + A_c dt²/2)`` applied to the
+    continuous input matrix, as in `discretize`)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    inertia_W_inv = Rz @ np.linalg.inv(inertia_B) @ Rz.T
+    theta_rows = Rz.T @ inertia_W_inv
+    Q = np.zeros((STATE_SIZE, 6))
+    for r in range(3):
+        Q[9 + r, r] = dt / mass
+        Q[3 + r, r] = 0.5 * dt * dt / mass
+        for k in range(3):
+            Q[6 + r, 3 + k] = dt * inertia_W_inv[r, k]
+            Q[r, 3 + k] = 0.5 * dt * dt * theta_rows[r, k]
+    return Q
 
 
 @dataclass(frozen=True)
@@ -132,3 +142,188 @@ def condense(model: DiscreteSrbModel, contact: np.ndarray) -> CondensedPredictio
         S_u[STATE_SIZE * i:STATE_SIZE * (i + 1)] = row_u
         c[STATE_SIZE * i:STATE_SIZE * (i + 1)] = row_c
     return CondensedPrediction(S_x, S_u, c)
+
+
+def condensed_prediction(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.ndarray, contact: np.ndarray,
+                         dt: float, mass: float, inertia_B: np.ndarray) -> CondensedPrediction:
+    """``condense(discretize(yaws, lever_arms, wrench, dt, mass, inertia_B), contact)``, fast.
+
+    The same prediction built in one compiled pass that uses the model's structure: ``A_i`` only adds
+    ``dt R_z_iᵀ w`` to theta and ``dt v`` to p, so it is applied to the rows built so far in place
+    instead of as a 12 × 12 product, and only the stance feet's columns of ``B_i`` are formed.
+    `condense` and `discretize` stay the readable definition (the tests hold the two equal).
+    """
+    S_x, S_u, c = _condensed_prediction(np.ascontiguousarray(yaws, dtype=np.float64),
+                                        np.ascontiguousarray(lever_arms, dtype=np.float64),
+                                        np.ascontiguousarray(wrench, dtype=np.float64),
+                                        np.ascontiguousarray(contact, dtype=np.bool_), float(dt), float(mass),
+                                        np.ascontiguousarray(inertia_B, dtype=np.float64))
+    return CondensedPrediction(S_x, S_u, c)
+
+
+@njit(cache=True)
+def _apply_transition(rows: np.ndarray, columns: int, Rz: np.ndarray, dt: float) -> None:
+    """rows[:, :columns] ← A rows[:, :columns] for A = I + dt A_c (theta += dt R_zᵀ w, p += dt v)."""
+    for k in range(columns):
+        w0, w1, w2 = rows[6, k], rows[7, k], rows[8, k]
+        for r in range(3):
+            rows[r, k] += dt * (Rz[0, r] * w0 + Rz[1, r] * w1 + Rz[2, r] * w2)
+            rows[3 + r, k] += dt * rows[9 + r, k]
+
+
+@njit(cache=True)
+def _condensed_prediction(yaws, lever_arms, wrench, contact, dt, mass, inertia_B):
+    n, legs = contact.shape
+    inertia_B_inv = np.linalg.inv(inertia_B)
+    n_var = 3 * int(contact.sum())
+    S_x = np.zeros((n * STATE_SIZE, STATE_SIZE))
+    S_u = np.zeros((n * STATE_SIZE, n_var))
+    c = np.zeros(n * STATE_SIZE)
+    phi = np.eye(STATE_SIZE)
+    row_u = np.zeros((STATE_SIZE, n_var))
+    row_c = np.zeros((STATE_SIZE, 1))
+    Rz = np.zeros((3, 3))
+    half_dt2 = 0.5 * dt * dt
+    first = 0
+    for i in range(n):
+        cy, sy = np.cos(yaws[i]), np.sin(yaws[i])
+        Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1], Rz[2, 2] = cy, -sy, sy, cy, 1.0
+        inertia_W_inv = Rz @ inertia_B_inv @ Rz.T
+        _apply_transition(phi, STATE_SIZE, Rz, dt)
+        _apply_transition(row_u, first, Rz, dt)
+        _apply_transition(row_c, 1, Rz, dt)
+        # The stance feet's columns of B_i = (I dt + A_c dt²/2) B_c: w rows dt I_W^-1 [r]×, v rows dt/m.
+        for leg in range(legs):
+            if not contact[i, leg]:
+                continue
+            rx, ry, rz = lever_arms[i, leg, 0], lever_arms[i, leg, 1], lever_arms[i, leg, 2]
+            for k in range(3):
+                # Column k of [r]×.
+                if k == 0:
+                    s0, s1, s2 = 0.0, rz, -ry
+                elif k == 1:
+                    s0, s1, s2 = -rz, 0.0, rx
+                else:
+                    s0, s1, s2 = ry, -rx, 0.0
+                column = first + k
+                for r in range(3):
+                    w_dot = inertia_W_inv[r, 0] * s0 + inertia_W_inv[r, 1] * s1 + inertia_W_inv[r, 2] * s2
+                    row_u[6 + r, column] += dt * w_dot
+                for r in range(3):
+                    w_dot_r = 0.0
+                    for j in range(3):
+                        w_dot_r += Rz[j, r] * (inertia_W_inv[j, 0] * s0 + inertia_W_inv[j, 1] * s1
+                                               + inertia_W_inv[j, 2] * s2)
+                    row_u[r, column] += half_dt2 * w_dot_r
+                row_u[9 + k, column] += dt / mass
+                row_u[3 + k, column] += half_dt2 / mass
+            first += 3
+        # The affine part: gravity and the known wrench, through the same integrator.
+        for r in range(3):
+            w_dot = (inertia_W_inv[r, 0] * wrench[i, 3] + inertia_W_inv[r, 1] * wrench[i, 4]
+                     + inertia_W_inv[r, 2] * wrench[i, 5])
+            v_dot = GRAVITY[r] + wrench[i, r] / mass
+            row_c[6 + r, 0] += dt * w_dot
+            row_c[9 + r, 0] += dt * v_dot
+            row_c[3 + r, 0] += half_dt2 * v_dot
+        for r in range(3):
+            theta_dot = 0.0
+            for j in range(3):
+                theta_dot += Rz[j, r] * (inertia_W_inv[j, 0] * wrench[i, 3] + inertia_W_inv[j, 1] * wrench[i, 4]
+                                         + inertia_W_inv[j, 2] * wrench[i, 5])
+            row_c[r, 0] += half_dt2 * theta_dot
+        S_x[STATE_SIZE * i:STATE_SIZE * (i + 1)] = phi
+        S_u[STATE_SIZE * i:STATE_SIZE * (i + 1)] = row_u
+        c[STATE_SIZE * i:STATE_SIZE * (i + 1)] = row_c[:, 0]
+    return S_x, S_u, c
+
+
+def condensed_cost(prediction: CondensedPrediction, yaws: np.ndarray, contact: np.ndarray, dt: float,
+                   x0: np.ndarray, x_ref: np.ndarray, state_weights: np.ndarray,
+                   force_weight: float) -> tuple[np.ndarray, np.ndarray]:
+    """H, g of ``Σ_i (x_i − x_ref,i)ᵀ W (x_i − x_ref,i) + force_weight |u|²  =  ½ uᵀHu + gᵀu + const``.
+
+    The same as ``H = 2 (S_uᵀ W S_u + force_weight I)``, ``g = 2 S_uᵀ W (S_x x0 + c − x_ref)`` over
+    the whole horizon, computed from the transition matrices by a backward recursion: with
+    ``P_l = W + A_{l+1}ᵀ P_{l+1} A_{l+1}`` (``P_{N−1} = W``) the block of H between the forces of
+    steps j ≤ l is ``2 S_{l,j}ᵀ P_l B_l``, about a twentieth of the arithmetic of the dense product.
+
+    Args:
+        prediction: from `condensed_prediction` with the same yaws, contact and dt.
+        x0: (12,) the state now. x_ref: (N, 12) desired x_1 .. x_N. state_weights: (12,) diagonal of W.
+    """
+    return _condensed_cost(prediction.S_x, prediction.S_u, prediction.c, np.ascontiguousarray(yaws, dtype=np.float64),
+                           np.ascontiguousarray(contact, dtype=np.bool_), float(dt),
+                           np.ascontiguousarray(x0, dtype=np.float64),
+                           np.ascontiguousarray(x_ref, dtype=np.float64).ravel(),
+                           np.ascontiguousarray(state_weights, dtype=np.float64), float(force_weight))
+
+
+@njit(cache=True)
+def _transpose_transition(P: np.ndarray, Rz: np.ndarray, dt: float) -> None:
+    """P ← Aᵀ P for A = I + dt A_c: the w rows gain dt R_z (theta rows), the v rows dt (p rows)."""
+    for k in range(P.shape[1]):
+        t0, t1, t2 = P[0, k], P[1, k], P[2, k]
+        for r in range(3):
+            P[6 + r, k] += dt * (Rz[r, 0] * t0 + Rz[r, 1] * t1 + Rz[r, 2] * t2)
+            P[9 + r, k] += dt * P[3 + r, k]
+
+
+@njit(cache=True)
+def _condensed_cost(S_x, S_u, c, yaws, contact, dt, x0, x_ref, weights, force_weight):
+    n = contact.shape[0]
+    n_var = S_u.shape[1]
+    # Column offsets of each step's stance forces.
+    start = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        start[i + 1] = start[i] + 3 * int(contact[i].sum())
+    H = np.zeros((n_var, n_var))
+    g = np.zeros(n_var)
+    P = np.diag(weights)
+    lam = np.zeros((STATE_SIZE, 1))
+    Rz = np.zeros((3, 3))
+    for l in range(n - 1, -1, -1):
+        if l < n - 1:
+            # P_l = W + A_{l+1}ᵀ P_{l+1} A_{l+1}, lam_l = W e_l + A_{l+1}ᵀ lam_{l+1}.
+            cy, sy = np.cos(yaws[l + 1]), np.sin(yaws[l + 1])
+            Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1], Rz[2, 2] = cy, -sy, sy, cy, 1.0
+            _transpose_transition(P, Rz, dt)
+            P_T = P.T.copy()
+            _transpose_transition(P_T, Rz, dt)
+            P = P_T.T.copy()
+            for r in range(STATE_SIZE):
+                P[r, r] += weights[r]
+            _transpose_transition(lam, Rz, dt)
+        for r in range(STATE_SIZE):
+            error = c[STATE_SIZE * l + r] - x_ref[STATE_SIZE * l + r]
+            for k in range(STATE_SIZE):
+                error += S_x[STATE_SIZE * l + r, k] * x0[k]
+            lam[r, 0] += weights[r] * error
+        a, b = start[l], start[l + 1]
+        if b == a:
+            continue
+        first_row = STATE_SIZE * l
+        Y = np.zeros((STATE_SIZE, b - a))  # P_l B_l
+        for r in range(STATE_SIZE):
+            for k in range(STATE_SIZE):
+                p_rk = P[r, k]
+                if p_rk != 0.0:
+                    for col in range(a, b):
+                        Y[r, col - a] += p_rk * S_u[first_row + k, col]
+        for col in range(a, b):
+            total = 0.0
+            for r in range(STATE_SIZE):
+                total += S_u[first_row + r, col] * lam[r, 0]
+            g[col] = 2.0 * total
+        for j in range(b):
+            for r in range(STATE_SIZE):
+                s_rj = S_u[first_row + r, j]
+                if s_rj != 0.0:
+                    for col in range(a, b):
+                        H[j, col] += 2.0 * s_rj * Y[r, col - a]
+    # Only the blocks j ≤ l were written: mirror the upper triangle, add the force weight.
+    for i in range(n_var):
+        for j in range(i):
+            H[i, j] = H[j, i]
+        H[i, i] += 2.0 * force_weight
+    return H, g

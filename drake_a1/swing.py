@@ -1,9 +1,16 @@
 """Footholds and swing-foot trajectories, shared by the MPC (planned lever arms) and the leg
-controller (swing targets), so that both plan the same footholds."""
+controller (swing targets), so that both plan the same footholds.
+
+The two planners are compiled with numba (they run at 500 Hz inside the leg controller's kernel)
+and are written as loops over the feet; they take float64 arrays.
+"""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 GRAVITY = 9.81  # m/s²
 # Largest shift of a foothold from the hip's mid-stance position, m (per axis).
@@ -20,15 +27,16 @@ def rotation_z(yaw: float | np.ndarray) -> np.ndarray:
     return R
 
 
-def _rotate_xy(yaw: np.ndarray, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return c * x - s * y, s * x + c * y
+@njit(cache=True)
+def _clip_shift(value: float) -> float:
+    return min(max(value, -MAX_FOOTHOLD_SHIFT), MAX_FOOTHOLD_SHIFT)
 
 
+@njit(cache=True)
 def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.ndarray,
                       time_to_touchdown: np.ndarray, stance_duration: float, gain: float,
                       anchors_B: np.ndarray, foot_height: float) -> np.ndarray:
-    """World footholds (4, 3) for feet that touch down after `time_to_touchdown` (4,) s.
+    """World footholds (n, 3) for feet that touch down after `time_to_touchdown` (n,) s.
 
     The robot is predicted to move with the command until touchdown. Each foot goes under its hip's
     position at mid-stance, plus the Raibert correction ``gain (v − v_cmd)`` and the centripetal
@@ -39,28 +47,37 @@ def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.
         yaw: trunk yaw now, rad.
         v_W: measured velocity in W, m/s (3,).
         command: [vx, vy, yaw_rate] in the heading frame.
-        anchors_B: (4, 3) nominal foot positions in the trunk frame (only x, y are used).
+        time_to_touchdown: (n,) s, one per foot.
+        anchors_B: (n, 3) nominal foot positions in the trunk frame (only x, y are used).
         foot_height: height of the foot centre on the ground, m.
     """
     vx, vy, yaw_rate = command[0], command[1], command[2]
-    t = np.asarray(time_to_touchdown, dtype=float)
-    # Heading at touchdown and at mid-stance.
-    yaw_touchdown = yaw + yaw_rate * t
-    yaw_mid = yaw_touchdown + 0.5 * yaw_rate * stance_duration
-    vx_now, vy_now = _rotate_xy(yaw, vx, vy)
-    vx_td, vy_td = _rotate_xy(yaw_touchdown, vx, vy)
-    hip_x, hip_y = _rotate_xy(yaw_mid, anchors_B[:, 0], anchors_B[:, 1])
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx_now, vy_now = c * vx - s * vy, s * vx + c * vy
     # Centripetal correction of a turn: 0.5 sqrt(h/g) (v × w).
-    centripetal = 0.5 * np.sqrt(max(p_W[2], 0.05) / GRAVITY) * yaw_rate
-    shift_x = 0.5 * stance_duration * vx_td + gain * (v_W[0] - vx_now) + centripetal * v_W[1]
-    shift_y = 0.5 * stance_duration * vy_td + gain * (v_W[1] - vy_now) - centripetal * v_W[0]
-    footholds = np.empty((len(t), 3))
-    footholds[:, 0] = p_W[0] + vx_now * t + hip_x + np.clip(shift_x, -MAX_FOOTHOLD_SHIFT, MAX_FOOTHOLD_SHIFT)
-    footholds[:, 1] = p_W[1] + vy_now * t + hip_y + np.clip(shift_y, -MAX_FOOTHOLD_SHIFT, MAX_FOOTHOLD_SHIFT)
-    footholds[:, 2] = foot_height
+    centripetal = 0.5 * math.sqrt(max(p_W[2], 0.05) / GRAVITY) * yaw_rate
+    feedback_x = gain * (v_W[0] - vx_now) + centripetal * v_W[1]
+    feedback_y = gain * (v_W[1] - vy_now) - centripetal * v_W[0]
+    n = time_to_touchdown.shape[0]
+    footholds = np.empty((n, 3))
+    for i in range(n):
+        t = time_to_touchdown[i]
+        # Heading at touchdown and at mid-stance.
+        yaw_touchdown = yaw + yaw_rate * t
+        yaw_mid = yaw_touchdown + 0.5 * yaw_rate * stance_duration
+        c_td, s_td = math.cos(yaw_touchdown), math.sin(yaw_touchdown)
+        c_mid, s_mid = math.cos(yaw_mid), math.sin(yaw_mid)
+        hip_x = c_mid * anchors_B[i, 0] - s_mid * anchors_B[i, 1]
+        hip_y = s_mid * anchors_B[i, 0] + c_mid * anchors_B[i, 1]
+        shift_x = 0.5 * stance_duration * (c_td * vx - s_td * vy) + feedback_x
+        shift_y = 0.5 * stance_duration * (s_td * vx + c_td * vy) + feedback_y
+        footholds[i, 0] = p_W[0] + vx_now * t + hip_x + _clip_shift(shift_x)
+        footholds[i, 1] = p_W[1] + vy_now * t + hip_y + _clip_shift(shift_y)
+        footholds[i, 2] = foot_height
     return footholds
 
 
+@njit(cache=True)
 def swing_reference(p0: np.ndarray, pf: np.ndarray, phase: np.ndarray, duration: float,
                     apex_height: float) -> tuple[np.ndarray, np.ndarray]:
     """Position and velocity (n, 3) on a cubic-Bézier swing from `p0` to `pf` (n, 3).
@@ -69,16 +86,23 @@ def swing_reference(p0: np.ndarray, pf: np.ndarray, phase: np.ndarray, duration:
     `apex_height` in the first half of the swing and comes down to `pf` in the second, each half a
     cubic Bézier, so it leaves and lands with zero velocity.
     """
-    s = np.clip(phase, 0.0, 1.0)
-    first = s < 0.5
-    s2 = np.where(first, 2.0 * s, 2.0 * s - 1.0)
-    # Blends (3s² − 2s³) and their time derivatives for the whole swing (xy) and each half (z).
-    blend = np.stack([s * s * (3.0 - 2.0 * s), s2 * s2 * (3.0 - 2.0 * s2)], axis=1)  # (n, 2)
-    rate = np.stack([6.0 * s * (1.0 - s), 12.0 * s2 * (1.0 - s2)], axis=1) / duration
-    apex = p0[:, 2] + apex_height
-    start = p0.copy()
-    delta = pf - p0
-    start[:, 2] = np.where(first, p0[:, 2], apex)
-    delta[:, 2] = np.where(first, apex, pf[:, 2]) - start[:, 2]
-    column = [0, 0, 1]  # x, y use the whole-swing blend; z the half-swing one
-    return start + delta * blend[:, column], delta * rate[:, column]
+    n = p0.shape[0]
+    position = np.empty((n, 3))
+    velocity = np.empty((n, 3))
+    for i in range(n):
+        s = min(max(phase[i], 0.0), 1.0)
+        # The blend 3s² − 2s³ and its time derivative, for the whole swing (x, y) ...
+        blend, rate = s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / duration
+        for axis in range(2):
+            delta = pf[i, axis] - p0[i, axis]
+            position[i, axis] = p0[i, axis] + delta * blend
+            velocity[i, axis] = delta * rate
+        # ... and for each half of it (z): up to the apex, then down to the foothold.
+        apex = p0[i, 2] + apex_height
+        if s < 0.5:
+            half, start, end = 2.0 * s, p0[i, 2], apex
+        else:
+            half, start, end = 2.0 * s - 1.0, apex, pf[i, 2]
+        position[i, 2] = start + (end - start) * half * half * (3.0 - 2.0 * half)
+        velocity[i, 2] = (end - start) * 12.0 * half * (1.0 - half) / duration
+    return position, velocity

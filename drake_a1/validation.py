@@ -11,6 +11,7 @@ from drake_a1.config import CONTROLLERS, Scenario
 from drake_a1.force_qp import SOLVERS
 from drake_a1.systems.gait_scheduler import GAIT_KINDS
 from drake_a1.systems.periodic_force_source import TERM_KINDS
+from drake_a1.tick_random import SEED_LIMIT
 
 
 def _fail(field: str, value, allowed: str):
@@ -53,6 +54,8 @@ def _whole_multiple(field: str, value: float, unit_field: str, unit: float) -> N
 def validate_scenario(scenario: Scenario) -> None:
     """Raises ValueError for the first invalid field of `scenario`."""
     _positive("duration", scenario.duration)
+    if not (isinstance(scenario.random_seed, int) and 0 <= scenario.random_seed < SEED_LIMIT):
+        _fail("random_seed", scenario.random_seed, "must be a whole number in [0, 2³²)")
     _positive("ground_friction", scenario.ground_friction)
     _one_of("controller", scenario.controller, CONTROLLERS)
     _positive("plant_config.time_step", scenario.plant_config.time_step)
@@ -93,6 +96,8 @@ def validate_scenario(scenario: Scenario) -> None:
     _positive("mpc.solver_tolerance", mpc.solver_tolerance)
     if not (isinstance(mpc.solver_max_iterations, int) and mpc.solver_max_iterations >= 1):
         _fail("mpc.solver_max_iterations", mpc.solver_max_iterations, "must be a whole number ≥ 1")
+    if not (isinstance(mpc.drop_probability, (int, float)) and 0.0 <= mpc.drop_probability < 1.0):
+        _fail("mpc.drop_probability", mpc.drop_probability, "must be in [0, 1)")
 
     legs = scenario.leg_control
     _positive("leg_control.period", legs.period)
@@ -119,6 +124,10 @@ def validate_scenario(scenario: Scenario) -> None:
         _fail("regressor.max_frequency", regressor.max_frequency,
               f"must be above regressor.min_frequency = {regressor.min_frequency}")
     _non_negative("regressor.min_f_statistic", regressor.min_f_statistic)
+
+    noise = scenario.sensor_noise
+    for name in ("velocity_std", "angular_velocity_std", "rpy_std"):
+        _non_negative(f"sensor_noise.{name}", getattr(noise, name))
 
     disturbance = scenario.disturbance
     _vector("disturbance.point", disturbance.point, 3, _finite)

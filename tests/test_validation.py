@@ -38,6 +38,14 @@ CASES = [
     ("{disturbance: {terms: [{kind: moment}]}}", r"disturbance.terms\[0\].kind"),
     ("{command: {segments: []}}", "command.segments"),
     ("{command: {max_acceleration: 0}}", "command.max_acceleration"),
+    ("{random_seed: -1}", "random_seed"),
+    ("{random_seed: 4294967296}", "random_seed"),
+    ("{mpc: {drop_probability: 1.0}}", "mpc.drop_probability"),
+    ("{mpc: {drop_probability: -0.1}}", "mpc.drop_probability"),
+    ("{mpc: {drop_probability: .nan}}", "mpc.drop_probability"),
+    ("{sensor_noise: {velocity_std: -0.01}}", "sensor_noise.velocity_std"),
+    ("{sensor_noise: {angular_velocity_std: .nan}}", "sensor_noise.angular_velocity_std"),
+    ("{sensor_noise: {rpy_std: -1}}", "sensor_noise.rpy_std"),
 ]
 
 
@@ -52,6 +60,17 @@ def test_invalid_field_is_named(text, field):
         validate_scenario(scenario)
     with pytest.raises(ValueError, match=field):
         build_quadruped_diagram(scenario)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("{mpc: {drop_probability: 1.0}}", "mpc.drop_probability = 1.0: must be in [0, 1)"),
+    ("{sensor_noise: {velocity_std: -0.01}}", "sensor_noise.velocity_std = -0.01: must be a finite number ≥ 0"),
+    ("{random_seed: -1}", "random_seed = -1: must be a whole number in [0, 2³²)"),
+])
+def test_fault_options_messages(text, message):
+    with pytest.raises(ValueError) as error:
+        validate_scenario(load_scenario(scenario_text=text))
+    assert str(error.value) == message
 
 
 @pytest.mark.parametrize("text, key", [("{mpc: {bogus: 1}}", "bogus"), ("{typo_key: 3}", "typo_key"),

@@ -44,3 +44,12 @@ def test_yaw_rate_has_its_own_limit():
 def test_bad_config_is_rejected(config, field):
     with pytest.raises(ValueError, match=field):
         VelocityCommand(config)
+
+
+def test_port_agrees_with_value_at():
+    # The port uses a scalar interpolation of its own (for speed); `value_at` is numpy's.
+    config = CommandConfig(segments=[CommandSegment(duration=0.3, vx=1.0, yaw_rate=0.4),
+                                     CommandSegment(duration=2.0, vx=-0.2, vy=0.3), CommandSegment(duration=1.0)])
+    system = VelocityCommand(config)
+    times = np.concatenate([np.linspace(0.0, 4.0, 397), [0.3, 2.3, 3.3, 10.0]])
+    np.testing.assert_allclose([command_at(system, t) for t in times], system.value_at(times), atol=1e-12)

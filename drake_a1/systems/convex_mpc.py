@@ -6,13 +6,15 @@ import logging
 import time
 
 import numpy as np
+from numba import njit
 from pydrake.systems.framework import LeafSystem
 
 from drake_a1.config import MpcConfig, LegControlConfig
 from drake_a1.force_qp import ForceQp, ForceQpSettings
 from drake_a1.model import FOOT_RADIUS, LEGS, RigidBodyParameters
-from drake_a1.srb_model import STATE_SIZE, condense, discretize
-from drake_a1.swing import raibert_footholds, rotation_z
+from drake_a1.srb_model import STATE_SIZE, condensed_cost, condensed_prediction
+from drake_a1.swing import raibert_footholds
+from drake_a1.tick_random import MPC_DROP_STREAM, tick_generator, tick_index
 
 _log = logging.getLogger(__name__)
 WRENCH_SIZE = 6
@@ -51,10 +53,17 @@ class ConvexMpc(LeafSystem):
     and solves it (`mpc.solver`: DAQP, or a persistent OSQP workspace); the solution is held in state, so the outputs have
     no direct feedthrough. The desired x, y and yaw are integrated from the command (and kept within
     ``max_position_error`` / ``max_yaw_error`` of the robot) so that drift is pulled back.
+
+    Fault option ``drop_probability``: each tick after the first is skipped with that probability,
+    decided by a draw keyed by (``random_seed``, tick index) (see `drake_a1.tick_random`), so the
+    same seed drops the same ticks. A dropped tick builds and solves nothing and holds the previous
+    plan shifted one step, as after a failed solve, but counts in `dropped_count`, not in
+    `failure_count`; the desired x, y and yaw still advance with the command. The first tick is
+    never dropped: there is no plan yet to hold.
     """
 
     def __init__(self, config: MpcConfig, body: RigidBodyParameters, foot_anchors_B: np.ndarray,
-                 stance_duration: float, leg_config: LegControlConfig | None = None):
+                 stance_duration: float, leg_config: LegControlConfig | None = None, random_seed: int = 0):
         super().__init__()
         if not config.horizon >= 1:
             raise ValueError(f"mpc.horizon = {config.horizon} must be ≥ 1")
@@ -62,14 +71,16 @@ class ConvexMpc(LeafSystem):
             raise ValueError(f"mpc.period = {config.period} must be > 0")
         if len(config.state_weights) != STATE_SIZE:
             raise ValueError(f"mpc.state_weights needs {STATE_SIZE} values, got {len(config.state_weights)}")
+        if not 0.0 <= config.drop_probability < 1.0:
+            raise ValueError(f"mpc.drop_probability = {config.drop_probability!r}: must be in [0, 1)")
+        self._random_seed = random_seed
         self._config = config
         self._body = body
         self._anchors = np.asarray(foot_anchors_B)
         self._stance_duration = stance_duration
         self._raibert_gain = (leg_config or LegControlConfig()).raibert_gain
         n, legs = config.horizon, len(LEGS)
-        self._weights = np.tile(np.asarray(config.state_weights, dtype=float), n)
-        self._weighted_rows = np.flatnonzero(self._weights)
+        self._state_weights = np.asarray(config.state_weights, dtype=float)
         self._qp = ForceQp(ForceQpSettings(config.friction, config.fz_min, config.fz_max,
                                            config.solver_tolerance, config.solver_max_iterations),
                            solver=config.solver)
@@ -85,6 +96,7 @@ class ConvexMpc(LeafSystem):
         self._plan_index = self.DeclareDiscreteState(n * 3 * legs)
         self._reference_index = self.DeclareDiscreteState(4)
         self._failures_index = self.DeclareDiscreteState(1)
+        self._dropped_index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update)
         # A forced update solves once on demand (CalcForcedDiscreteVariableUpdate), e.g. in tests.
         self.DeclareForcedDiscreteUpdateEvent(self._update)
@@ -114,65 +126,31 @@ class ConvexMpc(LeafSystem):
         return self._plan_port
 
     def solve_times(self) -> np.ndarray:
-        """Wall time of every MPC update so far (build + solve), s. A diagnostic, not state."""
+        """Wall time of every MPC solve so far (build + solve; dropped ticks not included), s. A
+        diagnostic, not state."""
         return np.array(self._solve_times)
 
     def failure_count(self, context) -> int:
         """How many solves failed (the previous plan, shifted, was used instead)."""
         return int(context.get_discrete_state(self._failures_index).GetAtIndex(0))
 
+    def dropped_count(self, context) -> int:
+        """How many ticks were dropped (`MpcConfig.drop_probability`; the previous plan, shifted, was used)."""
+        return int(context.get_discrete_state(self._dropped_index).GetAtIndex(0))
+
+    def tick_dropped(self, tick: int) -> bool:
+        """Whether MPC tick `tick` (time tick·period) is dropped, if it is not the first one."""
+        probability = self._config.drop_probability
+        return probability > 0.0 and tick_generator(self._random_seed, MPC_DROP_STREAM, tick).random() < probability
+
+    def desired_pose(self, context) -> np.ndarray:
+        """The integrated desired [x (m), y (m), yaw (rad)] of the last tick (zeros before the first)."""
+        return np.array(context.get_discrete_state(self._reference_index).get_value()[:_REF_INIT])
+
     def body_parameters(self) -> RigidBodyParameters:
         return self._body
 
     # The MPC.
-    def _advance_reference(self, reference: np.ndarray, x: np.ndarray, command: np.ndarray) -> np.ndarray:
-        """The desired x, y, yaw at this tick: integrated from the command, clamped near the robot."""
-        cfg, dt = self._config, self._config.period
-        if reference[_REF_INIT] == 0.0:
-            return np.array([x[3], x[4], x[2], 1.0])
-        yaw = reference[_REF_YAW]
-        xy = reference[:2] + dt * (rotation_z(yaw) @ np.array([command[0], command[1], 0.0]))[:2]
-        yaw = yaw + dt * command[2]
-        xy = np.clip(xy, x[3:5] - cfg.max_position_error, x[3:5] + cfg.max_position_error)
-        yaw = np.clip(yaw, x[2] - cfg.max_yaw_error, x[2] + cfg.max_yaw_error)
-        return np.array([xy[0], xy[1], yaw, 1.0])
-
-    def _reference_trajectory(self, reference: np.ndarray, command: np.ndarray) -> np.ndarray:
-        """(N, 12) desired states x_1 .. x_N."""
-        n, dt = self._config.horizon, self._config.period
-        steps = np.arange(1, n + 1)
-        yaws = reference[_REF_YAW] + command[2] * dt * steps
-        v_W = rotation_z(yaws) @ np.array([command[0], command[1], 0.0])  # (N, 3)
-        x_ref = np.zeros((n, STATE_SIZE))
-        x_ref[:, 2] = yaws
-        x_ref[:, 3:5] = reference[:2] + np.cumsum(v_W[:, :2] * dt, axis=0)
-        x_ref[:, 5] = self._config.body_height
-        x_ref[:, 8] = command[2]
-        x_ref[:, 9:11] = v_W[:, :2]
-        return x_ref
-
-    def _lever_arms(self, x: np.ndarray, feet: np.ndarray, contact: np.ndarray, command: np.ndarray) -> np.ndarray:
-        """(N, 4, 3) foot minus CoM at each step: planned CoM, current or planned footholds."""
-        n, dt = self._config.horizon, self._config.period
-        if not self._config.time_varying_lever_arms:
-            return np.broadcast_to(feet - x[3:6], (n, len(LEGS), 3)).copy()
-        steps = np.arange(n)
-        yaws = x[2] + command[2] * dt * steps
-        v_W = rotation_z(yaws) @ np.array([command[0], command[1], 0.0])
-        com = np.tile(x[3:6], (n, 1))
-        com[1:, :2] += np.cumsum(v_W[:-1, :2] * dt, axis=0)
-        # A touchdown at step i ≥ 1: stance at i after swing at i − 1. All footholds in one call.
-        touchdown = np.zeros_like(contact)
-        touchdown[1:] = contact[1:] & ~contact[:-1]
-        planned = np.broadcast_to(feet, (n, len(LEGS), 3)).copy()
-        steps, legs = np.nonzero(touchdown)  # ascending steps: a later touchdown overrides an earlier one
-        if len(steps):
-            footholds = raibert_footholds(x[3:6], x[2], x[9:12], command, steps * dt, self._stance_duration,
-                                          self._raibert_gain, self._anchors[legs], FOOT_RADIUS)
-            for step, leg, foothold in zip(steps, legs, footholds):
-                planned[step:, leg] = foothold
-        return planned - com[:, None, :]
-
     def build_qp(self, reference: np.ndarray, x: np.ndarray, feet: np.ndarray, contact: np.ndarray,
                  command: np.ndarray, wrench: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The condensed force QP of one tick: ``min ½ uᵀHu + gᵀu`` over the stance forces.
@@ -184,41 +162,52 @@ class ConvexMpc(LeafSystem):
             H, g, the mask of the N·12 force components that are variables, the updated reference.
         """
         cfg = self._config
-        x = np.array(x, dtype=float)
-        # Measured yaw unwrapped next to the desired one, so a turn can go past ±pi.
-        if reference[_REF_INIT] != 0.0:
-            x[2] += 2 * np.pi * np.round((reference[_REF_YAW] - x[2]) / (2 * np.pi))
-        reference = self._advance_reference(reference, x, command)
-        x_ref = self._reference_trajectory(reference, command)
-        model = discretize(x_ref[:, 2], self._lever_arms(x, feet, contact, command), wrench, cfg.period,
-                           self._body.mass, self._body.inertia)
-        prediction = condense(model, contact)
-        # Only the weighted rows of the prediction enter the cost.
-        rows = self._weighted_rows
-        S_u = prediction.S_u[rows]
-        weighted_S_u = S_u * self._weights[rows, None]
-        hessian = 2.0 * (S_u.T @ weighted_S_u)
-        hessian[np.diag_indices_from(hessian)] += 2.0 * cfg.force_weight
-        free = prediction.S_x[rows] @ x + prediction.c[rows] - x_ref.ravel()[rows]
-        gradient = 2.0 * (weighted_S_u.T @ free)
+        x, reference, x_ref, lever_arms = plan_horizon(
+            np.asarray(reference, dtype=float), np.array(x, dtype=float), np.asarray(feet, dtype=float),
+            np.asarray(contact, dtype=np.bool_), np.asarray(command, dtype=float), cfg.period, cfg.body_height,
+            cfg.max_position_error, cfg.max_yaw_error, cfg.time_varying_lever_arms, self._stance_duration,
+            self._raibert_gain, self._anchors)
+        prediction = condensed_prediction(x_ref[:, 2], lever_arms, wrench, contact, cfg.period, self._body.mass,
+                                          self._body.inertia)
+        hessian, gradient = condensed_cost(prediction, x_ref[:, 2], contact, cfg.period, x, x_ref,
+                                           self._state_weights, cfg.force_weight)
         return hessian, gradient, np.repeat(contact.ravel(), 3), reference
+
+    def _advance_reference_without_solve(self, reference: np.ndarray, x: np.ndarray,
+                                         command: np.ndarray) -> np.ndarray:
+        """The reference update of `build_qp` (yaw unwrapped next to the desired one), without the QP."""
+        cfg = self._config
+        return advance_reference(np.asarray(reference, dtype=float), np.array(x, dtype=float),
+                                 np.asarray(command, dtype=float), cfg.period, cfg.max_position_error,
+                                 cfg.max_yaw_error)[1]
 
     def _update(self, context, discrete_state):
         start = time.perf_counter()
         n, legs = self._config.horizon, len(LEGS)
-        feet = np.asarray(self._feet_port.Eval(context)).reshape(legs, 3)
         contact = np.asarray(self._contact_port.Eval(context)).reshape(n, legs) > 0.5
+        reference = np.array(context.get_discrete_state(self._reference_index).get_value())
+        previous = np.asarray(context.get_discrete_state(self._plan_index).get_value()).reshape(n, 3 * legs)
+        shifted = np.vstack([previous[1:], previous[-1:]]).ravel()
+        if reference[_REF_INIT] != 0.0 and self.tick_dropped(tick_index(context.get_time(), self._config.period)):
+            # A dropped tick: no QP; the previous plan, shifted, on the feet in stance now.
+            dropped = discrete_state.get_mutable_vector(self._dropped_index)
+            dropped.SetAtIndex(0, dropped.GetAtIndex(0) + 1)
+            plan = np.where(np.repeat(contact.ravel(), 3), shifted, 0.0)
+            reference = self._advance_reference_without_solve(
+                reference, self._body_port.Eval(context), np.asarray(self._command_port.Eval(context)))
+            discrete_state.get_mutable_vector(self._plan_index).SetFromVector(plan)
+            discrete_state.get_mutable_vector(self._forces_index).SetFromVector(plan[:3 * legs])
+            discrete_state.get_mutable_vector(self._reference_index).SetFromVector(reference)
+            return  # not a solve: not in solve_times
+        feet = np.asarray(self._feet_port.Eval(context)).reshape(legs, 3)
         if self._disturbance_port.HasValue(context):
             wrench = np.asarray(self._disturbance_port.Eval(context)).reshape(n, WRENCH_SIZE)
         else:
             wrench = np.zeros((n, WRENCH_SIZE))
-        reference = np.array(context.get_discrete_state(self._reference_index).get_value())
         hessian, gradient, mask, reference = self.build_qp(
             reference, self._body_port.Eval(context), feet, contact, np.asarray(self._command_port.Eval(context)),
             wrench)
 
-        previous = np.asarray(context.get_discrete_state(self._plan_index).get_value()).reshape(n, 3 * legs)
-        shifted = np.vstack([previous[1:], previous[-1:]]).ravel()
         result = self._qp.solve(hessian, gradient, warm_start=shifted[mask])
         plan = np.zeros(n * 3 * legs)
         if result.solved:
@@ -234,3 +223,76 @@ class ConvexMpc(LeafSystem):
         discrete_state.get_mutable_vector(self._forces_index).SetFromVector(plan[:3 * legs])
         discrete_state.get_mutable_vector(self._reference_index).SetFromVector(reference)
         self._solve_times.append(time.perf_counter() - start)
+
+
+@njit(cache=True)
+def advance_reference(reference, x, command, dt, max_position_error, max_yaw_error):
+    """(x with its yaw unwrapped next to the desired one, the "reference" state after this tick).
+
+    The desired x, y and yaw are integrated from the command and kept within `max_position_error`
+    and `max_yaw_error` of the robot; the first tick starts them at the robot's own. Unwrapping lets
+    a turn go past ±pi.
+    """
+    x = x.copy()
+    vx, vy, yaw_rate = command[0], command[1], command[2]
+    if reference[_REF_INIT] == 0.0:
+        return x, np.array([x[3], x[4], x[2], 1.0])
+    x[2] += 2 * np.pi * np.round((reference[_REF_YAW] - x[2]) / (2 * np.pi))
+    yaw = reference[_REF_YAW]
+    c, s = np.cos(yaw), np.sin(yaw)
+    x_des = min(max(reference[_REF_X] + dt * (c * vx - s * vy), x[3] - max_position_error),
+                x[3] + max_position_error)
+    y_des = min(max(reference[_REF_Y] + dt * (s * vx + c * vy), x[4] - max_position_error),
+                x[4] + max_position_error)
+    yaw_des = min(max(yaw + dt * yaw_rate, x[2] - max_yaw_error), x[2] + max_yaw_error)
+    return x, np.array([x_des, y_des, yaw_des, 1.0])
+
+
+@njit(cache=True)
+def plan_horizon(reference, x, feet, contact, command, dt, body_height, max_position_error, max_yaw_error,
+                 time_varying_lever_arms, stance_duration, raibert_gain, anchors_B):
+    """The references and lever arms of one tick (compiled).
+
+    Args:
+        reference: the "reference" state [x_des, y_des, yaw_des, initialised] before this tick.
+        x (12,), feet (4, 3), contact (N, 4) bool, command (3,): the inputs.
+    Returns:
+        x with its yaw unwrapped and the reference state after this tick (`advance_reference`); the (N, 12) desired states x_1 .. x_N; the (N, 4, 3)
+        lever arms foot − CoM at each step, from the CoM planned to move with the command and the
+        current feet, or for a foot that touches down within the horizon its Raibert foothold
+        (`time_varying_lever_arms`; otherwise the feet and CoM of now at every step).
+    """
+    n, legs = contact.shape
+    x, new_reference = advance_reference(reference, x, command, dt, max_position_error, max_yaw_error)
+    x_des, y_des, yaw_des = new_reference[_REF_X], new_reference[_REF_Y], new_reference[_REF_YAW]
+    vx, vy, yaw_rate = command[0], command[1], command[2]
+
+    x_ref = np.zeros((n, STATE_SIZE))
+    px, py = x_des, y_des
+    for i in range(n):
+        yaw = yaw_des + yaw_rate * dt * (i + 1)
+        c, s = np.cos(yaw), np.sin(yaw)
+        v_x, v_y = c * vx - s * vy, s * vx + c * vy
+        px, py = px + v_x * dt, py + v_y * dt
+        x_ref[i, 2], x_ref[i, 3], x_ref[i, 4], x_ref[i, 5] = yaw, px, py, body_height
+        x_ref[i, 8], x_ref[i, 9], x_ref[i, 10] = yaw_rate, v_x, v_y
+
+    lever_arms = np.empty((n, legs, 3))
+    com = x[3:6].copy()
+    planned = feet.copy()
+    for i in range(n):
+        if time_varying_lever_arms:
+            if i > 0:
+                yaw = x[2] + yaw_rate * dt * (i - 1)
+                c, s = np.cos(yaw), np.sin(yaw)
+                com[0] += (c * vx - s * vy) * dt
+                com[1] += (s * vx + c * vy) * dt
+                for leg in range(legs):
+                    if contact[i, leg] and not contact[i - 1, leg]:  # touchdown at step i
+                        planned[leg] = raibert_footholds(x[3:6], x[2], x[9:12], command, np.array([i * dt]),
+                                                         stance_duration, raibert_gain, anchors_B[leg:leg + 1],
+                                                         FOOT_RADIUS)[0]
+        for leg in range(legs):
+            for axis in range(3):
+                lever_arms[i, leg, axis] = planned[leg, axis] - com[axis]
+    return x, new_reference, x_ref, lever_arms

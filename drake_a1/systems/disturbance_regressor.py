@@ -6,12 +6,13 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from numba import njit
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_a1.config import RegressorConfig
 from drake_a1.model import LEGS, RigidBodyParameters
 from drake_a1.periodic_fit import fit_sinusoid
-from drake_a1.srb_model import STATE_SIZE, discretize, wrench_input_matrix
+from drake_a1.srb_model import STATE_SIZE, condensed_prediction, wrench_input_matrix
 
 WRENCH_SIZE = 6
 MODES = ("none", "static", "periodic")
@@ -82,6 +83,7 @@ class DisturbanceRegressor(LeafSystem):
         self._capacity = max(1, int(round(config.window / mpc_period)))
         self._min_fit_samples = int(round(config.min_fit_duration / mpc_period))
         self._weights = np.asarray(config.residual_weights, dtype=float)
+        self._no_wrench, self._all_stance = np.zeros((1, WRENCH_SIZE)), np.ones((1, len(LEGS)), dtype=bool)
         self._fit_axes = range(WRENCH_SIZE if config.compensate_torque else 3)
         self._output_mask = np.array([1.0] * 3 + [1.0 if config.compensate_torque else 0.0] * 3)
         self._update_times: list[float] = []
@@ -137,15 +139,13 @@ class DisturbanceRegressor(LeafSystem):
                           x_now: np.ndarray) -> np.ndarray:
         """w* (6,) of paper eq. 10 for one interval (wrench on the robot, W)."""
         body, dt = self._body, self._dt
-        model = discretize(np.array([x_prev[2]]), (feet_prev - x_prev[3:6])[None], np.zeros((1, WRENCH_SIZE)), dt,
-                           body.mass, body.inertia)
+        prediction = condensed_prediction(x_prev[2:3], (feet_prev - x_prev[3:6])[None], self._no_wrench,
+                                          self._all_stance, dt, body.mass, body.inertia)
         x_now = x_now.copy()
         x_now[2] = x_prev[2] + np.angle(np.exp(1j * (x_now[2] - x_prev[2])))  # unwrap yaw
-        residual = x_now - model.A[0] @ x_prev - model.B[0] @ forces - model.d[0]
-        Q = wrench_input_matrix(x_prev[2], dt, body.mass, body.inertia)
-        weighted = Q.T * self._weights
-        estimate, *_ = np.linalg.lstsq(weighted @ Q, weighted @ residual, rcond=None)
-        return estimate
+        residual = x_now - prediction.predict(x_prev, forces)
+        Q = wrench_input_matrix(float(x_prev[2]), dt, body.mass, body.inertia)
+        return _weighted_least_squares(Q, self._weights, residual)
 
     def _unpack_window(self, window: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         capacity = self._capacity
@@ -207,3 +207,12 @@ class DisturbanceRegressor(LeafSystem):
         offset, amplitude, frequency, phase = parameters.T
         wrench = offset + amplitude * np.sin(2 * np.pi * np.outer(times, frequency) + phase)
         output.SetFromVector(np.nan_to_num(wrench * self._output_mask).ravel())
+
+
+@njit(cache=True)
+def _weighted_least_squares(Q: np.ndarray, weights: np.ndarray, residual: np.ndarray) -> np.ndarray:
+    """argmin over w of Σ_r weights_r (Q w − residual)_r² (least norm if the weights leave it free)."""
+    if not (np.all(np.isfinite(Q)) and np.all(np.isfinite(residual))):
+        return np.full(Q.shape[1], np.nan)  # the caller drops a non-finite sample
+    weighted = Q.T * weights
+    return np.linalg.lstsq(weighted @ Q, weighted @ residual, rcond=-1.0)[0]

@@ -67,6 +67,11 @@ class PeriodicForceSource(LeafSystem):
                       for i, t in enumerate(self._terms)]
         self._point = np.asarray(config.point, dtype=float)
         self._body_index = trunk_body_index
+        self._scalar_axes = [(term, start, axis.tolist()) for term, (axis, start) in zip(self._terms, self._axes)]
+        self._force = ExternallyAppliedSpatialForce()
+        self._force.body_index = trunk_body_index
+        self._force.p_BoBq_B = self._point
+        self._force_list = [self._force]
         self._horizon = horizon
         self._mpc_period = mpc_period
         time_only = {self.time_ticket()}
@@ -100,17 +105,15 @@ class PeriodicForceSource(LeafSystem):
         if not self._terms:
             output.set_value([])
             return
-        # Scalar arithmetic: this runs at every plant step (1 kHz).
+        # Scalar arithmetic into one reused force object: this runs at every plant step (1 kHz).
         t = context.get_time()
-        wrench = np.zeros(WRENCH_SIZE)
-        for term, (axis, start) in zip(self._terms, self._axes):
+        wrench = [0.0] * WRENCH_SIZE
+        for term, start, axis in self._scalar_axes:
             value = term.offset + term.amplitude * math.sin(2 * math.pi * term.frequency * t + term.phase)
-            wrench[start:start + 3] += value * axis
-        force = ExternallyAppliedSpatialForce()
-        force.body_index = self._body_index
-        force.p_BoBq_B = self._point
-        force.F_Bq_W = SpatialForce(tau=wrench[3:], f=wrench[:3])
-        output.set_value([force])
+            for i in range(3):
+                wrench[start + i] += value * axis[i]
+        self._force.F_Bq_W = SpatialForce(np.array(wrench[3:] + wrench[:3]))
+        output.set_value(self._force_list)
 
     def _calc_wrench(self, context, output: BasicVector):
         output.SetFromVector(self.wrench_at(context.get_time())[0])

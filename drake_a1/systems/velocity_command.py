@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
@@ -59,6 +61,8 @@ class VelocityCommand(LeafSystem):
         rates = (config.max_acceleration, config.max_acceleration, config.max_yaw_acceleration)
         targets = np.array([[s.vx, s.vy, s.yaw_rate] for s in config.segments], dtype=float)
         self._knots = [rate_limited_knots(starts, targets[:, axis], rates[axis]) for axis in range(3)]
+        # The same knots as Python lists, for the scalar interpolation at every leg-control tick.
+        self._knot_lists = [(t.tolist(), v.tolist()) for t, v in self._knots]
         self._port = self.DeclareVectorOutputPort(
             "command", 3, self._calc_command, prerequisites_of_calc={self.time_ticket()})
 
@@ -71,4 +75,12 @@ class VelocityCommand(LeafSystem):
         return np.stack(values, axis=-1)
 
     def _calc_command(self, context, output: BasicVector):
-        output.SetFromVector(self.value_at(context.get_time()))
+        # `value_at` for one time without numpy's per-call overhead (this runs at 500 Hz).
+        time, value = context.get_time(), output.get_mutable_value()
+        for axis, (knot_t, knot_v) in enumerate(self._knot_lists):
+            i = bisect.bisect_right(knot_t, time)
+            if i == len(knot_t):
+                value[axis] = knot_v[-1]
+            else:  # time < knot_t[i]; knot_t[0] = 0 ≤ time
+                t0, t1 = knot_t[i - 1], knot_t[i]
+                value[axis] = knot_v[i - 1] + (knot_v[i] - knot_v[i - 1]) * (time - t0) / (t1 - t0)

@@ -1,0 +1,561 @@
+"""Monte-Carlo sweep: seeded random disturbances, each run with several controllers, resumable.
+
+Scenario ``i`` of a sweep with seed ``s`` is drawn from ``numpy.random.default_rng([s, i])``, so it
+is the same whatever the number of scenarios: a sweep can be grown, or resumed, with the same seed.
+The draws, in this order:
+
+- amplitude A, N: uniform in [0, 25];
+- frequency f, Hz: uniform in [0.2, 2];
+- static offset d_s, N: uniform in [−15, 15];
+- phase phi, rad: uniform in [0, 2 pi) (a random phase, so that the sweep does not only test
+  sinusoids that start at zero; the periodic regressor estimates the phase);
+- direction angle a, rad: uniform in [0, 2 pi); the force acts along ``[cos a, sin a, 0]`` in W;
+- forward speed, m/s: one of 0.0, 0.3, 0.7, held for the whole run;
+- ``Scenario.random_seed``: an integer in [0, 2^31).
+
+Each scenario is one force term ``d_s + A sin(2 pi f t + phi)`` at the base scenario's
+disturbance point (it replaces the base's terms), a single command segment at that speed for the
+whole duration (15 s by default), and is run once with each controller (baseline, static,
+periodic by default). Everything else comes from the base Scenario (`--scenario FILE`).
+
+The runs go to any `concurrent.futures.Executor` (a local process pool by default, or a Dask
+cluster through `dask_executor`); each worker returns a small dict of figures, not the logs. One
+row per run is appended to the output file as each run finishes, with the columns of `COLUMNS`:
+the scenario (index, seed, amplitude N, frequency Hz, offset N, phase rad, direction_deg, speed
+m/s, duration s), 1000 × MSE of world-frame vx, vy and yaw rate over [METRIC_START, duration]
+(the run has a single command segment, so there are no per-segment figures), whether and when
+the robot fell, whether any logged state was non-finite (`nan`), the failed MPC solves, wall time
+and real-time factor, and `error` (empty, or the exception of a run that raised: such a run is
+recorded, not retried).
+
+Output formats, by extension: ``.csv`` (appended and flushed row by row; a truncated last line,
+left by a killed process, is dropped on resume) or ``.parquet`` (needs pyarrow; the whole file is
+rewritten to a temporary file and renamed over the old one after each row, so it is always
+complete). When the output exists, the (index, controller) pairs already in it are skipped.
+`summarize_sweep` reads a file back into per-controller counts and per-scenario ratios to the
+baseline, with a markdown rendering.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import csv
+import logging
+import math
+import os
+import sys
+import time
+from collections.abc import Iterator, Sequence
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from tqdm import tqdm
+from tqdm.contrib.logging import logging_redirect_tqdm
+
+from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario
+from drake_a1.validation import validate_scenario
+
+_log = logging.getLogger(__name__)
+
+AMPLITUDE_RANGE = (0.0, 25.0)  # N
+FREQUENCY_RANGE = (0.2, 2.0)  # Hz
+OFFSET_RANGE = (-15.0, 15.0)  # N
+SPEEDS = (0.0, 0.3, 0.7)  # m/s, forward
+SWEEP_CONTROLLERS = ("baseline", "static", "periodic")
+DEFAULT_DURATION = 15.0  # s
+OUTPUT_FORMATS = (".csv", ".parquet")
+
+# Columns of a sweep file and the type of each: "optional" is a float that may be missing.
+COLUMNS = {
+    "index": "int", "controller": "str", "seed": "int", "amplitude": "float", "frequency": "float",
+    "offset": "float", "phase": "float", "direction_deg": "float", "speed": "float", "duration": "float",
+    "mse_vx_x1000": "float", "mse_vy_x1000": "float", "mse_yaw_rate_x1000": "float", "fell": "bool",
+    "fell_at": "optional", "nan": "bool", "mpc_failures": "int", "wall_time": "float",
+    "realtime_factor": "float", "error": "str",
+}
+
+
+@dataclass(frozen=True)
+class SweepScenario:
+    """One random disturbance scenario of a sweep (see the module docstring for the draws)."""
+
+    index: int
+    seed: int  # the sweep's seed
+    amplitude: float  # A, N
+    frequency: float  # f, Hz
+    offset: float  # d_s, N
+    phase: float  # phi, rad
+    direction_angle: float  # a, rad: the force acts along [cos a, sin a, 0] in W
+    speed: float  # forward command, m/s
+    random_seed: int  # Scenario.random_seed
+
+    @property
+    def direction(self) -> list[float]:
+        return [math.cos(self.direction_angle), math.sin(self.direction_angle), 0.0]
+
+
+def sweep_scenario(seed: int, index: int) -> SweepScenario:
+    """Scenario `index` of the sweep with seed `seed`, drawn from ``default_rng([seed, index])``."""
+    rng = np.random.default_rng([seed, index])
+    return SweepScenario(
+        index=index, seed=seed, amplitude=float(rng.uniform(*AMPLITUDE_RANGE)),
+        frequency=float(rng.uniform(*FREQUENCY_RANGE)), offset=float(rng.uniform(*OFFSET_RANGE)),
+        phase=float(rng.uniform(0.0, 2 * math.pi)), direction_angle=float(rng.uniform(0.0, 2 * math.pi)),
+        speed=SPEEDS[int(rng.integers(len(SPEEDS)))], random_seed=int(rng.integers(2**31)))
+
+
+def sweep_scenarios(count: int, seed: int = 0) -> list[SweepScenario]:
+    """Scenarios 0 … count − 1 of the sweep with seed `seed`."""
+    _check_whole("scenario count", count, 1)
+    return [sweep_scenario(seed, index) for index in range(count)]
+
+
+def sweep_run_scenario(case: SweepScenario, controller: str, duration: float = DEFAULT_DURATION,
+                       base: Scenario | None = None) -> Scenario:
+    """The Scenario of one run: `base` (default: `Scenario()`) with the case's force term, its
+    speed held for `duration` s, and `controller`."""
+    scenario = Scenario() if base is None else copy.deepcopy(base)
+    scenario.duration = duration
+    scenario.random_seed = case.random_seed
+    scenario.controller = controller
+    scenario.command.segments = [CommandSegment(duration=duration, vx=case.speed)]
+    scenario.disturbance.terms = [ForceTerm(kind="force", offset=case.offset, amplitude=case.amplitude,
+                                            frequency=case.frequency, phase=case.phase,
+                                            direction=case.direction)]
+    return scenario
+
+
+@dataclass
+class SweepReport:
+    """What `run_sweep` did."""
+
+    output: Path
+    runs: int  # in the sweep
+    skipped: int  # already in the output file
+    completed: int  # run now
+    wall_time: float  # s
+
+
+def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, seed: int = 0,
+              duration: float = DEFAULT_DURATION, base: Scenario | None = None,
+              controllers: Sequence[str] = SWEEP_CONTROLLERS, executor: Executor | None = None,
+              workers: int | None = None, progress: bool | None = None) -> SweepReport:
+    """Runs every scenario × controller not yet in `output`, appending a row as each finishes.
+
+    Args:
+        scenarios: a count (scenarios 0 … n − 1 of the sweep with `seed`) or the scenarios.
+        output: a ``.csv`` or ``.parquet`` file; created if missing, resumed if not.
+        seed: the sweep's seed (used when `scenarios` is a count).
+        duration: simulated time of each run, s.
+        base: everything but the disturbance terms, the command, the controller, the duration and
+            the random seed (default: `Scenario()`).
+        controllers: the controllers each scenario is run with.
+        executor: where to run; default a ProcessPoolExecutor of `workers` processes (default one
+            per core), shut down at the end.
+        progress: show a tqdm bar; None shows it when stderr is a terminal.
+
+    Raises:
+        ValueError: a bad count, worker count, duration, controller, output extension, base
+            scenario, or an output file that holds another sweep's runs.
+    """
+    cases = list(scenarios) if isinstance(scenarios, Sequence) else sweep_scenarios(scenarios, seed)
+    if not cases:
+        raise ValueError("scenarios = []: needs at least one scenario")
+    if len({case.index for case in cases}) != len(cases):
+        raise ValueError("scenarios: the indices must be distinct")
+    if workers is not None:
+        _check_whole("workers", workers, 1)
+    if not controllers:
+        raise ValueError("controllers = []: needs at least one controller")
+    for controller in controllers:
+        if controller not in CONTROLLERS:
+            raise ValueError(f"controller = {controller!r}: must be one of {', '.join(CONTROLLERS)}")
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration = {duration!r}: must be a finite number > 0")
+    base = Scenario() if base is None else base
+    validate_scenario(sweep_run_scenario(cases[0], controllers[0], duration, base))
+    output = Path(output)
+    rows = _open_rows(output)
+    try:
+        done = _done_runs(output, rows.existing, cases, duration)
+    except ValueError:
+        rows.close()
+        raise
+    jobs = [(case, controller) for case in cases for controller in controllers if (case.index, controller) not in done]
+    total = len(cases) * len(controllers)
+    skipped = total - len(jobs)
+    _log.info("sweep: %d runs (%d scenarios × %d controllers, %g s each) into %s; skipping %d done, %d to run",
+              total, len(cases), len(controllers), duration, output, skipped, len(jobs))
+
+    start = time.perf_counter()
+    own = executor is None and bool(jobs)
+    if own:
+        executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+    base_yaml = yaml_dump_typed(base)  # pydrake's configs do not pickle; YAML round-trips exactly
+    futures: list[Future] = []
+    try:
+        futures += [executor.submit(_run_case, case, controller, duration, base_yaml) for case, controller in jobs]
+        with _progress_bar(total, skipped, progress) as bar:
+            for finished, future in enumerate(as_completed(futures), 1):
+                row = future.result()
+                rows.append(row)
+                bar.update(1)
+                _log.info("[%d/%d] %s  (%.1f s; %.0f s elapsed)", skipped + finished, total, _describe(row),
+                          row["wall_time"], time.perf_counter() - start)
+    except BaseException:
+        for future in futures:
+            future.cancel()
+        raise
+    finally:
+        rows.close()
+        if own:
+            executor.shutdown(cancel_futures=True)
+    report = SweepReport(output=output, runs=total, skipped=skipped, completed=len(jobs),
+                         wall_time=time.perf_counter() - start)
+    _log.info("sweep: ran %d, skipped %d already done; all %d runs in %s (%.0f s)", report.completed,
+              report.skipped, total, output, report.wall_time)
+    return report
+
+
+def _done_runs(output: Path, rows: list[dict], cases: list[SweepScenario], duration: float) -> set[tuple[int, str]]:
+    """The (index, controller) pairs of `cases` already in `rows`, which must be of this sweep."""
+    by_index = {case.index: case for case in cases}
+    done = set()
+    for row in rows:
+        case = by_index.get(row["index"])
+        if case is None:
+            continue  # a scenario of a larger sweep with the same seed: kept, not ours to run
+        if row["seed"] != case.seed or row["duration"] != duration:
+            raise ValueError(f"{output}: scenario {case.index} was run with seed {row['seed']}, duration "
+                             f"{row['duration']:g} s, not {case.seed}, {duration:g} s: use another output file")
+        done.add((row["index"], row["controller"]))
+    return done
+
+
+# The figures of a run that raised: nothing measured.
+_FAILED_RUN = {"mse_vx_x1000": math.nan, "mse_vy_x1000": math.nan, "mse_yaw_rate_x1000": math.nan,
+               "fell": False, "fell_at": None, "nan": False, "mpc_failures": 0, "wall_time": math.nan,
+               "realtime_factor": math.nan}
+
+
+def _run_case(case: SweepScenario, controller: str, duration: float, base_yaml: str) -> dict:
+    """Worker: simulates one run and returns its row (plain values only: it is pickled back)."""
+    from diagrams.simulation import run_scenario
+
+    base = yaml_load_typed(schema=Scenario, data=base_yaml)
+    row = {"index": case.index, "controller": controller, "seed": case.seed, "amplitude": case.amplitude,
+           "frequency": case.frequency, "offset": case.offset, "phase": case.phase,
+           "direction_deg": math.degrees(case.direction_angle), "speed": case.speed, "duration": duration}
+    try:
+        result = run_scenario(sweep_run_scenario(case, controller, duration, base), progress_interval=0)
+    except Exception as error:  # a run that raises is a result of the sweep, not the sweep's end
+        _log.warning("scenario %d %s raised: %s", case.index, controller, error)
+        return row | _FAILED_RUN | {"error": " ".join(f"{type(error).__name__}: {error}".split())}
+    summary = result.summary
+    finite = all(np.all(np.isfinite(states)) for states in (result.plant_states, result.trunk_state,
+                                                             result.body_state))
+    return row | {"mse_vx_x1000": summary.mse_vx_x1000, "mse_vy_x1000": summary.mse_vy_x1000,
+                  "mse_yaw_rate_x1000": summary.mse_yaw_rate_x1000, "fell": summary.fell,
+                  "fell_at": summary.fell_at, "nan": not finite, "mpc_failures": int(summary.mpc_failures),
+                  "wall_time": summary.wall_time, "realtime_factor": summary.realtime_factor, "error": ""}
+
+
+def _describe(row: dict) -> str:
+    if row["error"]:
+        outcome = f"error: {row['error']}"
+    elif row["fell"]:
+        outcome = f"fell at {row['fell_at']:.2f} s"
+    else:
+        outcome = f"1000xMSE vx {row['mse_vx_x1000']:.3f}" + ("  NaN state" if row["nan"] else "")
+    return (f"scenario {row['index']} (A {row['amplitude']:.1f} N, f {row['frequency']:.2f} Hz, "
+            f"d_s {row['offset']:.1f} N, {row['direction_deg']:.0f} deg, {row['speed']:g} m/s) "
+            f"{row['controller']}: {outcome}")
+
+
+@contextlib.contextmanager
+def _progress_bar(total: int, initial: int, show: bool | None) -> Iterator[tqdm]:
+    """A tqdm bar that log lines go around; a disabled one (`update` does nothing) when hidden."""
+    show = sys.stderr.isatty() if show is None else show
+    with tqdm(total=total, initial=initial, unit="run", desc="sweep", disable=not show) as bar:
+        with logging_redirect_tqdm() if show else contextlib.nullcontext():
+            yield bar
+
+
+@contextlib.contextmanager
+def dask_executor(address: str) -> Iterator[Executor]:
+    """An Executor on the Dask distributed scheduler at `address` (its workers need drake-a1).
+
+    Raises:
+        ImportError: dask.distributed is not installed.
+        OSError: the scheduler cannot be reached.
+    """
+    try:
+        from dask.distributed import Client
+    except ImportError as error:
+        raise ImportError("a Dask scheduler needs dask.distributed: pip install 'drake-a1[dask]'") from error
+    with Client(address) as client:
+        yield client.get_executor()
+
+
+def _check_whole(name: str, value, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} = {value!r}: must be a whole number ≥ {minimum}")
+
+
+# The output file --------------------------------------------------------------------------------
+
+def _output_format(path: Path) -> str:
+    if path.suffix not in OUTPUT_FORMATS:
+        raise ValueError(f"'{path}': a sweep file must end in {' or '.join(OUTPUT_FORMATS)}")
+    return path.suffix
+
+
+def _parse(kind: str, text: str):
+    if kind == "int":
+        return int(text)
+    if kind == "float":
+        return float(text)
+    if kind == "optional":
+        return None if text == "" else float(text)
+    if kind == "bool":
+        if text not in ("True", "False"):
+            raise ValueError(f"not a boolean: {text!r}")
+        return text == "True"
+    return text
+
+
+def _pyarrow():
+    try:
+        import pyarrow
+        import pyarrow.parquet
+    except ImportError as error:
+        raise ImportError("a .parquet sweep file needs pyarrow: pip install 'drake-a1[parquet]'") from error
+    return pyarrow
+
+
+def _arrow_schema():
+    pa = _pyarrow()
+    types = {"int": pa.int64(), "float": pa.float64(), "optional": pa.float64(), "bool": pa.bool_(),
+             "str": pa.string()}
+    return pa.schema([(name, types[kind]) for name, kind in COLUMNS.items()])
+
+
+def read_sweep(path: str | Path) -> list[dict]:
+    """The rows of a sweep file, typed as `COLUMNS` says; a truncated last CSV line is left out."""
+    path = Path(path)
+    if _output_format(path) == ".parquet":
+        table = _pyarrow().parquet.read_table(path)
+        if table.column_names != list(COLUMNS):
+            raise ValueError(f"{path}: not a sweep file (columns {table.column_names})")
+        return table.to_pylist()
+    text = path.read_text(encoding="utf-8")
+    complete = text[:text.rfind("\n") + 1]  # a killed writer can leave a line without its newline
+    lines = list(csv.reader(complete.splitlines()))
+    if not lines:
+        return []
+    if lines[0] != list(COLUMNS):
+        raise ValueError(f"{path}: not a sweep file (header {','.join(lines[0])})")
+    rows = []
+    for number, fields in enumerate(lines[1:], 2):
+        try:
+            if len(fields) != len(COLUMNS):
+                raise ValueError(f"{len(fields)} fields for {len(COLUMNS)} columns")
+            rows.append({name: _parse(kind, value) for (name, kind), value in zip(COLUMNS.items(), fields)})
+        except ValueError as error:
+            raise ValueError(f"{path}, line {number}: {error}") from error
+    return rows
+
+
+# The output file opened for appending: `existing` rows, then `append(row)` as runs finish, `close()`.
+
+class _CsvRows:
+    def __init__(self, path: Path):
+        self.existing = read_sweep(path) if path.exists() else []
+        if path.exists():
+            # Drop a truncated last line so that the next row starts on a line of its own.
+            with path.open("r+b") as file:
+                data = file.read()
+                file.truncate(data.rfind(b"\n") + 1)
+        self._file = path.open("a", newline="", encoding="utf-8")
+        self._writer = csv.writer(self._file, lineterminator="\n")
+        if self._file.tell() == 0:
+            self._write(list(COLUMNS))
+
+    def _write(self, fields: list) -> None:
+        self._writer.writerow(fields)
+        self._file.flush()
+
+    def append(self, row: dict) -> None:
+        self._write(["" if row[name] is None else row[name] for name in COLUMNS])
+
+    def close(self) -> None:
+        self._file.close()
+
+
+class _ParquetRows:
+    def __init__(self, path: Path):
+        self._schema = _arrow_schema()
+        self.path = path
+        self.existing = read_sweep(path) if path.exists() else []
+        self._all = list(self.existing)
+
+    def append(self, row: dict) -> None:
+        pa = _pyarrow()
+        self._all.append({name: row[name] for name in COLUMNS})
+        temporary = self.path.with_name(self.path.name + ".tmp")
+        pa.parquet.write_table(pa.Table.from_pylist(self._all, schema=self._schema), temporary)
+        os.replace(temporary, self.path)  # atomic: a killed writer leaves the old file or the new
+
+    def close(self) -> None:
+        pass
+
+
+def _open_rows(path: Path) -> _CsvRows | _ParquetRows:
+    kind = _output_format(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return _ParquetRows(path) if kind == ".parquet" else _CsvRows(path)
+
+
+# The summary ------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ControllerCounts:
+    """Runs of one controller in a sweep file."""
+
+    controller: str
+    runs: int
+    falls: int
+    nans: int  # runs with a non-finite logged state
+    errors: int  # runs that raised
+    median_mse_vx_x1000: float  # over the valid runs (no fall, NaN or error)
+
+
+@dataclass(frozen=True)
+class RatioStats:
+    """Distribution over scenarios of a controller's 1000 × MSE vx divided by the baseline's, over
+    the scenarios where both runs are valid."""
+
+    controller: str
+    scenarios: int
+    minimum: float
+    median: float
+    p90: float
+    maximum: float
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What a sweep file says about the controllers against the baseline.
+
+    A run is valid when it did not fall, kept its state finite and did not raise. Scenario by
+    scenario, periodic is *better* than baseline when both are valid and its MSE is lower, or only
+    it is valid; *worse* by more than the tolerance when both are valid and its ratio exceeds the
+    tolerance, or only the baseline is valid. Scenarios where neither is valid are not compared.
+    """
+
+    counts: list[ControllerCounts]
+    ratios: list[RatioStats]  # one per controller other than baseline that has comparable scenarios
+    strong_amplitude: float  # N: the threshold of A for `strong_scenarios`
+    strong_scenarios: int  # compared scenarios with A ≥ strong_amplitude
+    periodic_better_strong: int  # of those, the ones where periodic is better
+    tolerance: float  # the allowed periodic / baseline ratio
+    compared_scenarios: int  # scenarios where periodic and baseline could be compared
+    periodic_worse: list[int]  # indices of the scenarios where periodic is worse than tolerance allows
+    largest_ratio: float  # periodic / baseline over valid pairs (NaN if none)
+    largest_ratio_index: int | None
+
+    @property
+    def periodic_better_fraction(self) -> float:
+        """Of the compared scenarios with A ≥ strong_amplitude, the fraction where periodic is better."""
+        return self.periodic_better_strong / self.strong_scenarios if self.strong_scenarios else math.nan
+
+    @property
+    def periodic_within_tolerance(self) -> bool:
+        """Periodic ≤ tolerance × baseline in every compared scenario (False if none compared)."""
+        return self.compared_scenarios > 0 and not self.periodic_worse
+
+    def markdown(self) -> str:
+        lines = ["| controller | runs | falls | NaN | errors | median 1000 × MSE vx |",
+                 "| --- | --- | --- | --- | --- | --- |"]
+        lines += [f"| {c.controller} | {c.runs} | {c.falls} | {c.nans} | {c.errors} | "
+                  + (f"{c.median_mse_vx_x1000:.3f} |" if math.isfinite(c.median_mse_vx_x1000) else "— |")
+                  for c in self.counts]
+        if self.ratios:
+            lines += ["", "| per scenario | scenarios | min | median | p90 | max |",
+                      "| --- | --- | --- | --- | --- | --- |"]
+            lines += [f"| {r.controller} / baseline | {r.scenarios} | {r.minimum:.3f} | {r.median:.3f} "
+                      f"| {r.p90:.3f} | {r.maximum:.3f} |" for r in self.ratios]
+        lines.append("")
+        if self.strong_scenarios:
+            lines.append(f"Periodic below baseline in {self.periodic_better_strong} of {self.strong_scenarios} "
+                         f"scenarios with A ≥ {self.strong_amplitude:g} N ({100 * self.periodic_better_fraction:.0f} %).")
+        if self.compared_scenarios:
+            verdict = "yes" if self.periodic_within_tolerance else (
+                "no, not in scenario(s) " + ", ".join(str(i) for i in self.periodic_worse))
+            worst = ("" if self.largest_ratio_index is None else
+                     f"; largest ratio {self.largest_ratio:.3f} (scenario {self.largest_ratio_index})")
+            lines.append(f"Periodic ≤ {self.tolerance:g} × baseline in every compared scenario "
+                         f"({self.compared_scenarios}): {verdict}{worst}.")
+        return "\n".join(lines)
+
+
+def _valid(row: dict) -> bool:
+    return not (row["fell"] or row["nan"] or row["error"]) and math.isfinite(row["mse_vx_x1000"])
+
+
+def summarize_sweep(source: str | Path | Sequence[dict], strong_amplitude: float = 5.0,
+                    tolerance: float = 1.05) -> SweepSummary:
+    """The summary of a sweep file (or of rows as `read_sweep` returns them)."""
+    rows = read_sweep(source) if isinstance(source, (str, Path)) else list(source)
+    by_run = {(row["index"], row["controller"]): row for row in rows}
+    controllers = [c for c in CONTROLLERS if any(row["controller"] == c for row in rows)]
+    controllers += sorted({row["controller"] for row in rows} - set(controllers))
+    counts = []
+    for controller in controllers:
+        mine = [row for row in rows if row["controller"] == controller]
+        valid = [row["mse_vx_x1000"] for row in mine if _valid(row)]
+        counts.append(ControllerCounts(controller=controller, runs=len(mine), falls=sum(r["fell"] for r in mine),
+                                       nans=sum(r["nan"] for r in mine), errors=sum(bool(r["error"]) for r in mine),
+                                       median_mse_vx_x1000=float(np.median(valid)) if valid else math.nan))
+    indices = sorted({row["index"] for row in rows})
+
+    def ratios_to_baseline(controller: str) -> dict[int, float]:
+        pairs = [(by_run.get((i, "baseline")), by_run.get((i, controller))) for i in indices]
+        return {base["index"]: other["mse_vx_x1000"] / base["mse_vx_x1000"] for base, other in pairs
+                if base and other and _valid(base) and _valid(other) and base["mse_vx_x1000"] > 0}
+
+    ratios = []
+    for controller in controllers:
+        values = list(ratios_to_baseline(controller).values()) if controller != "baseline" else []
+        if values:
+            ratios.append(RatioStats(controller=controller, scenarios=len(values), minimum=float(np.min(values)),
+                                     median=float(np.median(values)), p90=float(np.percentile(values, 90)),
+                                     maximum=float(np.max(values))))
+
+    periodic_ratios = ratios_to_baseline("periodic")
+    strong = better = compared = 0
+    worse = []
+    for index in indices:
+        base, periodic = by_run.get((index, "baseline")), by_run.get((index, "periodic"))
+        if not (base and periodic) or not (_valid(base) or _valid(periodic)):
+            continue
+        compared += 1
+        ratio = periodic_ratios.get(index)
+        if ratio is None:  # exactly one of the two is valid (or the baseline's MSE is zero)
+            is_better, is_worse = _valid(periodic) and not _valid(base), _valid(base) and not _valid(periodic)
+        else:
+            is_better, is_worse = ratio < 1.0, ratio > tolerance
+        if is_worse:
+            worse.append(index)
+        if base["amplitude"] >= strong_amplitude:
+            strong += 1
+            better += is_better
+    largest = max(periodic_ratios, key=periodic_ratios.get) if periodic_ratios else None
+    return SweepSummary(counts=counts, ratios=ratios, strong_amplitude=strong_amplitude, strong_scenarios=strong,
+                        periodic_better_strong=better, tolerance=tolerance, compared_scenarios=compared,
+                        periodic_worse=worse, largest_ratio=periodic_ratios[largest] if largest is not None else math.nan,
+                        largest_ratio_index=largest)

@@ -1,0 +1,22 @@
+"""Monte-Carlo sweep: seeded random disturbances (amplitude, frequency, offset, phase, horizontal
+direction, speed), each run with the baseline, static and periodic controllers; prints a summary.
+
+    python examples/sweep.py -n 20                       # ./sweep.csv, resumed if it exists
+    python examples/sweep.py -n 100 --scheduler tcp://HOST:8786 --output sweep.parquet
+    python examples/sweep.py --summary-only sweep.csv
+"""
+
+import argparse
+import sys
+
+from diagrams.cli import add_sweep_arguments, sweep_from_args
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_sweep_arguments(parser)
+    return sweep_from_args(parser.parse_args())
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,299 @@
+"""The Monte-Carlo sweep: seeded scenarios, the output file and its resume, the summary, and the
+same sweep on a Dask LocalCluster and a process pool; a killed sweep resumes where it stopped."""
+
+import contextlib
+import csv
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import diagrams.simulation
+import diagrams.sweep
+from diagrams.cli import main
+from diagrams.sweep import (AMPLITUDE_RANGE, COLUMNS, FREQUENCY_RANGE, OFFSET_RANGE, SPEEDS, dask_executor,
+                            read_sweep, run_sweep, summarize_sweep, sweep_run_scenario, sweep_scenario, sweep_scenarios)
+from drake_a1.config import Scenario
+from drake_a1.metrics import RunSummary
+from drake_a1.validation import validate_scenario
+
+# Short runs: the metrics start at 1 s, so 2 s gives a 1 s window (about 2 s of wall time per run).
+SHORT = 2.0
+TWO_CONTROLLERS = ("baseline", "periodic")
+# Figures that depend on the machine's load, not on the simulation.
+TIMING_COLUMNS = ("wall_time", "realtime_factor")
+
+
+class ImmediateExecutor(Executor):
+    """Runs each call at submit, in this process (for tests that stub out the simulation)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        future.set_result(fn(*args, **kwargs))
+        return future
+
+
+def fake_run(calls):
+    """A stand-in for the worker that records its calls and returns a plausible row."""
+
+    def run(case, controller, duration, base_yaml):
+        calls.append((case.index, controller))
+        return {"index": case.index, "controller": controller, "seed": case.seed, "amplitude": case.amplitude,
+                "frequency": case.frequency, "offset": case.offset, "phase": case.phase,
+                "direction_deg": math.degrees(case.direction_angle), "speed": case.speed, "duration": duration,
+                "mse_vx_x1000": 1.0 + case.index, "mse_vy_x1000": 0.5, "mse_yaw_rate_x1000": 0.25,
+                "fell": False, "fell_at": None, "nan": False, "mpc_failures": 0, "wall_time": 0.1,
+                "realtime_factor": 10.0, "error": ""}
+
+    return run
+
+
+def test_scenarios_are_seeded_reproducible_and_in_range():
+    scenarios = sweep_scenarios(200, seed=7)
+    assert sweep_scenarios(5, seed=7) == scenarios[:5]  # scenario i does not depend on the count
+    assert scenarios[42] == sweep_scenario(7, 42)
+    assert sweep_scenarios(5, seed=8) != scenarios[:5]
+    for case in scenarios:
+        assert AMPLITUDE_RANGE[0] <= case.amplitude <= AMPLITUDE_RANGE[1]
+        assert FREQUENCY_RANGE[0] <= case.frequency <= FREQUENCY_RANGE[1]
+        assert OFFSET_RANGE[0] <= case.offset <= OFFSET_RANGE[1]
+        assert 0.0 <= case.phase < 2 * np.pi and 0.0 <= case.direction_angle < 2 * np.pi
+        assert case.speed in SPEEDS and case.seed == 7 and 0 <= case.random_seed < 2**31
+        assert np.linalg.norm(case.direction) == pytest.approx(1.0) and case.direction[2] == 0.0
+    # The draws cover their ranges: every speed, and force directions in all four quadrants.
+    assert {case.speed for case in scenarios} == set(SPEEDS)
+    assert len({int(case.direction_angle // (np.pi / 2)) for case in scenarios}) == 4
+    assert len({case.random_seed for case in scenarios}) == len(scenarios)
+
+
+def test_run_scenario_keeps_the_base_and_sets_the_disturbance_speed_and_controller():
+    base = Scenario()
+    base.mpc.horizon = 10
+    base.disturbance.point = [0.05, 0.0, 0.0]
+    case = sweep_scenario(0, 3)
+    scenario = sweep_run_scenario(case, "static", 4.0, base)
+    validate_scenario(scenario)
+    assert scenario.mpc.horizon == 10 and scenario.disturbance.point == [0.05, 0.0, 0.0]
+    assert scenario.duration == 4.0 and scenario.controller == "static"
+    assert scenario.random_seed == case.random_seed
+    [segment] = scenario.command.segments
+    assert (segment.duration, segment.vx, segment.vy, segment.yaw_rate) == (4.0, case.speed, 0.0, 0.0)
+    [term] = scenario.disturbance.terms
+    assert (term.kind, term.offset, term.amplitude, term.frequency, term.phase) == (
+        "force", case.offset, case.amplitude, case.frequency, case.phase)
+    np.testing.assert_allclose(term.direction, [np.cos(case.direction_angle), np.sin(case.direction_angle), 0.0])
+    assert base.duration == 10.0 and base.disturbance.terms == []  # the base is not changed
+
+
+def test_resume_skips_done_runs_and_drops_a_truncated_last_line(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(diagrams.sweep, "_run_case", fake_run(calls))
+    output = tmp_path / "sweep.csv"
+    run_sweep(1, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    before = output.read_text()
+    with output.open("a") as file:
+        file.write("1,baseline,0,12.5,0.7")  # a row cut short by a killed process
+    assert len(read_sweep(output)) == 2
+
+    report = run_sweep(3, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    assert (report.runs, report.skipped, report.completed) == (6, 2, 4)
+    assert calls == [(0, "baseline"), (0, "periodic"), (1, "baseline"), (1, "periodic"), (2, "baseline"),
+                     (2, "periodic")]
+    text = output.read_text()
+    assert text.startswith(before) and text.count("\n") == 7  # header + 6 whole rows
+    pairs = [(row["index"], row["controller"]) for row in read_sweep(output)]
+    assert sorted(pairs) == sorted(set(pairs)) and len(pairs) == 6
+
+    assert run_sweep(3, output, duration=SHORT, controllers=TWO_CONTROLLERS,
+                     executor=ImmediateExecutor()).completed == 0
+    with pytest.raises(ValueError, match="seed 0, duration 2 s, not 1, 2 s: use another output file"):
+        run_sweep(3, output, seed=1, duration=SHORT, executor=ImmediateExecutor())
+    with pytest.raises(ValueError, match="duration 2 s, not 0, 3 s"):
+        run_sweep(3, output, duration=3.0, executor=ImmediateExecutor())
+
+
+def test_parquet_output_is_written_and_resumed(tmp_path, monkeypatch):
+    calls = []
+    monkeypatch.setattr(diagrams.sweep, "_run_case", fake_run(calls))
+    output = tmp_path / "sweep.parquet"
+    run_sweep(2, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    rows = read_sweep(output)
+    assert sorted((row["index"], row["controller"]) for row in rows) == calls
+    assert all(list(row) == list(COLUMNS) and row["fell_at"] is None for row in rows)
+    assert {row["index"]: row["mse_vx_x1000"] for row in rows} == {0: 1.0, 1: 2.0}
+    assert run_sweep(3, output, duration=SHORT, controllers=TWO_CONTROLLERS,
+                     executor=ImmediateExecutor()).skipped == 4
+    assert len(read_sweep(output)) == 6 and not (tmp_path / "sweep.parquet.tmp").exists()
+
+
+def test_a_run_that_raises_or_goes_non_finite_is_recorded(tmp_path, monkeypatch):
+    def run_scenario(scenario, progress_interval):
+        if scenario.controller == "baseline":
+            raise RuntimeError("the solver gave up\n(second line)")
+        states = np.zeros((12, 3))
+        states[5, 2] = np.nan
+        summary = RunSummary(duration=scenario.duration, wall_time=1.0, mse_vx_x1000=1.0, mse_vy_x1000=1.0,
+                             mse_yaw_rate_x1000=1.0)
+        return SimpleNamespace(summary=summary, plant_states=np.zeros((37, 3)), trunk_state=states,
+                               body_state=np.zeros((12, 3)))
+
+    monkeypatch.setattr(diagrams.simulation, "run_scenario", run_scenario)
+    output = tmp_path / "sweep.csv"
+    run_sweep(1, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    baseline, periodic = sorted(read_sweep(output), key=lambda row: row["controller"])
+    assert baseline["error"] == "RuntimeError: the solver gave up (second line)"
+    assert math.isnan(baseline["mse_vx_x1000"]) and not baseline["nan"]
+    assert periodic["nan"] and periodic["error"] == "" and periodic["mse_vx_x1000"] == 1.0
+    counts = {c.controller: c for c in summarize_sweep(output).counts}
+    assert (counts["baseline"].errors, counts["periodic"].nans) == (1, 1)
+
+
+def write_rows(path, rows):
+    with path.open("w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=list(COLUMNS), lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({name: "" if row[name] is None else row[name] for name in COLUMNS})
+
+
+def hand_made_rows():
+    """Five scenarios: (A, baseline MSE, static MSE, periodic MSE); "fell" and "nan" mark invalid runs."""
+    table = {0: (10.0, 4.0, 3.0, 1.0),  # periodic / baseline 0.25
+             1: (20.0, 2.0, 2.0, 2.2),  # 1.1: worse than 1.05
+             2: (3.0, 1.0, 1.0, 0.5),  # 0.5, but A < 5 N
+             3: (8.0, "fell", 5.0, 2.0),  # only periodic valid: better, no ratio
+             4: (12.0, 2.0, 2.0, "nan")}  # only baseline valid: worse, no ratio
+    rows = []
+    for index, (amplitude, *figures) in table.items():
+        for controller, figure in zip(("baseline", "static", "periodic"), figures):
+            row = dict.fromkeys(COLUMNS, 0.0) | {"index": index, "controller": controller, "seed": 0,
+                                                 "amplitude": amplitude, "fell": figure == "fell",
+                                                 "fell_at": 1.5 if figure == "fell" else None, "nan": figure == "nan",
+                                                 "mpc_failures": 0, "error": ""}
+            row["mse_vx_x1000"] = figure if isinstance(figure, float) else (50.0 if figure == "fell" else math.nan)
+            rows.append(row)
+    return rows
+
+
+def test_summary_of_a_hand_made_file(tmp_path):
+    path = tmp_path / "sweep.csv"
+    write_rows(path, hand_made_rows())
+    summary = summarize_sweep(path)
+    counts = {c.controller: (c.runs, c.falls, c.nans, c.errors, c.median_mse_vx_x1000) for c in summary.counts}
+    assert counts == {"baseline": (5, 1, 0, 0, 2.0), "static": (5, 0, 0, 0, 2.0), "periodic": (5, 0, 1, 0, 1.5)}
+    ratios = {r.controller: r for r in summary.ratios}
+    periodic = ratios["periodic"]
+    assert periodic.scenarios == 3
+    np.testing.assert_allclose([periodic.minimum, periodic.median, periodic.p90, periodic.maximum],
+                               [0.25, 0.5, 0.98, 1.1])  # p90 interpolates between 0.5 and 1.1
+    assert ratios["static"].scenarios == 4 and ratios["static"].minimum == 0.75
+    assert (summary.strong_scenarios, summary.periodic_better_strong) == (4, 2)  # scenarios 0, 1, 3, 4; 0 and 3
+    assert summary.periodic_better_fraction == 0.5
+    assert summary.compared_scenarios == 5 and summary.periodic_worse == [1, 4]
+    assert not summary.periodic_within_tolerance
+    assert (summary.largest_ratio, summary.largest_ratio_index) == (pytest.approx(1.1), 1)
+    text = summary.markdown()
+    assert "| periodic | 5 | 0 | 1 | 0 | 1.500 |" in text
+    assert "| periodic / baseline | 3 | 0.250 | 0.500 | 0.980 | 1.100 |" in text
+    assert "Periodic below baseline in 2 of 4 scenarios with A ≥ 5 N (50 %)." in text
+    assert "no, not in scenario(s) 1, 4" in text
+
+    kept = [row for row in hand_made_rows() if row["index"] not in (1, 4)]
+    assert summarize_sweep(kept).periodic_within_tolerance
+
+
+def test_bad_inputs_are_one_line_errors(tmp_path, capsys, monkeypatch):
+    output = tmp_path / "sweep.csv"
+    for kwargs, message in [({"scenarios": 0}, r"scenario count = 0: must be a whole number ≥ 1"),
+                            ({"scenarios": 2.5}, r"scenario count = 2.5"),
+                            ({"output": tmp_path / "sweep.txt"}, r"sweep.txt': a sweep file must end in .csv or .parquet"),
+                            ({"workers": 0}, r"workers = 0: must be a whole number ≥ 1"),
+                            ({"controllers": ("periodic", "magic")}, r"controller = 'magic': must be one of"),
+                            ({"duration": 0.0}, r"duration = 0.0: must be a finite number > 0")]:
+        arguments = {"scenarios": 2, "output": output} | kwargs
+        with pytest.raises(ValueError, match=message):
+            run_sweep(arguments.pop("scenarios"), arguments.pop("output"), **arguments)
+    assert not output.exists()
+    output.write_text("index,controller\n0,baseline\n")
+    with pytest.raises(ValueError, match="not a sweep file"):
+        read_sweep(output)
+
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)  # as if dask were not installed
+    with pytest.raises(ImportError, match=r"pip install 'drake-a1\[dask\]'"):
+        with dask_executor("tcp://127.0.0.1:8786"):
+            pass
+
+    capsys.readouterr()
+    assert main(["sweep", "-n", "0", "--output", str(tmp_path / "cli.csv")]) == 2
+    assert capsys.readouterr().err == "error: scenario count = 0: must be a whole number ≥ 1\n"
+    assert main(["sweep", "--summary-only", str(tmp_path / "sweep.json")]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def comparable(rows):
+    """Rows in (index, controller) order, without the timing columns."""
+    return [{name: value for name, value in row.items() if name not in TIMING_COLUMNS}
+            for row in sorted(rows, key=lambda row: (row["index"], row["controller"]))]
+
+
+def test_dask_local_cluster_and_process_pool_give_the_same_file(tmp_path):
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        run_sweep(4, tmp_path / "dask.csv", duration=SHORT, controllers=TWO_CONTROLLERS,
+                  executor=client.get_executor(), progress=False)
+    with ProcessPoolExecutor(max_workers=2) as executor:
+        run_sweep(4, tmp_path / "pool.csv", duration=SHORT, controllers=TWO_CONTROLLERS, executor=executor,
+                  progress=False)
+    on_dask, on_pool = comparable(read_sweep(tmp_path / "dask.csv")), comparable(read_sweep(tmp_path / "pool.csv"))
+    assert [(row["index"], row["controller"]) for row in on_dask] == [
+        (index, controller) for index in range(4) for controller in sorted(TWO_CONTROLLERS)]
+    for dask_row, pool_row in zip(on_dask, on_pool, strict=True):
+        for name, value in dask_row.items():
+            if COLUMNS[name] in ("float", "optional") and value is not None:
+                # Separate processes agree to rounding (about 1e-12 relative), not bit for bit.
+                assert pool_row[name] == pytest.approx(value, rel=1e-9, nan_ok=True), name
+            else:
+                assert pool_row[name] == value, name
+    assert all(row["error"] == "" and not row["nan"] for row in on_dask)
+
+
+def test_a_killed_sweep_resumes_without_rerunning_finished_runs(tmp_path):
+    output = tmp_path / "sweep.csv"
+    command = [sys.executable, "-m", "diagrams.cli", "sweep", "-n", "3", "--controllers", *TWO_CONTROLLERS,
+               "--duration", str(SHORT), "--workers", "2", "--no-progress", "--output", str(output)]
+    # A session of its own, so that the kill takes the worker processes with it.
+    sweep = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 300
+        while not (output.exists() and output.read_text().count("\n") >= 3):  # header + 2 rows
+            assert sweep.poll() is None and time.monotonic() < deadline, "the sweep ended before two rows"
+            time.sleep(0.2)
+    finally:
+        with contextlib.suppress(ProcessLookupError):  # already gone if the sweep failed
+            os.killpg(sweep.pid, signal.SIGKILL)
+        sweep.wait()
+    before = output.read_text()
+    done = len(read_sweep(output))
+    assert 2 <= done < 6
+    with output.open("a") as file:
+        file.write("2,periodic,0,3.1")  # as if the kill had cut a row short
+
+    resumed = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"skipping {done} done, {6 - done} to run" in resumed.stderr
+    assert "| controller | runs | falls | NaN | errors |" in resumed.stdout  # the summary
+    text = output.read_text()
+    assert text.startswith(before[:before.rfind("\n") + 1])  # the rows from before the kill are kept
+    rows = read_sweep(output)
+    assert len(rows) == 6 and text.count("\n") == 7
+    assert sorted((row["index"], row["controller"]) for row in rows) == [
+        (index, controller) for index in range(3) for controller in sorted(TWO_CONTROLLERS)]
