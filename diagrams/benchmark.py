@@ -98,9 +98,10 @@ def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[Mp
     condensing, `ConvexMpc.build_qp`) written as a `MathematicalProgram` built afresh every tick
     and solved by Drake's `OsqpSolver`."""
     solver = OsqpSolver()
-    # Tolerances as tight as the project's, and no polishing (it prints from C at every solve).
+    # OSQP's tolerance is the loosest that agrees with the project's exact (active-set) solution
+    # within 1e-3 N on these ticks (1e-6 gave 2e-3 N); no polishing (it prints from C at every solve).
     options = SolverOptions()
-    for name, value in (("eps_abs", 1e-6), ("eps_rel", 1e-6), ("polishing", 0), ("max_iter", 4000)):
+    for name, value in (("eps_abs", 1e-7), ("eps_rel", 1e-7), ("polishing", 0), ("max_iter", 10000)):
         options.SetOption(OsqpSolver.id(), name, value)
     rows, lower, upper = friction_pyramid(ForceQpSettings(config.friction, config.fz_min, config.fz_max, 1e-6, 4000))
     reference = np.zeros(4)

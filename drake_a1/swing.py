@@ -38,9 +38,10 @@ def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.
                       anchors_B: np.ndarray, foot_height: float) -> np.ndarray:
     """World footholds (n, 3) for feet that touch down after `time_to_touchdown` (n,) s.
 
-    The robot is predicted to move with the command until touchdown. Each foot goes under its hip's
-    position at mid-stance, plus the Raibert correction ``gain (v − v_cmd)`` and the centripetal
-    term of a turn.
+    The robot is predicted to move with the command until touchdown. Each foot goes under its hip,
+    ahead of it by ``v T_stance / 2`` with the measured velocity v (the neutral point of a stance),
+    plus the Raibert correction ``gain (v − v_cmd)`` and the centripetal term of a turn — MIT
+    Cheetah's heuristic: the measured velocity in the first term is what catches a push.
 
     Args:
         p_W: trunk (or CoM) position now, m.
@@ -65,12 +66,11 @@ def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.
         # Heading at touchdown and at mid-stance.
         yaw_touchdown = yaw + yaw_rate * t
         yaw_mid = yaw_touchdown + 0.5 * yaw_rate * stance_duration
-        c_td, s_td = math.cos(yaw_touchdown), math.sin(yaw_touchdown)
         c_mid, s_mid = math.cos(yaw_mid), math.sin(yaw_mid)
         hip_x = c_mid * anchors_B[i, 0] - s_mid * anchors_B[i, 1]
         hip_y = s_mid * anchors_B[i, 0] + c_mid * anchors_B[i, 1]
-        shift_x = 0.5 * stance_duration * (c_td * vx - s_td * vy) + feedback_x
-        shift_y = 0.5 * stance_duration * (s_td * vx + c_td * vy) + feedback_y
+        shift_x = 0.5 * stance_duration * v_W[0] + feedback_x
+        shift_y = 0.5 * stance_duration * v_W[1] + feedback_y
         footholds[i, 0] = p_W[0] + vx_now * t + hip_x + _clip_shift(shift_x)
         footholds[i, 1] = p_W[1] + vy_now * t + hip_y + _clip_shift(shift_y)
         footholds[i, 2] = foot_height
@@ -106,3 +106,38 @@ def swing_reference(p0: np.ndarray, pf: np.ndarray, phase: np.ndarray, duration:
         position[i, 2] = start + (end - start) * half * half * (3.0 - 2.0 * half)
         velocity[i, 2] = (end - start) * 12.0 * half * (1.0 - half) / duration
     return position, velocity
+
+
+@njit(cache=True)
+def planned_lever_arms(x: np.ndarray, feet: np.ndarray, contact: np.ndarray, command: np.ndarray, dt: float,
+                       stance_duration: float, gain: float, anchors_B: np.ndarray, foot_height: float) -> np.ndarray:
+    """(N, 4, 3) lever arms foot − CoM over the MPC horizon (the paper's time-varying linearisation).
+
+    The CoM is planned to move with the command from where it is; a foot keeps its position until
+    it touches down within the horizon (stance at step i after swing at i − 1), and from then on
+    stands on its Raibert foothold for that touchdown, as the leg controller will place it.
+
+    Args:
+        x: the MPC state [rpy, p_com, w, v_com] now. feet: (4, 3) foot centres now, W.
+        contact: (N, 4) bool stance flags of the horizon steps. command: [vx, vy, yaw_rate].
+        dt: MPC step, s. The rest as for `raibert_footholds`.
+    """
+    n, legs = contact.shape
+    vx, vy, yaw_rate = command[0], command[1], command[2]
+    lever_arms = np.empty((n, legs, 3))
+    com = x[3:6].copy()
+    planned = feet.copy()
+    for i in range(n):
+        if i > 0:
+            yaw = x[2] + yaw_rate * dt * (i - 1)
+            c, s = math.cos(yaw), math.sin(yaw)
+            com[0] += (c * vx - s * vy) * dt
+            com[1] += (s * vx + c * vy) * dt
+            for leg in range(legs):
+                if contact[i, leg] and not contact[i - 1, leg]:
+                    planned[leg] = raibert_footholds(x[3:6], x[2], x[9:12], command, np.array([i * dt]),
+                                                     stance_duration, gain, anchors_B[leg:leg + 1], foot_height)[0]
+        for leg in range(legs):
+            for axis in range(3):
+                lever_arms[i, leg, axis] = planned[leg, axis] - com[axis]
+    return lever_arms

@@ -13,7 +13,7 @@ from drake_a1.config import MpcConfig, LegControlConfig
 from drake_a1.force_qp import ForceQp, ForceQpSettings
 from drake_a1.model import FOOT_RADIUS, LEGS, RigidBodyParameters
 from drake_a1.srb_model import STATE_SIZE, condensed_cost, condensed_prediction
-from drake_a1.swing import raibert_footholds
+from drake_a1.swing import planned_lever_arms
 from drake_a1.tick_random import MPC_DROP_STREAM, tick_generator, tick_index
 
 _log = logging.getLogger(__name__)
@@ -162,11 +162,16 @@ class ConvexMpc(LeafSystem):
             H, g, the mask of the N·12 force components that are variables, the updated reference.
         """
         cfg = self._config
-        x, reference, x_ref, lever_arms = plan_horizon(
-            np.asarray(reference, dtype=float), np.array(x, dtype=float), np.asarray(feet, dtype=float),
-            np.asarray(contact, dtype=np.bool_), np.asarray(command, dtype=float), cfg.period, cfg.body_height,
-            cfg.max_position_error, cfg.max_yaw_error, cfg.time_varying_lever_arms, self._stance_duration,
-            self._raibert_gain, self._anchors)
+        x, reference, x_ref = plan_references(
+            np.asarray(reference, dtype=float), np.array(x, dtype=float), np.asarray(command, dtype=float),
+            cfg.horizon, cfg.period, cfg.body_height, cfg.max_position_error, cfg.max_yaw_error)
+        contact = np.asarray(contact, dtype=np.bool_)
+        if cfg.time_varying_lever_arms:
+            lever_arms = planned_lever_arms(x, np.asarray(feet, dtype=float), contact, np.asarray(command, dtype=float),
+                                            cfg.period, self._stance_duration, self._raibert_gain, self._anchors,
+                                            FOOT_RADIUS)
+        else:
+            lever_arms = np.broadcast_to(feet - x[3:6], (cfg.horizon, len(LEGS), 3)).copy()
         prediction = condensed_prediction(x_ref[:, 2], lever_arms, wrench, contact, cfg.period, self._body.mass,
                                           self._body.inertia)
         hessian, gradient = condensed_cost(prediction, x_ref[:, 2], contact, cfg.period, x, x_ref,
@@ -249,20 +254,18 @@ def advance_reference(reference, x, command, dt, max_position_error, max_yaw_err
 
 
 @njit(cache=True)
-def plan_horizon(reference, x, feet, contact, command, dt, body_height, max_position_error, max_yaw_error,
-                 time_varying_lever_arms, stance_duration, raibert_gain, anchors_B):
-    """The references and lever arms of one tick (compiled).
+def plan_references(reference, x, command, horizon, dt, body_height, max_position_error, max_yaw_error):
+    """The references of one tick (compiled).
 
     Args:
         reference: the "reference" state [x_des, y_des, yaw_des, initialised] before this tick.
-        x (12,), feet (4, 3), contact (N, 4) bool, command (3,): the inputs.
+        x (12,), command (3,): the inputs.
     Returns:
-        x with its yaw unwrapped and the reference state after this tick (`advance_reference`); the (N, 12) desired states x_1 .. x_N; the (N, 4, 3)
-        lever arms foot − CoM at each step, from the CoM planned to move with the command and the
-        current feet, or for a foot that touches down within the horizon its Raibert foothold
-        (`time_varying_lever_arms`; otherwise the feet and CoM of now at every step).
+        x with its yaw unwrapped and the reference state after this tick (`advance_reference`),
+        and the (N, 12) desired states x_1 .. x_N: moving with the command from the desired pose
+        at the commanded height.
     """
-    n, legs = contact.shape
+    n = horizon
     x, new_reference = advance_reference(reference, x, command, dt, max_position_error, max_yaw_error)
     x_des, y_des, yaw_des = new_reference[_REF_X], new_reference[_REF_Y], new_reference[_REF_YAW]
     vx, vy, yaw_rate = command[0], command[1], command[2]
@@ -277,22 +280,4 @@ def plan_horizon(reference, x, feet, contact, command, dt, body_height, max_posi
         x_ref[i, 2], x_ref[i, 3], x_ref[i, 4], x_ref[i, 5] = yaw, px, py, body_height
         x_ref[i, 8], x_ref[i, 9], x_ref[i, 10] = yaw_rate, v_x, v_y
 
-    lever_arms = np.empty((n, legs, 3))
-    com = x[3:6].copy()
-    planned = feet.copy()
-    for i in range(n):
-        if time_varying_lever_arms:
-            if i > 0:
-                yaw = x[2] + yaw_rate * dt * (i - 1)
-                c, s = np.cos(yaw), np.sin(yaw)
-                com[0] += (c * vx - s * vy) * dt
-                com[1] += (s * vx + c * vy) * dt
-                for leg in range(legs):
-                    if contact[i, leg] and not contact[i - 1, leg]:  # touchdown at step i
-                        planned[leg] = raibert_footholds(x[3:6], x[2], x[9:12], command, np.array([i * dt]),
-                                                         stance_duration, raibert_gain, anchors_B[leg:leg + 1],
-                                                         FOOT_RADIUS)[0]
-        for leg in range(legs):
-            for axis in range(3):
-                lever_arms[i, leg, axis] = planned[leg, axis] - com[axis]
-    return x, new_reference, x_ref, lever_arms
+    return x, new_reference, x_ref

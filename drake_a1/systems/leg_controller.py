@@ -75,10 +75,8 @@ class LegController(LeafSystem):
         self._num_positions = plant.num_positions()
         self._gains = np.zeros(_GAINS_SIZE)
         self._gains[_KP:_KP + 3], self._gains[_KD:_KD + 3] = self._kp, self._kd
-        self._gains[_STANCE_KD], self._gains[_SWING_DURATION] = config.stance_kd, swing_duration
-        self._gains[_STANCE_DURATION], self._gains[_RAIBERT_GAIN] = stance_duration, config.raibert_gain
-        self._gains[_SWING_HEIGHT] = config.swing_height
-        self._zeros3, self._zeros4 = np.zeros(3), np.zeros(legs)
+        self._gains[_STANCE_KD] = config.stance_kd
+        self._zeros = np.zeros((legs, 3))
         self._zero_gravity = np.zeros(plant.num_velocities())
         self._actuation_index = self.DeclareDiscreteState(plant.num_actuators())
         self._liftoff_index = self.DeclareDiscreteState(3 * legs)
@@ -116,48 +114,40 @@ class LegController(LeafSystem):
         kinematics = self._kinematics.Eval(context)
         state = self._state_port.Eval(context)
         contact = self._contact_port.Eval(context)
+        command = self._command_port.Eval(context)
         swinging = contact < 0.5
+        jacobians = kinematics.foot_jacobians()
+        liftoff = discrete_state.get_mutable_vector(self._liftoff_index).get_mutable_value().reshape(len(LEGS), 3)
+        liftoff[:] = context.get_discrete_state(self._liftoff_index).get_value().reshape(len(LEGS), 3)
         if swinging.any():
+            was_swinging = context.get_discrete_state(self._swinging_index).get_value() > 0.5
+            starting = swinging & ~was_swinging
+            liftoff[starting] = foot_positions_from_jacobians(jacobians, state)[starting]
             phase = self._swing_port.Eval(context)
             p_com, v_com = kinematics.com_position_velocity()
+            yaw = trunk_yaw(state)
+            footholds = raibert_footholds(p_com, yaw, v_com, command, (1.0 - phase) * self._swing_duration,
+                                          self._stance_duration, cfg.raibert_gain, self._anchors, FOOT_RADIUS)
+            p_des, v_des = swing_reference(liftoff, footholds, phase, self._swing_duration, cfg.swing_height)
         else:
-            phase, p_com, v_com = self._zeros4, self._zeros3, self._zeros3
+            p_des = v_des = self._zeros
         gravity = kinematics.gravity_generalized_forces() if cfg.gravity_compensation else self._zero_gravity
-        liftoff = discrete_state.get_mutable_vector(self._liftoff_index).get_mutable_value()
-        liftoff[:] = context.get_discrete_state(self._liftoff_index).get_value()
-        was_swinging = context.get_discrete_state(self._swinging_index).get_value() > 0.5
-        actuation = leg_torques(
-            kinematics.foot_jacobians(), state, self._num_positions, self._velocity_indices,
-            self._actuation_indices, swinging, was_swinging, liftoff.reshape(len(LEGS), 3), phase,
-            self._forces_port.Eval(context), self._command_port.Eval(context), p_com, v_com, gravity,
-            self._gains, self._anchors, self._effort_limits)
+        actuation = leg_torques(jacobians, state, self._num_positions, self._velocity_indices,
+                                self._actuation_indices, swinging, p_des, v_des, self._forces_port.Eval(context),
+                                command, gravity, self._gains, self._effort_limits)
         discrete_state.get_mutable_vector(self._actuation_index).SetFromVector(actuation)
         discrete_state.get_mutable_vector(self._swinging_index).SetFromVector(swinging.astype(float))
         self._update_times.append(time.perf_counter() - start)
 
 
 # Layout of the gains vector handed to `leg_torques`.
-_KP, _KD, _STANCE_KD, _SWING_DURATION, _STANCE_DURATION, _RAIBERT_GAIN, _SWING_HEIGHT = 0, 3, 6, 7, 8, 9, 10
-_GAINS_SIZE = 11
+_KP, _KD, _STANCE_KD = 0, 3, 6
+_GAINS_SIZE = 7
 
 
 @njit(cache=True)
-def leg_torques(jacobians, state, num_positions, velocity_indices, actuation_indices, swinging, was_swinging,
-                liftoff, phase, forces, command, p_com, v_com, gravity, gains, anchors_B, effort_limits):
-    """The leg controller's arithmetic for one tick (compiled): the actuation vector.
-
-    Args:
-        jacobians: (4, 3, nv) foot-centre translational Jacobians w.r.t. v, in W.
-        state: the plant state [q, v]; q starts with the trunk's [qw qx qy qz x y z].
-        velocity_indices, actuation_indices: (4, 3) each leg's joints in v and in the actuation.
-        swinging, was_swinging: (4,) bool, this tick and the previous one.
-        liftoff: (4, 3) where each swing started, W; updated in place for swings starting now.
-        phase (4,), forces (12,), command (3,), p_com, v_com (3,): the inputs (see the class).
-        gravity: the plant's gravity generalized forces (nv,), or zeros.
-        gains: see `_KP` … `_SWING_HEIGHT`. anchors_B: (4, 3). effort_limits: (4, 3).
-    """
-    legs = velocity_indices.shape[0]
-    # Trunk rotation from its (normalised) quaternion, and its heading.
+def _trunk_rotation(state: np.ndarray) -> np.ndarray:
+    """R_WB from the trunk's quaternion [qw qx qy qz] at the start of the plant state (normalised)."""
     w, x, y, z = state[0], state[1], state[2], state[3]
     norm = math.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w / norm, x / norm, y / norm, z / norm
@@ -165,11 +155,52 @@ def leg_torques(jacobians, state, num_positions, velocity_indices, actuation_ind
     R[0, 0], R[0, 1], R[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
     R[1, 0], R[1, 1], R[1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
     R[2, 0], R[2, 1], R[2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
+    return R
+
+
+@njit(cache=True)
+def trunk_yaw(state: np.ndarray) -> float:
+    """The trunk's heading from the plant state, rad."""
+    R = _trunk_rotation(state)
+    return math.atan2(R[1, 0], R[0, 0])
+
+
+@njit(cache=True)
+def foot_positions_from_jacobians(jacobians: np.ndarray, state: np.ndarray) -> np.ndarray:
+    """(4, 3) foot centres in W without another plant call.
+
+    The floating base's angular-velocity columns of a point's translational Jacobian are −[r]×,
+    r the point relative to the trunk origin (Drake's floating joint takes w_WB and v_WBo in W).
+    """
+    feet = np.empty((jacobians.shape[0], 3))
+    for leg in range(jacobians.shape[0]):
+        feet[leg, 0] = state[4] + jacobians[leg, 1, 2]
+        feet[leg, 1] = state[5] + jacobians[leg, 2, 0]
+        feet[leg, 2] = state[6] + jacobians[leg, 0, 1]
+    return feet
+
+
+@njit(cache=True)
+def leg_torques(jacobians, state, num_positions, velocity_indices, actuation_indices, swinging, p_des, v_des,
+                forces, command, gravity, gains, effort_limits):
+    """The leg controller's arithmetic for one tick (compiled): the actuation vector.
+
+    Args:
+        jacobians: (4, 3, nv) foot-centre translational Jacobians w.r.t. v, in W.
+        state: the plant state [q, v]; q starts with the trunk's [qw qx qy qz x y z].
+        velocity_indices, actuation_indices: (4, 3) each leg's joints in v and in the actuation.
+        swinging: (4,) bool. p_des, v_des: (4, 3) swing targets in W (rows of stance legs unused).
+        forces (12,), command (3,): the inputs (see the class).
+        gravity: the plant's gravity generalized forces (nv,), or zeros.
+        gains: [kp (3), kd (3), stance_kd]. effort_limits: (4, 3).
+    """
+    legs = velocity_indices.shape[0]
+    R = _trunk_rotation(state)
     yaw = math.atan2(R[1, 0], R[0, 0])
     c, s = math.cos(yaw), math.sin(yaw)
+    feet = foot_positions_from_jacobians(jacobians, state)
 
     J = np.empty((legs, 3, 3))  # each leg's Jacobian restricted to its own joints
-    feet = np.empty((legs, 3))
     v_rel = np.zeros((legs, 3))  # foot velocity from the leg's own joints (foot − trunk), W
     v_rel_fixed = np.zeros((legs, 3))
     foot_force = np.empty((legs, 3))
@@ -178,32 +209,12 @@ def leg_torques(jacobians, state, num_positions, velocity_indices, actuation_ind
             for joint in range(3):
                 J[leg, row, joint] = jacobians[leg, row, velocity_indices[leg, joint]]
                 v_rel[leg, row] += J[leg, row, joint] * state[num_positions + velocity_indices[leg, joint]]
-        # The floating base's angular-velocity columns of a point's Jacobian are −[r]×, r the point
-        # relative to the trunk origin, so they give the foot position without another plant call.
-        feet[leg, 0] = state[4] + jacobians[leg, 1, 2]
-        feet[leg, 1] = state[5] + jacobians[leg, 2, 0]
-        feet[leg, 2] = state[6] + jacobians[leg, 0, 1]
         # The trunk is expected to move with the command (velocity and yaw rate); a point fixed in
         # the world then moves relative to the trunk with −(v_cmd + w_cmd × r).
         r_x, r_y = feet[leg, 0] - state[4], feet[leg, 1] - state[5]
         v_rel_fixed[leg, 0] = -(c * command[0] - s * command[1]) + command[2] * r_y
         v_rel_fixed[leg, 1] = -(s * command[0] + c * command[1]) - command[2] * r_x
-        # The Cartesian force each leg applies at its foot (the ground then pushes back with its
-        # negative): stance −f plus the damping of the deviation from the commanded motion.
-        for row in range(3):
-            foot_force[leg, row] = (-forces[3 * leg + row]
-                                    - gains[_STANCE_KD] * (v_rel[leg, row] - v_rel_fixed[leg, row]))
-
-    if swinging.any():
-        for leg in range(legs):
-            if swinging[leg] and not was_swinging[leg]:
-                liftoff[leg] = feet[leg]
-        footholds = raibert_footholds(p_com, yaw, v_com, command, (1.0 - phase) * gains[_SWING_DURATION],
-                                      gains[_STANCE_DURATION], gains[_RAIBERT_GAIN], anchors_B, FOOT_RADIUS)
-        p_des, v_des = swing_reference(liftoff, footholds, phase, gains[_SWING_DURATION], gains[_SWING_HEIGHT])
-        for leg in range(legs):
-            if not swinging[leg]:
-                continue
+        if swinging[leg]:
             # PD in the trunk frame B on the position error and on the velocity error relative to
             # the trunk (taken to move with the command).
             force_B = np.empty(3)
@@ -215,6 +226,12 @@ def leg_torques(jacobians, state, num_positions, velocity_indices, actuation_ind
                 force_B[axis] = gains[_KP + axis] * error + gains[_KD + axis] * error_rate
             for row in range(3):
                 foot_force[leg, row] = R[row, 0] * force_B[0] + R[row, 1] * force_B[1] + R[row, 2] * force_B[2]
+        else:
+            # The Cartesian force the leg applies at its foot (the ground then pushes back with its
+            # negative): −f, plus the damping of the deviation from the commanded motion.
+            for row in range(3):
+                foot_force[leg, row] = (-forces[3 * leg + row]
+                                        - gains[_STANCE_KD] * (v_rel[leg, row] - v_rel_fixed[leg, row]))
 
     actuation = np.zeros(legs * 3)
     for leg in range(legs):
