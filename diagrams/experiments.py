@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import CONTROLLERS, ForceTerm, Scenario, protocol_segments
 from diagrams.simulation import run_scenario
@@ -85,7 +86,9 @@ class TableRun:
     estimated_fx: np.ndarray  # (m,) the regressor's fx estimate now (offset + sinusoid at t)
 
 
-def _run_one(row: PaperRow, controller: str, base: Scenario | None, npz_dir: str | None) -> TableRun:
+def _run_one(row: PaperRow, controller: str, base_yaml: str | None, npz_dir: str | None) -> TableRun:
+    # The base travels as YAML: pydrake's config objects in a Scenario do not pickle.
+    base = None if base_yaml is None else yaml_load_typed(schema=Scenario, data=base_yaml)
     result = run_scenario(protocol_scenario(row, controller, base), progress_interval=0)
     if npz_dir is not None:
         name = f"f{row.frequency:g}_ds{row.offset:g}_A{row.amplitude:g}_{controller}.npz"
@@ -150,8 +153,9 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
     start = time.perf_counter()
     own = executor is None
     executor = executor or ProcessPoolExecutor(max_workers=workers)
+    base_yaml = None if base is None else yaml_dump_typed(base)
     try:
-        futures = {executor.submit(_run_one, row, controller, base, None if npz_dir is None else str(npz_dir)):
+        futures = {executor.submit(_run_one, row, controller, base_yaml, None if npz_dir is None else str(npz_dir)):
                    (row, controller) for row, controller in jobs}
         for done, future in enumerate(as_completed(futures), 1):
             run = future.result()

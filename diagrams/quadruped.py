@@ -9,7 +9,7 @@ from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
-from pydrake.systems.primitives import VectorLogSink, LogVectorOutput
+from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, MatrixGain, Sine, VectorLogSink
 
 from drake_a1.config import Scenario
 from drake_a1.validation import validate_scenario
@@ -61,6 +61,40 @@ def add_a1_plant(builder: DiagramBuilder, scenario: Scenario) -> tuple[Multibody
     return plant, scene_graph, model_instance
 
 
+def connect_disturbance(builder: DiagramBuilder, plant: MultibodyPlant, force_source: PeriodicForceSource) -> None:
+    """Applies the force source's disturbance to the plant.
+
+    The plant reads its external forces at every 1 ms step, and an output port computed in Python
+    costs it about as much as the rest of a step's overhead (measured: ~60 µs a step for the list of
+    spatial forces). When the forces act at the trunk origin — the paper's protocol — they are
+    therefore applied through a compiled copy of the source: `Sine` + `ConstantVectorSource` +
+    `Adder` + `MatrixGain` into the plant's generalized-force input, where the free trunk's six
+    velocities are [w_WB, v_WBo] in W, so the wrench [f, tau] at the trunk origin enters as
+    [tau, f] (`PeriodicForceSource.sinusoids`; a test holds it equal to the source's `wrench`).
+    Elsewhere on the trunk the moment depends on the attitude, and the source's own
+    `spatial_forces` port is connected instead.
+    """
+    if not force_source.has_terms():
+        return
+    if np.any(force_source.application_point() != 0.0):
+        builder.Connect(force_source.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
+        return
+    offsets, amplitudes, omegas, phases, directions = force_source.sinusoids()
+    n = len(offsets)
+    start = plant.get_body(force_source.body_index()).floating_velocities_start_in_v()
+    to_generalized = np.zeros((plant.num_velocities(), n))
+    to_generalized[start:start + 3] = directions[3:]  # torques on w_WB
+    to_generalized[start + 3:start + 6] = directions[:3]  # forces on v_WBo
+    sines = builder.AddNamedSystem("disturbance_sinusoids", Sine(amplitudes, omegas, phases))
+    offset = builder.AddNamedSystem("disturbance_offsets", ConstantVectorSource(offsets))
+    total = builder.AddNamedSystem("disturbance_terms", Adder(2, n))
+    gain = builder.AddNamedSystem("disturbance_generalized_force", MatrixGain(to_generalized))
+    builder.Connect(sines.get_output_port(0), total.get_input_port(0))
+    builder.Connect(offset.get_output_port(), total.get_input_port(1))
+    builder.Connect(total.get_output_port(), gain.get_input_port())
+    builder.Connect(gain.get_output_port(), plant.get_applied_generalized_force_input_port())
+
+
 def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[Diagram, QuadrupedHandles]:
     """Builds the closed-loop diagram of `scenario`; with `meshcat`, adds a visualizer.
 
@@ -106,7 +140,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
     trunk = plant.GetBodyByName(TRUNK_BODY, model_instance)
     force_source = builder.AddNamedSystem("periodic_force_source", PeriodicForceSource(
         scenario.disturbance, trunk.index(), scenario.mpc.horizon, scenario.mpc.period))
-    builder.Connect(force_source.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
+    connect_disturbance(builder, plant, force_source)
 
     mode = scenario.controller if scenario.controller in ("static", "periodic") else "none"
     regressor = builder.AddNamedSystem("disturbance_regressor", DisturbanceRegressor(

@@ -20,7 +20,8 @@ periodic by default). Everything else comes from the base Scenario (`--scenario 
 
 The runs go to any `concurrent.futures.Executor` (a local process pool by default, or a Dask
 cluster through `dask_executor`); each worker returns a small dict of figures, not the logs. One
-row per run is appended to the output file as each run finishes, with the columns of `COLUMNS`:
+row per run is appended to the output file as each run finishes, with the columns of `COLUMNS`
+(`diagrams/sweep_results.py`, which also reads files back and summarises them):
 the scenario (index, seed, amplitude N, frequency Hz, offset N, phase rad, direction_deg, speed
 m/s, duration s), 1000 × MSE of world-frame vx, vy and yaw rate over [METRIC_START, duration]
 (the run has a single command segment, so there are no per-segment figures), whether and when
@@ -40,7 +41,6 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import csv
 import logging
 import math
 import os
@@ -58,6 +58,11 @@ from tqdm.contrib.logging import logging_redirect_tqdm
 
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario
 from drake_a1.validation import validate_scenario
+from diagrams.sweep_results import COLUMNS, OUTPUT_FORMATS, SweepSummary, open_rows, read_sweep, summarize_sweep
+
+__all__ = ["AMPLITUDE_RANGE", "COLUMNS", "DEFAULT_DURATION", "FREQUENCY_RANGE", "OFFSET_RANGE", "OUTPUT_FORMATS",
+           "SPEEDS", "SWEEP_CONTROLLERS", "SweepReport", "SweepScenario", "SweepSummary", "dask_executor",
+           "read_sweep", "run_sweep", "summarize_sweep", "sweep_run_scenario", "sweep_scenario", "sweep_scenarios"]
 
 _log = logging.getLogger(__name__)
 
@@ -67,17 +72,6 @@ OFFSET_RANGE = (-15.0, 15.0)  # N
 SPEEDS = (0.0, 0.3, 0.7)  # m/s, forward
 SWEEP_CONTROLLERS = ("baseline", "static", "periodic")
 DEFAULT_DURATION = 15.0  # s
-OUTPUT_FORMATS = (".csv", ".parquet")
-
-# Columns of a sweep file and the type of each: "optional" is a float that may be missing.
-COLUMNS = {
-    "index": "int", "controller": "str", "seed": "int", "amplitude": "float", "frequency": "float",
-    "offset": "float", "phase": "float", "direction_deg": "float", "speed": "float", "duration": "float",
-    "mse_vx_x1000": "float", "mse_vy_x1000": "float", "mse_yaw_rate_x1000": "float", "fell": "bool",
-    "fell_at": "optional", "nan": "bool", "mpc_failures": "int", "wall_time": "float",
-    "realtime_factor": "float", "error": "str",
-}
-
 
 @dataclass(frozen=True)
 class SweepScenario:
@@ -179,7 +173,7 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
     base = Scenario() if base is None else base
     validate_scenario(sweep_run_scenario(cases[0], controllers[0], duration, base))
     output = Path(output)
-    rows = _open_rows(output)
+    rows = open_rows(output)
     try:
         done = _done_runs(output, rows.existing, cases, duration)
     except ValueError:
@@ -306,256 +300,3 @@ def _check_whole(name: str, value, minimum: int) -> None:
         raise ValueError(f"{name} = {value!r}: must be a whole number ≥ {minimum}")
 
 
-# The output file --------------------------------------------------------------------------------
-
-def _output_format(path: Path) -> str:
-    if path.suffix not in OUTPUT_FORMATS:
-        raise ValueError(f"'{path}': a sweep file must end in {' or '.join(OUTPUT_FORMATS)}")
-    return path.suffix
-
-
-def _parse(kind: str, text: str):
-    if kind == "int":
-        return int(text)
-    if kind == "float":
-        return float(text)
-    if kind == "optional":
-        return None if text == "" else float(text)
-    if kind == "bool":
-        if text not in ("True", "False"):
-            raise ValueError(f"not a boolean: {text!r}")
-        return text == "True"
-    return text
-
-
-def _pyarrow():
-    try:
-        import pyarrow
-        import pyarrow.parquet
-    except ImportError as error:
-        raise ImportError("a .parquet sweep file needs pyarrow: pip install 'drake-a1[parquet]'") from error
-    return pyarrow
-
-
-def _arrow_schema():
-    pa = _pyarrow()
-    types = {"int": pa.int64(), "float": pa.float64(), "optional": pa.float64(), "bool": pa.bool_(),
-             "str": pa.string()}
-    return pa.schema([(name, types[kind]) for name, kind in COLUMNS.items()])
-
-
-def read_sweep(path: str | Path) -> list[dict]:
-    """The rows of a sweep file, typed as `COLUMNS` says; a truncated last CSV line is left out."""
-    path = Path(path)
-    if _output_format(path) == ".parquet":
-        table = _pyarrow().parquet.read_table(path)
-        if table.column_names != list(COLUMNS):
-            raise ValueError(f"{path}: not a sweep file (columns {table.column_names})")
-        return table.to_pylist()
-    text = path.read_text(encoding="utf-8")
-    complete = text[:text.rfind("\n") + 1]  # a killed writer can leave a line without its newline
-    lines = list(csv.reader(complete.splitlines()))
-    if not lines:
-        return []
-    if lines[0] != list(COLUMNS):
-        raise ValueError(f"{path}: not a sweep file (header {','.join(lines[0])})")
-    rows = []
-    for number, fields in enumerate(lines[1:], 2):
-        try:
-            if len(fields) != len(COLUMNS):
-                raise ValueError(f"{len(fields)} fields for {len(COLUMNS)} columns")
-            rows.append({name: _parse(kind, value) for (name, kind), value in zip(COLUMNS.items(), fields)})
-        except ValueError as error:
-            raise ValueError(f"{path}, line {number}: {error}") from error
-    return rows
-
-
-# The output file opened for appending: `existing` rows, then `append(row)` as runs finish, `close()`.
-
-class _CsvRows:
-    def __init__(self, path: Path):
-        self.existing = read_sweep(path) if path.exists() else []
-        if path.exists():
-            # Drop a truncated last line so that the next row starts on a line of its own.
-            with path.open("r+b") as file:
-                data = file.read()
-                file.truncate(data.rfind(b"\n") + 1)
-        self._file = path.open("a", newline="", encoding="utf-8")
-        self._writer = csv.writer(self._file, lineterminator="\n")
-        if self._file.tell() == 0:
-            self._write(list(COLUMNS))
-
-    def _write(self, fields: list) -> None:
-        self._writer.writerow(fields)
-        self._file.flush()
-
-    def append(self, row: dict) -> None:
-        self._write(["" if row[name] is None else row[name] for name in COLUMNS])
-
-    def close(self) -> None:
-        self._file.close()
-
-
-class _ParquetRows:
-    def __init__(self, path: Path):
-        self._schema = _arrow_schema()
-        self.path = path
-        self.existing = read_sweep(path) if path.exists() else []
-        self._all = list(self.existing)
-
-    def append(self, row: dict) -> None:
-        pa = _pyarrow()
-        self._all.append({name: row[name] for name in COLUMNS})
-        temporary = self.path.with_name(self.path.name + ".tmp")
-        pa.parquet.write_table(pa.Table.from_pylist(self._all, schema=self._schema), temporary)
-        os.replace(temporary, self.path)  # atomic: a killed writer leaves the old file or the new
-
-    def close(self) -> None:
-        pass
-
-
-def _open_rows(path: Path) -> _CsvRows | _ParquetRows:
-    kind = _output_format(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return _ParquetRows(path) if kind == ".parquet" else _CsvRows(path)
-
-
-# The summary ------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class ControllerCounts:
-    """Runs of one controller in a sweep file."""
-
-    controller: str
-    runs: int
-    falls: int
-    nans: int  # runs with a non-finite logged state
-    errors: int  # runs that raised
-    median_mse_vx_x1000: float  # over the valid runs (no fall, NaN or error)
-
-
-@dataclass(frozen=True)
-class RatioStats:
-    """Distribution over scenarios of a controller's 1000 × MSE vx divided by the baseline's, over
-    the scenarios where both runs are valid."""
-
-    controller: str
-    scenarios: int
-    minimum: float
-    median: float
-    p90: float
-    maximum: float
-
-
-@dataclass(frozen=True)
-class SweepSummary:
-    """What a sweep file says about the controllers against the baseline.
-
-    A run is valid when it did not fall, kept its state finite and did not raise. Scenario by
-    scenario, periodic is *better* than baseline when both are valid and its MSE is lower, or only
-    it is valid; *worse* by more than the tolerance when both are valid and its ratio exceeds the
-    tolerance, or only the baseline is valid. Scenarios where neither is valid are not compared.
-    """
-
-    counts: list[ControllerCounts]
-    ratios: list[RatioStats]  # one per controller other than baseline that has comparable scenarios
-    strong_amplitude: float  # N: the threshold of A for `strong_scenarios`
-    strong_scenarios: int  # compared scenarios with A ≥ strong_amplitude
-    periodic_better_strong: int  # of those, the ones where periodic is better
-    tolerance: float  # the allowed periodic / baseline ratio
-    compared_scenarios: int  # scenarios where periodic and baseline could be compared
-    periodic_worse: list[int]  # indices of the scenarios where periodic is worse than tolerance allows
-    largest_ratio: float  # periodic / baseline over valid pairs (NaN if none)
-    largest_ratio_index: int | None
-
-    @property
-    def periodic_better_fraction(self) -> float:
-        """Of the compared scenarios with A ≥ strong_amplitude, the fraction where periodic is better."""
-        return self.periodic_better_strong / self.strong_scenarios if self.strong_scenarios else math.nan
-
-    @property
-    def periodic_within_tolerance(self) -> bool:
-        """Periodic ≤ tolerance × baseline in every compared scenario (False if none compared)."""
-        return self.compared_scenarios > 0 and not self.periodic_worse
-
-    def markdown(self) -> str:
-        lines = ["| controller | runs | falls | NaN | errors | median 1000 × MSE vx |",
-                 "| --- | --- | --- | --- | --- | --- |"]
-        lines += [f"| {c.controller} | {c.runs} | {c.falls} | {c.nans} | {c.errors} | "
-                  + (f"{c.median_mse_vx_x1000:.3f} |" if math.isfinite(c.median_mse_vx_x1000) else "— |")
-                  for c in self.counts]
-        if self.ratios:
-            lines += ["", "| per scenario | scenarios | min | median | p90 | max |",
-                      "| --- | --- | --- | --- | --- | --- |"]
-            lines += [f"| {r.controller} / baseline | {r.scenarios} | {r.minimum:.3f} | {r.median:.3f} "
-                      f"| {r.p90:.3f} | {r.maximum:.3f} |" for r in self.ratios]
-        lines.append("")
-        if self.strong_scenarios:
-            lines.append(f"Periodic below baseline in {self.periodic_better_strong} of {self.strong_scenarios} "
-                         f"scenarios with A ≥ {self.strong_amplitude:g} N ({100 * self.periodic_better_fraction:.0f} %).")
-        if self.compared_scenarios:
-            verdict = "yes" if self.periodic_within_tolerance else (
-                "no, not in scenario(s) " + ", ".join(str(i) for i in self.periodic_worse))
-            worst = ("" if self.largest_ratio_index is None else
-                     f"; largest ratio {self.largest_ratio:.3f} (scenario {self.largest_ratio_index})")
-            lines.append(f"Periodic ≤ {self.tolerance:g} × baseline in every compared scenario "
-                         f"({self.compared_scenarios}): {verdict}{worst}.")
-        return "\n".join(lines)
-
-
-def _valid(row: dict) -> bool:
-    return not (row["fell"] or row["nan"] or row["error"]) and math.isfinite(row["mse_vx_x1000"])
-
-
-def summarize_sweep(source: str | Path | Sequence[dict], strong_amplitude: float = 5.0,
-                    tolerance: float = 1.05) -> SweepSummary:
-    """The summary of a sweep file (or of rows as `read_sweep` returns them)."""
-    rows = read_sweep(source) if isinstance(source, (str, Path)) else list(source)
-    by_run = {(row["index"], row["controller"]): row for row in rows}
-    controllers = [c for c in CONTROLLERS if any(row["controller"] == c for row in rows)]
-    controllers += sorted({row["controller"] for row in rows} - set(controllers))
-    counts = []
-    for controller in controllers:
-        mine = [row for row in rows if row["controller"] == controller]
-        valid = [row["mse_vx_x1000"] for row in mine if _valid(row)]
-        counts.append(ControllerCounts(controller=controller, runs=len(mine), falls=sum(r["fell"] for r in mine),
-                                       nans=sum(r["nan"] for r in mine), errors=sum(bool(r["error"]) for r in mine),
-                                       median_mse_vx_x1000=float(np.median(valid)) if valid else math.nan))
-    indices = sorted({row["index"] for row in rows})
-
-    def ratios_to_baseline(controller: str) -> dict[int, float]:
-        pairs = [(by_run.get((i, "baseline")), by_run.get((i, controller))) for i in indices]
-        return {base["index"]: other["mse_vx_x1000"] / base["mse_vx_x1000"] for base, other in pairs
-                if base and other and _valid(base) and _valid(other) and base["mse_vx_x1000"] > 0}
-
-    ratios = []
-    for controller in controllers:
-        values = list(ratios_to_baseline(controller).values()) if controller != "baseline" else []
-        if values:
-            ratios.append(RatioStats(controller=controller, scenarios=len(values), minimum=float(np.min(values)),
-                                     median=float(np.median(values)), p90=float(np.percentile(values, 90)),
-                                     maximum=float(np.max(values))))
-
-    periodic_ratios = ratios_to_baseline("periodic")
-    strong = better = compared = 0
-    worse = []
-    for index in indices:
-        base, periodic = by_run.get((index, "baseline")), by_run.get((index, "periodic"))
-        if not (base and periodic) or not (_valid(base) or _valid(periodic)):
-            continue
-        compared += 1
-        ratio = periodic_ratios.get(index)
-        if ratio is None:  # exactly one of the two is valid (or the baseline's MSE is zero)
-            is_better, is_worse = _valid(periodic) and not _valid(base), _valid(base) and not _valid(periodic)
-        else:
-            is_better, is_worse = ratio < 1.0, ratio > tolerance
-        if is_worse:
-            worse.append(index)
-        if base["amplitude"] >= strong_amplitude:
-            strong += 1
-            better += is_better
-    largest = max(periodic_ratios, key=periodic_ratios.get) if periodic_ratios else None
-    return SweepSummary(counts=counts, ratios=ratios, strong_amplitude=strong_amplitude, strong_scenarios=strong,
-                        periodic_better_strong=better, tolerance=tolerance, compared_scenarios=compared,
-                        periodic_worse=worse, largest_ratio=periodic_ratios[largest] if largest is not None else math.nan,
-                        largest_ratio_index=largest)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import daqp
 import numpy as np
 import osqp
+from numba import njit
 from scipy import sparse
 
 SOLVERS = ("daqp", "osqp")
@@ -97,6 +98,16 @@ class ForceQp:
         # and keeps the solvers' tolerances meaningful.
         scale = 1.0 / max(float(np.mean(np.diag(hessian))), 1e-12)
         if self._solver == "daqp":
+            # Most ticks of a trot need no constraint active: then the unconstrained minimiser (one
+            # Cholesky factorisation) is the QP's solution, exactly; otherwise the active-set solver.
+            s = self._settings
+            try:
+                x, feasible = _unconstrained_minimiser(np.ascontiguousarray(hessian), gradient, s.friction,
+                                                       s.fz_min, s.fz_max, s.tolerance)
+            except np.linalg.LinAlgError:  # not positive definite: the active-set solver reports it
+                feasible = False
+            if feasible:
+                return ForceQpResult(x, True, "unconstrained minimiser feasible", 0)
             A, upper, lower = self._dense_constraints(n_var)
             x, _, exitflag, info = daqp.solve(np.ascontiguousarray(hessian * scale), gradient * scale, A, upper, lower,
                                               primal_tol=self._settings.tolerance,
@@ -112,3 +123,35 @@ class ForceQp:
         status = str(result.info.status)
         solved = status.lower() == "solved" and np.all(np.isfinite(result.x))
         return ForceQpResult(np.asarray(result.x), solved, status, int(result.info.iter))
+
+
+@njit(cache=True)
+def _unconstrained_minimiser(hessian: np.ndarray, gradient: np.ndarray, friction: float, fz_min: float,
+                             fz_max: float, tolerance: float) -> tuple[np.ndarray, bool]:
+    """The minimiser of ½ uᵀHu + gᵀu without constraints, and whether it satisfies every foot's
+    friction pyramid and normal-force bounds within `tolerance` (N): if it does, it is also the
+    minimiser of the constrained (convex) QP. Raises LinAlgError if H is not positive definite."""
+    n = gradient.shape[0]
+    x = np.zeros(n)
+    for i in range(n):  # a cheap necessary condition, so that LAPACK is not asked to fail
+        if not hessian[i, i] > 0.0:
+            return x, False
+    L = np.linalg.cholesky(hessian)  # H = L Lᵀ; raises if H is not positive definite
+    # L y = −g, then Lᵀ x = y.
+    y = np.empty(n)
+    for i in range(n):
+        total = -gradient[i]
+        for k in range(i):
+            total -= L[i, k] * y[k]
+        y[i] = total / L[i, i]
+    for i in range(n - 1, -1, -1):
+        total = y[i]
+        for k in range(i + 1, n):
+            total -= L[k, i] * x[k]
+        x[i] = total / L[i, i]
+    for foot in range(n // 3):
+        fx, fy, fz = x[3 * foot], x[3 * foot + 1], x[3 * foot + 2]
+        if not (fz_min - tolerance <= fz <= fz_max + tolerance and abs(fx) <= friction * fz + tolerance
+                and abs(fy) <= friction * fz + tolerance):
+            return x, False
+    return x, True

@@ -52,3 +52,37 @@ def test_no_terms_gives_no_force():
 def test_bad_terms_are_rejected(term, field):
     with pytest.raises(ValueError, match=rf"disturbance.terms\[0\].{field}"):
         source(term)
+
+
+@pytest.mark.parametrize("point", [(0.0, 0.0, 0.0), (0.05, 0.0, 0.02)])
+def test_the_plant_receives_the_wrench_of_the_source(point):
+    # At the trunk origin the diagram applies a compiled copy of the source (generalized forces);
+    # elsewhere the source's spatial forces. Either way the plant gets the source's wrench.
+    from drake_a1.config import Scenario
+    from diagrams.quadruped import build_quadruped_diagram, set_standing_state
+
+    scenario = Scenario()
+    scenario.disturbance = DisturbanceConfig(point=list(point), terms=[
+        ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.33, phase=0.7, direction=[1.0, 1.0, 0.0]),
+        ForceTerm(kind="torque", offset=0.5, amplitude=2.0, frequency=1.3, direction=[0.0, 0.0, 1.0])])
+    diagram, handles = build_quadruped_diagram(scenario)
+    context = diagram.CreateDefaultContext()
+    set_standing_state(diagram, handles, context)
+    plant, source = handles.plant, handles.force_source
+    plant_context = plant.GetMyContextFromRoot(context)
+    trunk = plant.get_body(source.body_index())
+    start = trunk.floating_velocities_start_in_v()
+    for t in (0.0, 0.4, 1.7, 3.3):
+        context.SetTime(t)
+        expected = source.wrench_at(t)[0]
+        if any(point):
+            (force,) = plant.get_applied_spatial_force_input_port().Eval(plant_context)
+            np.testing.assert_allclose(force.F_Bq_W.translational(), expected[:3], atol=1e-12)
+            np.testing.assert_allclose(force.F_Bq_W.rotational(), expected[3:], atol=1e-12)
+            assert not plant.get_applied_generalized_force_input_port().HasValue(plant_context)
+        else:
+            generalized = plant.get_applied_generalized_force_input_port().Eval(plant_context)
+            np.testing.assert_allclose(generalized[start:start + 3], expected[3:], atol=1e-12)
+            np.testing.assert_allclose(generalized[start + 3:start + 6], expected[:3], atol=1e-12)
+            np.testing.assert_array_equal(np.delete(generalized, np.s_[start:start + 6]), 0.0)
+            assert not plant.get_applied_spatial_force_input_port().HasValue(plant_context)

@@ -66,6 +66,10 @@ class GaitScheduler(LeafSystem):
         self._offset_ticks = np.array([round(o * self._period_ticks) for o in config.phase_offsets])
         self._offset_ticks_list = [int(o) for o in self._offset_ticks]
         self._start_tick = round(config.start_time / mpc_period)
+        # The stance flags at each tick of one cycle (the same rule as `phase_ticks`, tabulated).
+        cycle = np.arange(self._period_ticks)[:, None] - self._offset_ticks[None, :]
+        self._cycle_contact = (np.mod(cycle, self._period_ticks) < self._stance_ticks).astype(float)
+        self._all_stance = np.ones(len(LEGS))
         n = len(LEGS)
         time_only = {self.time_ticket()}
         self._contact_port = self.DeclareVectorOutputPort(
@@ -116,11 +120,10 @@ class GaitScheduler(LeafSystem):
         output.SetFromVector(self._contact_now(n))
 
     def _contact_now(self, n: int) -> np.ndarray:
-        """Stance flags (4,) as floats at tick n; integer arithmetic only (evaluated at 500 Hz)."""
+        """Stance flags (4,) as floats at tick n, from a table of one cycle (this runs at 500 Hz)."""
         if self._config.kind == "stand" or n < self._start_tick:
-            return np.ones(len(LEGS))
-        return np.array([float((n - self._start_tick - offset) % self._period_ticks < self._stance_ticks)
-                         for offset in self._offset_ticks_list])
+            return self._all_stance
+        return self._cycle_contact[(n - self._start_tick) % self._period_ticks]
 
     def _calc_contact_horizon(self, context, output: BasicVector):
         n, _ = self.tick(context.get_time())

@@ -122,7 +122,8 @@ class LegController(LeafSystem):
         if swinging.any():
             was_swinging = context.get_discrete_state(self._swinging_index).get_value() > 0.5
             starting = swinging & ~was_swinging
-            liftoff[starting] = foot_positions_from_jacobians(jacobians, state)[starting]
+            if starting.any():
+                liftoff[starting] = foot_positions_from_jacobians(jacobians, state)[starting]
             phase = self._swing_port.Eval(context)
             p_com, v_com = kinematics.com_position_velocity()
             yaw = trunk_yaw(state)

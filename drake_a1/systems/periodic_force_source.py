@@ -92,6 +92,29 @@ class PeriodicForceSource(LeafSystem):
     def get_wrench_horizon_output_port(self):
         return self._horizon_port
 
+    def body_index(self):
+        """The body the forces act on (the trunk)."""
+        return self._body_index
+
+    def has_terms(self) -> bool:
+        return bool(self._terms)
+
+    def application_point(self) -> np.ndarray:
+        """Where the forces act, in the trunk frame, m."""
+        return self._point.copy()
+
+    def sinusoids(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The terms as arrays, for a compiled copy of this source (see `diagrams.quadruped`):
+        offsets, amplitudes, angular frequencies ``2 pi f`` (rad/s) and phases (n each), and the
+        (6, n) matrix that maps the n term values to the wrench [f, tau] in W."""
+        directions = np.zeros((WRENCH_SIZE, len(self._terms)))
+        for i, (axis, start) in enumerate(self._axes):
+            directions[start:start + 3, i] = axis
+        return (np.array([t.offset for t in self._terms], dtype=float),
+                np.array([t.amplitude for t in self._terms], dtype=float),
+                np.array([2 * math.pi * t.frequency for t in self._terms], dtype=float),
+                np.array([t.phase for t in self._terms], dtype=float), directions)
+
     def wrench_at(self, times: np.ndarray) -> np.ndarray:
         """(len(times), 6) applied [f, tau] in W."""
         times = np.atleast_1d(np.asarray(times, dtype=float))

@@ -1,0 +1,53 @@
+"""Acceptance of the fault options and of a push outside the paper's table (issue: robustness)."""
+
+import math
+
+import pytest
+
+from drake_a1.config import Scenario, protocol_segments
+from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
+from diagrams.simulation import run_scenario
+from diagrams.sweep import sweep_run_scenario, sweep_scenarios
+
+pytestmark = pytest.mark.slow
+ROW = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))
+
+
+def protocol_base() -> Scenario:
+    base = Scenario(duration=30.0)
+    base.command.segments = protocol_segments()
+    return base
+
+
+def test_a_30_newton_sideways_push_is_caught():
+    # Sweep scenario 0: −13.8 + 15.9 sin(2 pi 0.69 t + 0.1) N at 293°, peaking near 30 N across the
+    # robot at 0.3 m/s. Before the footholds used the measured velocity every controller fell here.
+    case = sweep_scenarios(1)[0]
+    results = {c: run_scenario(sweep_run_scenario(case, c), progress_interval=0).summary
+               for c in ("baseline", "periodic")}
+    for controller, summary in results.items():
+        print(f"\n[sweep scenario 0, {controller}]\n{summary.format()}")
+        assert not summary.fell, controller
+    assert results["periodic"].mse_vx_x1000 <= 1.05 * results["baseline"].mse_vx_x1000
+
+
+def test_sensor_noise_keeps_the_order_of_the_controllers():
+    base = protocol_base()
+    base.sensor_noise.velocity_std = 0.02  # m/s
+    base.sensor_noise.rpy_std = math.radians(0.5)
+    table = run_table1(workers=2, base=base, rows=[ROW], controllers=("baseline", "static", "periodic"),
+                       progress=lambda line: None)
+    mse = {run.controller: run.mse for run in table.runs}
+    print(f"\nrow {ROW.label} with noise: {mse}")
+    assert not any(run.fell for run in table.runs)
+    assert mse["periodic"] < mse["static"] < mse["baseline"]
+
+
+def test_a_tenth_of_the_mpc_ticks_dropped_does_not_make_it_fall():
+    base = protocol_base()
+    base.mpc.drop_probability = 0.1
+    table = run_table1(workers=2, base=base, controllers=("periodic",), progress=lambda line: None)
+    for run in sorted(table.runs, key=lambda r: PAPER_TABLE1.index(r.row)):
+        print(f"\n{run.row.label} periodic, 10 % of MPC ticks dropped: 1000 x MSE vx {run.mse:.3f}")
+    assert len(table.runs) == len(PAPER_TABLE1)
+    assert not any(run.fell for run in table.runs)
