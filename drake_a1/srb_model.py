@@ -11,6 +11,9 @@ with ``I_W = R_z I_B R_z^T``. Its state matrix is nilpotent of order 2 (``A_c² 
 zero-order-hold discretisation is exact in closed form: ``A = I + A_c dt`` and
 ``B = (I dt + A_c dt²/2) B_c``. The paper's unknown-force vector ``xi = [f_unk, t_unk]`` enters with
 the opposite sign: ``xi = −[f, tau]``.
+
+`discretize` and `condense` are the readable definition; `condensed_prediction` and
+`condensed_cost` are the compiled ones the MPC runs at every tick (the tests hold them equal).
 """
 
 from __future__ import annotations

@@ -48,6 +48,10 @@ class LegController(LeafSystem):
     (``− tau_g``), which the MPC's whole-robot mass already counts. Torques are saturated at the actuators' effort
     limits. The update runs every ``period`` s at an offset of half a period, so that it reads an MPC
     solution computed at the same MPC tick.
+
+    Per tick the plant is queried once, through a cached scratch context (`RobotKinematics`): the
+    four foot Jacobians, the gravity forces and, while a leg swings, the CoM; the arithmetic is one
+    compiled kernel (`leg_torques`), with the swing planners of `drake_a1.swing`.
     """
 
     def __init__(self, config: LegControlConfig, plant: MultibodyPlant, model_instance: ModelInstanceIndex,
