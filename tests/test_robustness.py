@@ -5,7 +5,7 @@ import math
 import pytest
 
 from drake_a1.config import Scenario, protocol_segments
-from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
+from diagrams.experiments import PAPER_TABLE1, run_table1
 from diagrams.simulation import run_scenario
 from diagrams.sweep import sweep_run_scenario, sweep_scenarios
 
