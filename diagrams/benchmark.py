@@ -157,6 +157,11 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     """Measures everything `drake-a1 bench` reports; returns the figures (and writes them as JSON)."""
     row = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))
     scenario = protocol_scenario(row, "periodic")
+    # The machine's speed drifts: the plant alone is timed just before and just after the closed
+    # loop, and the ratio uses the mean of the two.
+    progress("plant alone, torques held (10 s) ...")
+    with threadpool_limits(limits=1, user_api="blas"):
+        plant_alone = [plant_alone_realtime_factor(scenario, duration=10.0)]
     progress("closed loop: the protocol with the periodic controller (30 s) ...")
     result = run_scenario(scenario, progress_interval=0)
     figures = {
@@ -165,9 +170,10 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
         "leg_controller": _stats_ms(result.leg_controller_update_times),
         "regressor_periodic_10s_window": _stats_ms(result.regressor_update_times),
     }
-    progress("plant alone, torques held (5 s) ...")
+    progress("plant alone, torques held (10 s) ...")
     with threadpool_limits(limits=1, user_api="blas"):
-        figures["plant_alone"] = {"realtime_factor": plant_alone_realtime_factor(scenario)}
+        plant_alone.append(plant_alone_realtime_factor(scenario, duration=10.0))
+    figures["plant_alone"] = {"realtime_factor": float(np.mean(plant_alone)), "before_and_after": plant_alone}
     figures["closed_loop"]["ratio_to_plant_alone"] = (figures["closed_loop"]["realtime_factor"]
                                                       / figures["plant_alone"]["realtime_factor"])
     diagram, handles = build_quadruped_diagram(scenario)
@@ -222,7 +228,9 @@ def format_benchmark(figures: dict) -> str:
     closed, alone = figures["closed_loop"], figures["plant_alone"]
     lines.append(f"| real-time factor, closed loop (protocol, periodic) | {closed['realtime_factor']:.2f} | | "
                  f"{closed['ratio_to_plant_alone']:.2f} × the plant alone |")
-    lines.append(f"| real-time factor, plant alone (torques held) | {alone['realtime_factor']:.2f} | | |")
+    around = ", ".join(f"{value:.2f}" for value in alone.get("before_and_after", []))
+    lines.append(f"| real-time factor, plant alone (torques held) | {alone['realtime_factor']:.2f} | | "
+                 f"mean of the runs before and after the closed loop: {around} |")
     for key, value in figures.items():
         if key.startswith("table1_wall_s_"):
             lines.append(f"| `drake-a1 table1`, {key.split('_')[3]} worker(s) | {value:.0f} s | | 24 runs of 30 s |")
