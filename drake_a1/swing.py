@@ -17,16 +17,6 @@ GRAVITY = 9.81  # m/s²
 MAX_FOOTHOLD_SHIFT = 0.3
 
 
-def rotation_z(yaw: float | np.ndarray) -> np.ndarray:
-    """R_z(yaw) as (3, 3), or (n, 3, 3) for an array of angles."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    if np.ndim(yaw) == 0:
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    R = np.zeros(np.shape(yaw) + (3, 3))
-    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
-    return R
-
-
 @njit(cache=True)
 def _clip_shift(value: float) -> float:
     return min(max(value, -MAX_FOOTHOLD_SHIFT), MAX_FOOTHOLD_SHIFT)

@@ -190,45 +190,44 @@ class ConvexMpc(LeafSystem):
         start = time.perf_counter()
         n, legs = self._config.horizon, len(LEGS)
         contact = np.asarray(self._contact_port.Eval(context)).reshape(n, legs) > 0.5
+        mask = np.repeat(contact.ravel(), 3)  # the force components of feet in stance
         reference = np.array(context.get_discrete_state(self._reference_index).get_value())
         previous = np.asarray(context.get_discrete_state(self._plan_index).get_value()).reshape(n, 3 * legs)
-        shifted = np.vstack([previous[1:], previous[-1:]]).ravel()
+        # What a tick without a solution holds: the previous plan shifted one step, on the feet in
+        # stance now.
+        held = np.where(mask, np.vstack([previous[1:], previous[-1:]]).ravel(), 0.0)
+        command = np.asarray(self._command_port.Eval(context))
+        solved = False
         if reference[_REF_INIT] != 0.0 and self.tick_dropped(tick_index(context.get_time(), self._config.period)):
-            # A dropped tick: no QP; the previous plan, shifted, on the feet in stance now.
             dropped = discrete_state.get_mutable_vector(self._dropped_index)
             dropped.SetAtIndex(0, dropped.GetAtIndex(0) + 1)
-            plan = np.where(np.repeat(contact.ravel(), 3), shifted, 0.0)
-            reference = self._advance_reference_without_solve(
-                reference, self._body_port.Eval(context), np.asarray(self._command_port.Eval(context)))
-            discrete_state.get_mutable_vector(self._plan_index).SetFromVector(plan)
-            discrete_state.get_mutable_vector(self._forces_index).SetFromVector(plan[:3 * legs])
-            discrete_state.get_mutable_vector(self._reference_index).SetFromVector(reference)
-            return  # not a solve: not in solve_times
-        feet = np.asarray(self._feet_port.Eval(context)).reshape(legs, 3)
-        if self._disturbance_port.HasValue(context):
-            wrench = np.asarray(self._disturbance_port.Eval(context)).reshape(n, WRENCH_SIZE)
+            plan = held
+            reference = self._advance_reference_without_solve(reference, self._body_port.Eval(context), command)
         else:
-            wrench = np.zeros((n, WRENCH_SIZE))
-        hessian, gradient, mask, reference = self.build_qp(
-            reference, self._body_port.Eval(context), feet, contact, np.asarray(self._command_port.Eval(context)),
-            wrench)
-
-        result = self._qp.solve(hessian, gradient, warm_start=shifted[mask])
-        plan = np.zeros(n * 3 * legs)
-        if result.solved:
-            plan[mask] = result.forces
-        else:
-            failures = discrete_state.get_mutable_vector(self._failures_index)
-            if failures.GetAtIndex(0) == 0:
-                _log.warning("MPC QP failed at t = %.3f s (%s); holding the previous plan, shifted",
-                             context.get_time(), result.status)
-            failures.SetAtIndex(0, failures.GetAtIndex(0) + 1)
-            plan[mask] = shifted[mask]
+            feet = np.asarray(self._feet_port.Eval(context)).reshape(legs, 3)
+            if self._disturbance_port.HasValue(context):
+                wrench = np.asarray(self._disturbance_port.Eval(context)).reshape(n, WRENCH_SIZE)
+            else:
+                wrench = np.zeros((n, WRENCH_SIZE))
+            hessian, gradient, mask, reference = self.build_qp(
+                reference, self._body_port.Eval(context), feet, contact, command, wrench)
+            result = self._qp.solve(hessian, gradient, warm_start=held[mask])
+            solved = True
+            if result.solved:
+                plan = np.zeros(n * 3 * legs)
+                plan[mask] = result.forces
+            else:
+                failures = discrete_state.get_mutable_vector(self._failures_index)
+                if failures.GetAtIndex(0) == 0:
+                    _log.warning("MPC QP failed at t = %.3f s (%s); holding the previous plan, shifted",
+                                 context.get_time(), result.status)
+                failures.SetAtIndex(0, failures.GetAtIndex(0) + 1)
+                plan = held
         discrete_state.get_mutable_vector(self._plan_index).SetFromVector(plan)
         discrete_state.get_mutable_vector(self._forces_index).SetFromVector(plan[:3 * legs])
         discrete_state.get_mutable_vector(self._reference_index).SetFromVector(reference)
-        self._solve_times.append(time.perf_counter() - start)
-
+        if solved:  # a dropped tick is not a solve: not in solve_times
+            self._solve_times.append(time.perf_counter() - start)
 
 @njit(cache=True)
 def advance_reference(reference, x, command, dt, max_position_error, max_yaw_error):

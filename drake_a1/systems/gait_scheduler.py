@@ -64,11 +64,10 @@ class GaitScheduler(LeafSystem):
             raise ValueError(f"gait.duty = {config.duty} leaves no stance or no swing tick in "
                              f"{self._period_ticks} ticks")
         self._offset_ticks = np.array([round(o * self._period_ticks) for o in config.phase_offsets])
-        self._offset_ticks_list = [int(o) for o in self._offset_ticks]
         self._start_tick = round(config.start_time / mpc_period)
-        # The stance flags at each tick of one cycle (the same rule as `phase_ticks`, tabulated).
-        cycle = np.arange(self._period_ticks)[:, None] - self._offset_ticks[None, :]
-        self._cycle_contact = (np.mod(cycle, self._period_ticks) < self._stance_ticks).astype(float)
+        # `phase_ticks` over one cycle once the gait runs, tabulated for the 500 Hz outputs.
+        self._cycle_phase = self.phase_ticks(self._start_tick + np.arange(self._period_ticks))
+        self._cycle_contact = (self._cycle_phase < self._stance_ticks).astype(float)
         self._all_stance = np.ones(len(LEGS))
         n = len(LEGS)
         time_only = {self.time_ticket()}
@@ -119,9 +118,12 @@ class GaitScheduler(LeafSystem):
         n, _ = self.tick(context.get_time())
         output.SetFromVector(self._contact_now(n))
 
+    def _gait_running(self, n: int) -> bool:
+        return self._config.kind != "stand" and n >= self._start_tick
+
     def _contact_now(self, n: int) -> np.ndarray:
-        """Stance flags (4,) as floats at tick n, from a table of one cycle (this runs at 500 Hz)."""
-        if self._config.kind == "stand" or n < self._start_tick:
+        """Stance flags (4,) as floats at tick n, from the table of one cycle (this runs at 500 Hz)."""
+        if not self._gait_running(n):
             return self._all_stance
         return self._cycle_contact[(n - self._start_tick) % self._period_ticks]
 
@@ -132,11 +134,10 @@ class GaitScheduler(LeafSystem):
 
     def _calc_swing_phase(self, context, output: BasicVector):
         n, fraction = self.tick(context.get_time())
-        swing = np.zeros(len(LEGS))
-        if self._config.kind != "stand" and n >= self._start_tick:
-            swing_ticks = self._period_ticks - self._stance_ticks
-            for leg, offset in enumerate(self._offset_ticks_list):
-                phase = (n - self._start_tick - offset) % self._period_ticks
-                if phase >= self._stance_ticks:
-                    swing[leg] = (phase - self._stance_ticks + fraction) / swing_ticks
-        output.SetFromVector(swing)
+        if not self._gait_running(n):
+            output.SetFromVector(np.zeros(len(LEGS)))
+            return
+        phase = self._cycle_phase[(n - self._start_tick) % self._period_ticks]
+        swing_ticks = self._period_ticks - self._stance_ticks
+        output.SetFromVector(np.where(phase >= self._stance_ticks,
+                                      (phase - self._stance_ticks + fraction) / swing_ticks, 0.0))

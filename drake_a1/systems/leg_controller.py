@@ -63,8 +63,6 @@ class LegController(LeafSystem):
         self._anchors = np.asarray(foot_anchors_B)
         self._swing_duration = swing_duration
         self._stance_duration = stance_duration
-        self._kp = np.asarray(config.swing_kp, dtype=float)
-        self._kd = np.asarray(config.swing_kd, dtype=float)
         legs = len(LEGS)
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
         self._contact_port = self.DeclareVectorInputPort("contact", legs)
@@ -78,7 +76,7 @@ class LegController(LeafSystem):
         self._effort_limits = indices.effort_limits
         self._num_positions = plant.num_positions()
         self._gains = np.zeros(_GAINS_SIZE)
-        self._gains[_KP:_KP + 3], self._gains[_KD:_KD + 3] = self._kp, self._kd
+        self._gains[_KP:_KP + 3], self._gains[_KD:_KD + 3] = config.swing_kp, config.swing_kd
         self._gains[_STANCE_KD] = config.stance_kd
         self._zeros = np.zeros((legs, 3))
         self._zero_gravity = np.zeros(plant.num_velocities())

@@ -67,7 +67,6 @@ class PeriodicForceSource(LeafSystem):
                       for i, t in enumerate(self._terms)]
         self._point = np.asarray(config.point, dtype=float)
         self._body_index = trunk_body_index
-        self._scalar_axes = [(term, start, axis.tolist()) for term, (axis, start) in zip(self._terms, self._axes)]
         self._force = ExternallyAppliedSpatialForce()
         self._force.body_index = trunk_body_index
         self._force.p_BoBq_B = self._point
@@ -124,18 +123,14 @@ class PeriodicForceSource(LeafSystem):
         return wrench
 
     def _calc_spatial_forces(self, context, output):
-        # Evaluated at every plant step: with no terms the list stays empty.
+        # With no terms the list stays empty.
         if not self._terms:
             output.set_value([])
             return
-        # Scalar arithmetic into one reused force object: this runs at every plant step (1 kHz).
-        t = context.get_time()
-        wrench = [0.0] * WRENCH_SIZE
-        for term, start, axis in self._scalar_axes:
-            value = term.offset + term.amplitude * math.sin(2 * math.pi * term.frequency * t + term.phase)
-            for i in range(3):
-                wrench[start + i] += value * axis[i]
-        self._force.F_Bq_W = SpatialForce(np.array(wrench[3:] + wrench[:3]))
+        # One reused force object. At the trunk origin the diagram applies a compiled copy of the
+        # terms instead (`diagrams.quadruped.connect_disturbance`), so this is not the 1 kHz path.
+        wrench = self.wrench_at(context.get_time())[0]
+        self._force.F_Bq_W = SpatialForce(tau=wrench[3:], f=wrench[:3])
         output.set_value(self._force_list)
 
     def _calc_wrench(self, context, output: BasicVector):

@@ -52,8 +52,7 @@ class RobotKinematics:
     def body_state(self) -> np.ndarray:
         """The MPC state [rpy, p_WCom, w_WB, v_WCom] (12): trunk attitude, whole-robot CoM."""
         trunk = self.trunk_state()
-        p_com = self.plant.CalcCenterOfMassPositionInWorld(self.context, self._model_instances)
-        v_com = self.plant.CalcCenterOfMassTranslationalVelocityInWorld(self.context, self._model_instances)
+        p_com, v_com = self.com_position_velocity()
         return np.concatenate([trunk[:3], p_com, trunk[6:9], v_com])
 
     def com_position_velocity(self) -> tuple[np.ndarray, np.ndarray]:
@@ -72,9 +71,6 @@ class RobotKinematics:
                 self.context, JacobianWrtVariable.kV, frame, np.zeros(3), self._world, self._world)
             for frame in self.indices.foot_frames
         ])
-
-    def velocities(self) -> np.ndarray:
-        return self.plant.GetVelocities(self.context)
 
     def gravity_generalized_forces(self) -> np.ndarray:
         return self.plant.CalcGravityGeneralizedForces(self.context)
