@@ -65,10 +65,17 @@ class GaitScheduler(LeafSystem):
                              f"{self._period_ticks} ticks")
         self._offset_ticks = np.array([round(o * self._period_ticks) for o in config.phase_offsets])
         self._start_tick = round(config.start_time / mpc_period)
-        # `phase_ticks` over one cycle once the gait runs, tabulated for the 500 Hz outputs.
-        self._cycle_phase = self.phase_ticks(self._start_tick + np.arange(self._period_ticks))
-        self._cycle_contact = (self._cycle_phase < self._stance_ticks).astype(float)
+        # `phase_ticks` over one cycle once the gait runs, tabulated for the 500 Hz outputs: the
+        # contact flags at tick k of the cycle, and the swing phase start[k] + rate[k] · (fraction
+        # of the tick).
+        cycle_phase = self.phase_ticks(self._start_tick + np.arange(self._period_ticks))
+        self._cycle_contact = (cycle_phase < self._stance_ticks).astype(float)
+        swing_ticks = self._period_ticks - self._stance_ticks
+        in_swing = cycle_phase >= self._stance_ticks
+        self._cycle_swing_start = np.where(in_swing, (cycle_phase - self._stance_ticks) / swing_ticks, 0.0)
+        self._cycle_swing_rate = np.where(in_swing, 1.0 / swing_ticks, 0.0)
         self._all_stance = np.ones(len(LEGS))
+        self._no_swing = np.zeros(len(LEGS))
         n = len(LEGS)
         time_only = {self.time_ticket()}
         self._contact_port = self.DeclareVectorOutputPort(
@@ -116,16 +123,13 @@ class GaitScheduler(LeafSystem):
 
     def _calc_contact(self, context, output: BasicVector):
         n, _ = self.tick(context.get_time())
-        output.SetFromVector(self._contact_now(n))
+        if self._gait_running(n):
+            output.SetFromVector(self._cycle_contact[(n - self._start_tick) % self._period_ticks])
+        else:
+            output.SetFromVector(self._all_stance)
 
     def _gait_running(self, n: int) -> bool:
         return self._config.kind != "stand" and n >= self._start_tick
-
-    def _contact_now(self, n: int) -> np.ndarray:
-        """Stance flags (4,) as floats at tick n, from the table of one cycle (this runs at 500 Hz)."""
-        if not self._gait_running(n):
-            return self._all_stance
-        return self._cycle_contact[(n - self._start_tick) % self._period_ticks]
 
     def _calc_contact_horizon(self, context, output: BasicVector):
         n, _ = self.tick(context.get_time())
@@ -134,10 +138,8 @@ class GaitScheduler(LeafSystem):
 
     def _calc_swing_phase(self, context, output: BasicVector):
         n, fraction = self.tick(context.get_time())
-        if not self._gait_running(n):
-            output.SetFromVector(np.zeros(len(LEGS)))
-            return
-        phase = self._cycle_phase[(n - self._start_tick) % self._period_ticks]
-        swing_ticks = self._period_ticks - self._stance_ticks
-        output.SetFromVector(np.where(phase >= self._stance_ticks,
-                                      (phase - self._stance_ticks + fraction) / swing_ticks, 0.0))
+        if self._gait_running(n):
+            k = (n - self._start_tick) % self._period_ticks
+            output.SetFromVector(self._cycle_swing_start[k] + fraction * self._cycle_swing_rate[k])
+        else:
+            output.SetFromVector(self._no_swing)

@@ -12,9 +12,9 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
 
 from drake_a1.config import LegControlConfig
+from drake_a1.leg_kinematics import LegChains, leg_kinematics
 from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices
 from drake_a1.swing import raibert_footholds, swing_reference
-from drake_a1.systems.robot_kinematics import declare_kinematics_cache
 
 
 class LegController(LeafSystem):
@@ -49,9 +49,10 @@ class LegController(LeafSystem):
     limits. The update runs every ``period`` s at an offset of half a period, so that it reads an MPC
     solution computed at the same MPC tick.
 
-    Per tick the plant is queried once, through a cached scratch context (`RobotKinematics`): the
-    four foot Jacobians, the gravity forces and, while a leg swings, the CoM; the arithmetic is one
-    compiled kernel (`leg_torques`), with the swing planners of `drake_a1.swing`.
+    Per tick the plant is not called at all: the feet, their Jacobians, the legs' gravity torques
+    and the CoM come in closed form from the chain read off the plant at construction
+    (`drake_a1.leg_kinematics`), and the arithmetic is compiled (`leg_torques`, with the swing
+    planners of `drake_a1.swing`).
     """
 
     def __init__(self, config: LegControlConfig, plant: MultibodyPlant, model_instance: ModelInstanceIndex,
@@ -60,7 +61,7 @@ class LegController(LeafSystem):
         if not config.period > 0:
             raise ValueError(f"leg_control.period = {config.period} must be > 0")
         self._config = config
-        self._anchors = np.asarray(foot_anchors_B)
+        self._anchors = np.asarray(foot_anchors_B, dtype=float)
         self._swing_duration = swing_duration
         self._stance_duration = stance_duration
         legs = len(LEGS)
@@ -69,20 +70,18 @@ class LegController(LeafSystem):
         self._swing_port = self.DeclareVectorInputPort("swing_phase", legs)
         self._forces_port = self.DeclareVectorInputPort("forces", 3 * legs)
         self._command_port = self.DeclareVectorInputPort("command", 3)
-        self._kinematics = declare_kinematics_cache(self, plant, model_instance, self._state_port)
+        self._chains = LegChains.from_plant(plant, model_instance).arrays()
         indices = A1Indices.from_plant(plant, model_instance)
-        self._velocity_indices = indices.velocity_indices
+        self._joint_rates = indices.velocity_indices + plant.num_positions()
         self._actuation_indices = indices.actuation_indices
         self._effort_limits = indices.effort_limits
-        self._num_positions = plant.num_positions()
         self._gains = np.zeros(_GAINS_SIZE)
         self._gains[_KP:_KP + 3], self._gains[_KD:_KD + 3] = config.swing_kp, config.swing_kd
         self._gains[_STANCE_KD] = config.stance_kd
-        self._zeros = np.zeros((legs, 3))
-        self._zero_gravity = np.zeros(plant.num_velocities())
+        self._gains[_GRAVITY] = 1.0 if config.gravity_compensation else 0.0
         self._actuation_index = self.DeclareDiscreteState(plant.num_actuators())
-        self._liftoff_index = self.DeclareDiscreteState(3 * legs)
-        self._swinging_index = self.DeclareDiscreteState(legs)
+        # Per leg: where its swing started (W, m; 3) and whether it was swinging (1.0) last tick.
+        self._memory_index = self.DeclareDiscreteState(_MEMORY_PER_LEG * legs)
         self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.5 * config.period, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         self._actuation_port = self.DeclareStateOutputPort("actuation", self._actuation_index)
@@ -113,135 +112,104 @@ class LegController(LeafSystem):
     def _update(self, context, discrete_state):
         start = time.perf_counter()
         cfg = self._config
-        kinematics = self._kinematics.Eval(context)
         state = self._state_port.Eval(context)
-        contact = self._contact_port.Eval(context)
         command = self._command_port.Eval(context)
-        swinging = contact < 0.5
-        jacobians = kinematics.foot_jacobians()
-        liftoff = discrete_state.get_mutable_vector(self._liftoff_index).get_mutable_value().reshape(len(LEGS), 3)
-        liftoff[:] = context.get_discrete_state(self._liftoff_index).get_value().reshape(len(LEGS), 3)
-        if swinging.any():
-            was_swinging = context.get_discrete_state(self._swinging_index).get_value() > 0.5
-            starting = swinging & ~was_swinging
-            if starting.any():
-                liftoff[starting] = foot_positions_from_jacobians(jacobians, state)[starting]
-            phase = self._swing_port.Eval(context)
-            p_com, v_com = kinematics.com_position_velocity()
-            yaw = trunk_yaw(state)
-            footholds = raibert_footholds(p_com, yaw, v_com, command, (1.0 - phase) * self._swing_duration,
-                                          self._stance_duration, cfg.raibert_gain, self._anchors, FOOT_RADIUS)
-            p_des, v_des = swing_reference(liftoff, footholds, phase, self._swing_duration, cfg.swing_height)
-        else:
-            p_des = v_des = self._zeros
-        gravity = kinematics.gravity_generalized_forces() if cfg.gravity_compensation else self._zero_gravity
-        actuation = leg_torques(jacobians, state, self._num_positions, self._velocity_indices,
-                                self._actuation_indices, swinging, p_des, v_des, self._forces_port.Eval(context),
-                                command, gravity, self._gains, self._effort_limits)
-        discrete_state.get_mutable_vector(self._actuation_index).SetFromVector(actuation)
-        discrete_state.get_mutable_vector(self._swinging_index).SetFromVector(swinging.astype(float))
+        phase = self._swing_port.Eval(context)
+        R_WB, feet, jacobians, gravity, p_com, v_com = leg_kinematics(state, *self._chains)
+        # The discrete state arrives holding the current values; both groups are updated in place.
+        memory = discrete_state.get_mutable_vector(self._memory_index).get_mutable_value()
+        liftoff, swinging = record_liftoff(memory, feet, self._contact_port.Eval(context))
+        # Swing targets for every leg (a stance leg's rows go unused: cheaper than selecting).
+        footholds = raibert_footholds(p_com, math.atan2(R_WB[1, 0], R_WB[0, 0]), v_com, command, (1.0 - phase) * self._swing_duration,
+                                      self._stance_duration, cfg.raibert_gain, self._anchors, FOOT_RADIUS)
+        p_des, v_des = swing_reference(liftoff, footholds, phase, self._swing_duration, cfg.swing_height)
+        leg_torques(state, R_WB, feet, jacobians, gravity, self._joint_rates, swinging, p_des, v_des,
+                    self._forces_port.Eval(context), command, self._gains, self._actuation_indices,
+                    self._effort_limits, discrete_state.get_mutable_vector(self._actuation_index).get_mutable_value())
         self._update_times.append(time.perf_counter() - start)
 
 
-# Layout of the gains vector handed to `leg_torques`.
-_KP, _KD, _STANCE_KD = 0, 3, 6
-_GAINS_SIZE = 7
+# Layout of the gains vector handed to `leg_torques` (the last scales the gravity compensation).
+_KP, _KD, _STANCE_KD, _GRAVITY = 0, 3, 6, 7
+_GAINS_SIZE = 8
+# Layout of the memory, per leg: the liftoff point (3), then the swinging flag.
+_MEMORY_PER_LEG = 4
 
 
 @njit(cache=True)
-def _trunk_rotation(state: np.ndarray) -> np.ndarray:
-    """R_WB from the trunk's quaternion [qw qx qy qz] at the start of the plant state (normalised)."""
-    w, x, y, z = state[0], state[1], state[2], state[3]
-    norm = math.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z = w / norm, x / norm, y / norm, z / norm
-    R = np.empty((3, 3))
-    R[0, 0], R[0, 1], R[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
-    R[1, 0], R[1, 1], R[1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
-    R[2, 0], R[2, 1], R[2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
-    return R
+def record_liftoff(memory: np.ndarray, feet: np.ndarray, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Updates the memory (per leg: liftoff point, swinging flag) in place for this tick's contact.
 
-
-@njit(cache=True)
-def trunk_yaw(state: np.ndarray) -> float:
-    """The trunk's heading from the plant state, rad."""
-    R = _trunk_rotation(state)
-    return math.atan2(R[1, 0], R[0, 0])
-
-
-@njit(cache=True)
-def foot_positions_from_jacobians(jacobians: np.ndarray, state: np.ndarray) -> np.ndarray:
-    """(4, 3) foot centres in W without another plant call.
-
-    The floating base's angular-velocity columns of a point's translational Jacobian are −[r]×,
-    r the point relative to the trunk origin (Drake's floating joint takes w_WB and v_WBo in W).
+    A leg that starts its swing now records where its foot is. Returns the (4, 3) liftoff points
+    and the (4,) swinging flags (bool).
     """
-    feet = np.empty((jacobians.shape[0], 3))
-    for leg in range(jacobians.shape[0]):
-        feet[leg, 0] = state[4] + jacobians[leg, 1, 2]
-        feet[leg, 1] = state[5] + jacobians[leg, 2, 0]
-        feet[leg, 2] = state[6] + jacobians[leg, 0, 1]
-    return feet
+    legs = feet.shape[0]
+    liftoff = np.empty((legs, 3))
+    swinging = np.empty(legs, dtype=np.bool_)
+    for leg in range(legs):
+        base = _MEMORY_PER_LEG * leg
+        swinging[leg] = contact[leg] < 0.5
+        if swinging[leg] and memory[base + 3] < 0.5:
+            for axis in range(3):
+                memory[base + axis] = feet[leg, axis]
+        memory[base + 3] = 1.0 if swinging[leg] else 0.0
+        for axis in range(3):
+            liftoff[leg, axis] = memory[base + axis]
+    return liftoff, swinging
 
 
 @njit(cache=True)
-def leg_torques(jacobians, state, num_positions, velocity_indices, actuation_indices, swinging, p_des, v_des,
-                forces, command, gravity, gains, effort_limits):
-    """The leg controller's arithmetic for one tick (compiled): the actuation vector.
+def leg_torques(state, R, feet, jacobians, gravity_torques, joint_rates, swinging, p_des, v_des, forces, command, gains,
+                actuation_indices, effort_limits, actuation):
+    """The leg controller's arithmetic for one tick (compiled): writes the `actuation` vector.
 
     Args:
-        jacobians: (4, 3, nv) foot-centre translational Jacobians w.r.t. v, in W.
         state: the plant state [q, v]; q starts with the trunk's [qw qx qy qz x y z].
-        velocity_indices, actuation_indices: (4, 3) each leg's joints in v and in the actuation.
+        R (3, 3) = R_WB, feet (4, 3), jacobians (4, 3, 3), gravity_torques (4, 3): from `leg_kinematics`.
+        joint_rates: (4, 3) where each leg joint's rate is in the state.
         swinging: (4,) bool. p_des, v_des: (4, 3) swing targets in W (rows of stance legs unused).
         forces (12,), command (3,): the inputs (see the class).
-        gravity: the plant's gravity generalized forces (nv,), or zeros.
-        gains: [kp (3), kd (3), stance_kd]. effort_limits: (4, 3).
+        gains: [kp (3), kd (3), stance_kd, gravity compensation (0 or 1)].
+        actuation_indices, effort_limits: (4, 3) each leg joint's actuator and its limit, N·m.
     """
-    legs = velocity_indices.shape[0]
-    R = _trunk_rotation(state)
+    legs = joint_rates.shape[0]
     yaw = math.atan2(R[1, 0], R[0, 0])
     c, s = math.cos(yaw), math.sin(yaw)
-    feet = foot_positions_from_jacobians(jacobians, state)
-
-    J = np.empty((legs, 3, 3))  # each leg's Jacobian restricted to its own joints
-    v_rel = np.zeros((legs, 3))  # foot velocity from the leg's own joints (foot − trunk), W
-    v_rel_fixed = np.zeros((legs, 3))
-    foot_force = np.empty((legs, 3))
+    v_rel = np.zeros(3)  # foot velocity from the leg's own joints (foot − trunk), W
+    v_rel_fixed = np.empty(3)
+    foot_force = np.empty(3)
+    force_B = np.empty(3)
     for leg in range(legs):
+        J = jacobians[leg]
         for row in range(3):
+            v_rel[row] = 0.0
             for joint in range(3):
-                J[leg, row, joint] = jacobians[leg, row, velocity_indices[leg, joint]]
-                v_rel[leg, row] += J[leg, row, joint] * state[num_positions + velocity_indices[leg, joint]]
+                v_rel[row] += J[row, joint] * state[joint_rates[leg, joint]]
         # The trunk is expected to move with the command (velocity and yaw rate); a point fixed in
         # the world then moves relative to the trunk with −(v_cmd + w_cmd × r).
         r_x, r_y = feet[leg, 0] - state[4], feet[leg, 1] - state[5]
-        v_rel_fixed[leg, 0] = -(c * command[0] - s * command[1]) + command[2] * r_y
-        v_rel_fixed[leg, 1] = -(s * command[0] + c * command[1]) - command[2] * r_x
+        v_rel_fixed[0] = -(c * command[0] - s * command[1]) + command[2] * r_y
+        v_rel_fixed[1] = -(s * command[0] + c * command[1]) - command[2] * r_x
+        v_rel_fixed[2] = 0.0
         if swinging[leg]:
             # PD in the trunk frame B on the position error and on the velocity error relative to
             # the trunk (taken to move with the command).
-            force_B = np.empty(3)
             for axis in range(3):
                 error, error_rate = 0.0, 0.0
                 for row in range(3):
                     error += R[row, axis] * (p_des[leg, row] - feet[leg, row])
-                    error_rate += R[row, axis] * (v_des[leg, row] + v_rel_fixed[leg, row] - v_rel[leg, row])
+                    error_rate += R[row, axis] * (v_des[leg, row] + v_rel_fixed[row] - v_rel[row])
                 force_B[axis] = gains[_KP + axis] * error + gains[_KD + axis] * error_rate
             for row in range(3):
-                foot_force[leg, row] = R[row, 0] * force_B[0] + R[row, 1] * force_B[1] + R[row, 2] * force_B[2]
+                foot_force[row] = R[row, 0] * force_B[0] + R[row, 1] * force_B[1] + R[row, 2] * force_B[2]
         else:
             # The Cartesian force the leg applies at its foot (the ground then pushes back with its
             # negative): −f, plus the damping of the deviation from the commanded motion.
             for row in range(3):
-                foot_force[leg, row] = (-forces[3 * leg + row]
-                                        - gains[_STANCE_KD] * (v_rel[leg, row] - v_rel_fixed[leg, row]))
-
-    actuation = np.zeros(legs * 3)
-    for leg in range(legs):
+                foot_force[row] = -forces[3 * leg + row] - gains[_STANCE_KD] * (v_rel[row] - v_rel_fixed[row])
         for joint in range(3):
-            tau = -gravity[velocity_indices[leg, joint]]
+            tau = -gains[_GRAVITY] * gravity_torques[leg, joint]
             for row in range(3):
-                tau += J[leg, row, joint] * foot_force[leg, row]
+                tau += J[row, joint] * foot_force[row]
             limit = effort_limits[leg, joint]
             actuation[actuation_indices[leg, joint]] = min(max(tau, -limit), limit)
-    return actuation
