@@ -40,14 +40,29 @@ class SinusoidFit:
         return np.array([self.offset, self.amplitude, self.frequency, self.phase])
 
 
+# With uniformly spaced samples the sines and cosines of a trial frequency come from the angle-
+# addition recurrence, re-anchored on the exact value every this many samples (the recurrence's
+# rounding stays below 1e-14 there).
+_ANCHOR_EVERY = 32
+
+
 @njit(cache=True)
-def _linear_fit(tau: np.ndarray, y: np.ndarray, omega: float) -> tuple[np.ndarray, float]:
+def _linear_fit(tau: np.ndarray, y: np.ndarray, omega: float, step: float = 0.0) -> tuple[np.ndarray, float]:
     """Coefficients [c, a, b] of c + a sin(w tau) + b cos(w tau) and the residual sum of squares,
-    from the 3 × 3 normal equations solved in closed form (cheap inside a 1-D search)."""
+    from the 3 × 3 normal equations solved in closed form (cheap inside a 1-D search).
+
+    `step` > 0 says the samples are uniformly spaced by it (see `uniform_step`): then only every
+    `_ANCHOR_EVERY`-th sine and cosine is computed, the others by rotating by ``w·step``.
+    """
     n = float(len(tau))
     s1 = c1 = ss = cc = sc = r0 = r1 = r2 = yy = 0.0
+    rotate_sin, rotate_cos = math.sin(omega * step), math.cos(omega * step)
+    sin = cos = 0.0
     for i in range(len(tau)):
-        sin, cos = math.sin(omega * tau[i]), math.cos(omega * tau[i])
+        if step <= 0.0 or i % _ANCHOR_EVERY == 0:
+            sin, cos = math.sin(omega * tau[i]), math.cos(omega * tau[i])
+        else:
+            sin, cos = sin * rotate_cos + cos * rotate_sin, cos * rotate_cos - sin * rotate_sin
         s1 += sin
         c1 += cos
         ss += sin * sin
@@ -72,15 +87,15 @@ def _linear_fit(tau: np.ndarray, y: np.ndarray, omega: float) -> tuple[np.ndarra
 
 
 @njit(cache=True)
-def _refine_frequency(tau: np.ndarray, y: np.ndarray, low: float, high: float, xatol: float,
+def _refine_frequency(tau: np.ndarray, y: np.ndarray, low: float, high: float, xatol: float, step: float = 0.0,
                       max_iterations: int = 100) -> float:
-    """The frequency in [low, high] (Hz) of the least residual of `_linear_fit`: Brent's bounded
-    minimisation (golden-section steps, parabolic ones where the parabola is trusted)."""
+    """The frequency in [low, high] (Hz) of the least residual of `_linear_fit` (`step` as there):
+    Brent's bounded minimisation (golden-section steps, parabolic ones where the parabola is trusted)."""
     golden = 0.5 * (3.0 - math.sqrt(5.0))
     sqrt_eps = math.sqrt(2.2e-16)
     a, b = low, high
     x = w = v = a + golden * (b - a)
-    fx = _linear_fit(tau, y, 2 * math.pi * x)[1]
+    fx = _linear_fit(tau, y, 2 * math.pi * x, step)[1]
     fw = fv = fx
     d = e = 0.0
     for _ in range(max_iterations):
@@ -109,7 +124,7 @@ def _refine_frequency(tau: np.ndarray, y: np.ndarray, low: float, high: float, x
             e = (b - x) if x < middle else (a - x)
             d = golden * e
         u = x + (d if abs(d) >= tol1 else (tol1 if d > 0.0 else -tol1))
-        fu = _linear_fit(tau, y, 2 * math.pi * u)[1]
+        fu = _linear_fit(tau, y, 2 * math.pi * u, step)[1]
         if fu <= fx:
             if u < x:
                 b = x
@@ -132,6 +147,22 @@ def _refine_frequency(tau: np.ndarray, y: np.ndarray, low: float, high: float, x
 def _median_interval(times: np.ndarray) -> float:
     """The median spacing of the sample times (robust to a gap left by a dropped sample)."""
     return float(np.median(np.diff(times)))
+
+
+@njit(cache=True)
+def uniform_step(tau: np.ndarray) -> float:
+    """The spacing of `tau` if every sample sits within 1e-9 of a spacing of the uniform grid from
+    the first to the last, else 0 (a gap, e.g. left by a dropped sample)."""
+    n = len(tau)
+    if n < 2:
+        return 0.0
+    step = (tau[n - 1] - tau[0]) / (n - 1)
+    if not step > 0.0:
+        return 0.0
+    for i in range(n):
+        if abs(tau[i] - (tau[0] + i * step)) > 1e-9 * step:
+            return 0.0
+    return step
 
 
 @functools.lru_cache(maxsize=8)
@@ -184,18 +215,19 @@ def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: fl
     tau = times - t_ref
     # A peak far from significant is not worth refining: refinement within a bin of a zero-padded
     # peak lowers the residual only a little.
-    peak_f_statistic = _f_statistic(rss_offset, _linear_fit(tau, samples, 2 * np.pi * peak)[1], n)
+    step = uniform_step(tau)
+    peak_f_statistic = _f_statistic(rss_offset, _linear_fit(tau, samples, 2 * np.pi * peak, step)[1], n)
     if peak_f_statistic < 0.5 * min_f_statistic:
         return SinusoidFit(offset=mean, f_statistic=peak_f_statistic)
     # Refined: Brent's bounded search on the least-squares residual within one natural bin.
     width = 1.0 / (n * dt)
     low, high = max(f_min, peak - width), min(f_max, peak + width)
     if high > low:
-        frequency = _refine_frequency(tau, samples, low, high, 1e-5 * max(peak, 1e-3))
+        frequency = _refine_frequency(tau, samples, low, high, 1e-5 * max(peak, 1e-3), step)
     else:
         frequency = peak
     omega = 2 * np.pi * frequency
-    (offset, a, b), rss = _linear_fit(tau, samples, omega)
+    (offset, a, b), rss = _linear_fit(tau, samples, omega, step)
     f_statistic = _f_statistic(rss_offset, rss, n)
     if not (np.isfinite(f_statistic) and f_statistic >= min_f_statistic):
         return SinusoidFit(offset=mean, f_statistic=float(f_statistic) if np.isfinite(f_statistic) else 0.0)

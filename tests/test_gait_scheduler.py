@@ -73,3 +73,19 @@ def test_stand_is_all_stance():
 def test_bad_config_is_rejected_with_the_field_named(changes, field):
     with pytest.raises(ValueError, match=field):
         GaitScheduler(GaitConfig(**changes), DT, H)
+
+
+def test_tabulated_outputs_follow_the_phase_rule_over_two_cycles():
+    # The ports read tables of one cycle; the rule is `phase_ticks`. Times from before the start
+    # (a horizon straddling it) to two cycles after, at several fractions of a tick.
+    gait = GaitScheduler(GaitConfig(duty=0.6, phase_offsets=[0.0, 0.25, 0.5, 0.75]), DT, H)
+    period_ticks, stance_ticks = 18, round(0.6 * 18)
+    for n in range(0, 10 + 2 * period_ticks):
+        for fraction in (0.0, 0.3, 0.9):
+            contact, horizon, swing = outputs(gait, (n + fraction) * DT)
+            np.testing.assert_array_equal(contact, gait.contact_at([n])[0])
+            np.testing.assert_array_equal(horizon, gait.contact_at(np.arange(n, n + H)))
+            phase = gait.phase_ticks([n])[0]
+            expected = np.where(phase >= stance_ticks, (phase - stance_ticks + fraction) / (period_ticks - stance_ticks), 0.0)
+            np.testing.assert_allclose(swing, expected, rtol=0, atol=1e-12)
+    assert gait.contact_at([10])[0].sum() == 3  # duty 0.6 over four offsets: the test is not trivially all-stance

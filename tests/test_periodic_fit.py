@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_a1.periodic_fit import fit_sinusoid
+from drake_a1.periodic_fit import _linear_fit, fit_sinusoid, uniform_step
 
 MPC_PERIOD = 0.026
 TIMES = np.arange(0.0, 10.0, MPC_PERIOD)  # a 10 s window at the MPC rate (385 samples)
@@ -58,3 +58,23 @@ def test_constant_and_pure_noise_give_no_sinusoid():
 def test_short_empty_constant_and_degenerate_windows_give_finite_output(times, samples):
     fit = fit_sinusoid(times, samples, 0.1, 2.0)
     assert np.all(np.isfinite(fit.as_array()))
+
+
+def test_uniform_spacing_recurrence_equals_the_exact_sines():
+    # A window as the regressor keeps it: mid-interval time stamps of 0.026 s ticks, from the end.
+    times = 0.013 + 0.026 * np.arange(1000, 1385)
+    tau = times - times[-1]
+    y = noisy(0.33, seed=4)[:len(tau)]
+    step = uniform_step(tau)
+    assert step == pytest.approx(0.026, rel=1e-12)
+    for omega in (2 * np.pi * 0.1, 2 * np.pi * 0.33, 2 * np.pi * 1.7):
+        exact_coefficients, exact_rss = _linear_fit(tau, y, omega)
+        coefficients, rss = _linear_fit(tau, y, omega, step)
+        np.testing.assert_allclose(coefficients, exact_coefficients, rtol=1e-11, atol=1e-11)
+        assert rss == pytest.approx(exact_rss, rel=1e-11)
+
+
+def test_a_gap_in_the_window_takes_the_exact_path():
+    tau = 0.026 * np.delete(np.arange(-384.0, 1.0), 100)
+    assert uniform_step(tau) == 0.0
+    assert uniform_step(0.026 * np.arange(-384.0, 1.0)) > 0.0

@@ -3,6 +3,8 @@ and a periodic part and predicted over the MPC horizon (paper eqs. 9–10)."""
 
 from __future__ import annotations
 
+import math
+
 import time
 
 import numpy as np
@@ -201,12 +203,24 @@ class DisturbanceRegressor(LeafSystem):
         if self._mode == "none":
             output.SetFromVector(np.zeros(self._horizon * WRENCH_SIZE))
             return
-        parameters = np.asarray(context.get_discrete_state(self._parameters_index).get_value()).reshape(
-            WRENCH_SIZE, PARAMETERS_PER_AXIS)
-        times = context.get_time() + (np.arange(self._horizon) + 0.5) * self._dt
-        offset, amplitude, frequency, phase = parameters.T
-        wrench = offset + amplitude * np.sin(2 * np.pi * np.outer(times, frequency) + phase)
-        output.SetFromVector(np.nan_to_num(wrench * self._output_mask).ravel())
+        output.SetFromVector(_predicted_wrench(context.get_discrete_state(self._parameters_index).get_value(),
+                                               context.get_time(), self._horizon, self._dt, self._output_mask))
+
+
+@njit(cache=True)
+def _predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: float, mask: np.ndarray) -> np.ndarray:
+    """(horizon · 6,) the fitted ``offset + amplitude sin(2 pi f t + phase)`` of each axis at the
+    middles of the horizon's steps from `time`, times `mask`, row-major by step; 0 where not finite."""
+    wrench = np.empty(horizon * WRENCH_SIZE)
+    for i in range(horizon):
+        t = time + (i + 0.5) * dt
+        for axis in range(WRENCH_SIZE):
+            base = PARAMETERS_PER_AXIS * axis
+            offset, amplitude, frequency, phase = (parameters[base], parameters[base + 1], parameters[base + 2],
+                                                   parameters[base + 3])
+            value = (offset + amplitude * math.sin(2 * math.pi * (t * frequency) + phase)) * mask[axis]
+            wrench[WRENCH_SIZE * i + axis] = value if math.isfinite(value) else 0.0
+    return wrench
 
 
 @njit(cache=True)

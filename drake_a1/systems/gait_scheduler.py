@@ -74,6 +74,9 @@ class GaitScheduler(LeafSystem):
         in_swing = cycle_phase >= self._stance_ticks
         self._cycle_swing_start = np.where(in_swing, (cycle_phase - self._stance_ticks) / swing_ticks, 0.0)
         self._cycle_swing_rate = np.where(in_swing, 1.0 / swing_ticks, 0.0)
+        # The contact horizon from tick k of the cycle, flattened (the MPC reads it every tick).
+        self._cycle_horizon = np.array([self.contact_at(self._start_tick + k + np.arange(horizon)).ravel()
+                                        for k in range(self._period_ticks)], dtype=float)
         self._all_stance = np.ones(len(LEGS))
         self._no_swing = np.zeros(len(LEGS))
         n = len(LEGS)
@@ -133,8 +136,10 @@ class GaitScheduler(LeafSystem):
 
     def _calc_contact_horizon(self, context, output: BasicVector):
         n, _ = self.tick(context.get_time())
-        flags = self.contact_at(np.arange(n, n + self._horizon))
-        output.SetFromVector(flags.astype(float).ravel())
+        if self._gait_running(n):
+            output.SetFromVector(self._cycle_horizon[(n - self._start_tick) % self._period_ticks])
+        else:
+            output.SetFromVector(self.contact_at(np.arange(n, n + self._horizon)).astype(float).ravel())
 
     def _calc_swing_phase(self, context, output: BasicVector):
         n, fraction = self.tick(context.get_time())
