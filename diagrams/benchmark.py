@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -125,55 +125,67 @@ def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[Mp
     return times, np.array(forces)
 
 
-def plant_alone_realtime_factor(scenario: Scenario, duration: float = 5.0) -> float:
-    """Simulated s per wall s of the same plant with its torques held at the standing values."""
-    builder = DiagramBuilder()
-    plant, _, model_instance = add_a1_plant(builder, scenario)
-    q = nominal_positions(plant, model_instance)
-    context = plant.CreateDefaultContext()
-    plant.SetPositions(context, q)
-    indices = A1Indices.from_plant(plant, model_instance)
-    gravity = plant.CalcGravityGeneralizedForces(context)
-    weight = whole_body_parameters(plant, model_instance).mass * 9.81 / 4
-    tau = np.zeros(plant.num_actuators())
-    for leg, frame in enumerate(indices.foot_frames):
-        J = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3),
-                                                    plant.world_frame(), plant.world_frame())
-        tau[indices.actuation_indices[leg]] = (-J[:, indices.velocity_indices[leg]].T @ [0, 0, weight]
-                                               - gravity[indices.velocity_indices[leg]])
-    source = builder.AddSystem(ConstantVectorSource(tau))
-    builder.Connect(source.get_output_port(), plant.get_actuation_input_port(model_instance))
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    ApplySimulatorConfig(scenario.simulator_config, simulator)
-    plant.SetPositions(plant.GetMyMutableContextFromRoot(simulator.get_mutable_context()), q)
-    simulator.Initialize()
-    start = time.perf_counter()
-    simulator.AdvanceTo(duration)
-    return duration / (time.perf_counter() - start)
+class PlantAlone:
+    """The scenario's plant stepping with its torques held at the standing values (same contact
+    settings, no controllers): the reference that the closed loop's real-time factor is set against."""
+
+    def __init__(self, scenario: Scenario):
+        builder = DiagramBuilder()
+        plant, _, model_instance = add_a1_plant(builder, scenario)
+        q = nominal_positions(plant, model_instance)
+        context = plant.CreateDefaultContext()
+        plant.SetPositions(context, q)
+        indices = A1Indices.from_plant(plant, model_instance)
+        gravity = plant.CalcGravityGeneralizedForces(context)
+        weight = whole_body_parameters(plant, model_instance).mass * 9.81 / 4
+        tau = np.zeros(plant.num_actuators())
+        for leg, frame in enumerate(indices.foot_frames):
+            J = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3),
+                                                        plant.world_frame(), plant.world_frame())
+            tau[indices.actuation_indices[leg]] = (-J[:, indices.velocity_indices[leg]].T @ [0, 0, weight]
+                                                   - gravity[indices.velocity_indices[leg]])
+        source = builder.AddSystem(ConstantVectorSource(tau))
+        builder.Connect(source.get_output_port(), plant.get_actuation_input_port(model_instance))
+        self._diagram = builder.Build()
+        self._simulator = Simulator(self._diagram)
+        ApplySimulatorConfig(scenario.simulator_config, self._simulator)
+        plant.SetPositions(plant.GetMyMutableContextFromRoot(self._simulator.get_mutable_context()), q)
+        self._simulator.Initialize()
+        self.simulated = 0.0
+        self.wall = 0.0
+
+    def step(self, duration: float) -> None:
+        """Simulates `duration` more seconds and adds them and their wall time to the totals."""
+        start = time.perf_counter()
+        with threadpool_limits(limits=1, user_api="blas"):
+            self._simulator.AdvanceTo(self.simulated + duration)
+        self.wall += time.perf_counter() - start
+        self.simulated += duration
+
+    def realtime_factor(self) -> float:
+        return self.simulated / self.wall
 
 
 def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = None, progress=print) -> dict:
     """Measures everything `drake-a1 bench` reports; returns the figures (and writes them as JSON)."""
     row = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))
     scenario = protocol_scenario(row, "periodic")
-    # The machine's speed drifts: the plant alone is timed just before and just after the closed
-    # loop, and the ratio uses the mean of the two.
-    progress("plant alone, torques held (10 s) ...")
-    with threadpool_limits(limits=1, user_api="blas"):
-        plant_alone = [plant_alone_realtime_factor(scenario, duration=10.0)]
-    progress("closed loop: the protocol with the periodic controller (30 s) ...")
-    result = run_scenario(scenario, progress_interval=0)
+    # The machine's speed drifts, by up to 2× over minutes: the plant alone steps one simulated
+    # second after each second of the closed loop, so that both are timed over the same minutes.
+    # A first short run loads the compiled kernels (numba's cache) so that the timed one does not.
+    progress("warming up (1 s) ...")
+    run_scenario(replace(scenario, duration=1.0), progress_interval=0)
+    progress("closed loop: the protocol with the periodic controller (30 s), the plant alone in between ...")
+    plant_alone = PlantAlone(scenario)
+    result = run_scenario(scenario, progress_interval=0, between_chunks=lambda: plant_alone.step(1.0))
     figures = {
         "closed_loop": {"realtime_factor": result.summary.realtime_factor, "wall_s": result.summary.wall_time,
                         "mse_vx_x1000": result.summary.mse_vx_x1000},
+        "plant_alone": {"realtime_factor": plant_alone.realtime_factor(), "wall_s": plant_alone.wall,
+                        "simulated_s": plant_alone.simulated},
         "leg_controller": _stats_ms(result.leg_controller_update_times),
         "regressor_periodic_10s_window": _stats_ms(result.regressor_update_times),
     }
-    progress("plant alone, torques held (10 s) ...")
-    with threadpool_limits(limits=1, user_api="blas"):
-        plant_alone.append(plant_alone_realtime_factor(scenario, duration=10.0))
-    figures["plant_alone"] = {"realtime_factor": float(np.mean(plant_alone)), "before_and_after": plant_alone}
     figures["closed_loop"]["ratio_to_plant_alone"] = (figures["closed_loop"]["realtime_factor"]
                                                       / figures["plant_alone"]["realtime_factor"])
     diagram, handles = build_quadruped_diagram(scenario)
@@ -228,9 +240,8 @@ def format_benchmark(figures: dict) -> str:
     closed, alone = figures["closed_loop"], figures["plant_alone"]
     lines.append(f"| real-time factor, closed loop (protocol, periodic) | {closed['realtime_factor']:.2f} | | "
                  f"{closed['ratio_to_plant_alone']:.2f} × the plant alone |")
-    around = ", ".join(f"{value:.2f}" for value in alone.get("before_and_after", []))
     lines.append(f"| real-time factor, plant alone (torques held) | {alone['realtime_factor']:.2f} | | "
-                 f"mean of the runs before and after the closed loop: {around} |")
+                 f"{alone['simulated_s']:.0f} s, a second after each second of the closed loop |")
     for key, value in figures.items():
         if key.startswith("table1_wall_s_"):
             lines.append(f"| `drake-a1 table1`, {key.split('_')[3]} worker(s) | {value:.0f} s | | 24 runs of 30 s |")

@@ -6,6 +6,7 @@ import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat
@@ -57,7 +58,8 @@ def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:
 
 
 def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Meshcat | None = None,
-                 stop_on_fall: bool = True, progress_interval: float = 5.0) -> RunResult:
+                 stop_on_fall: bool = True, progress_interval: float = 5.0,
+                 between_chunks: Callable[[], None] | None = None) -> RunResult:
     """Simulates `scenario` from the standing pose and returns its logs and summary.
 
     Args:
@@ -66,6 +68,8 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         stop_on_fall: stop (within a simulated second) once the robot has fallen; the result then
             says when (`summary.fell_at`) and its tracking figures are marked invalid.
         progress_interval: log progress every this many simulated seconds (logging.INFO).
+        between_chunks: called after every simulated second (the benchmark times the plant alone
+            there); its time is not counted in the run's wall time.
     """
     if html is not None and meshcat is None:
         meshcat = Meshcat()
@@ -83,6 +87,7 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     simulator.Initialize()
 
     wall_start = time.perf_counter()
+    outside = 0.0  # wall time spent in `between_chunks`
     t, chunk = 0.0, min(1.0, scenario.duration)
     while t < scenario.duration - 1e-9:
         t = min(scenario.duration, t + chunk)
@@ -91,11 +96,16 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         with threadpool_limits(limits=1, user_api="blas"):
             simulator.AdvanceTo(t)
         if progress_interval and (round(t / chunk) % max(1, round(progress_interval / chunk)) == 0):
-            _log.info("t = %.1f / %.1f s (%.1f s wall)", t, scenario.duration, time.perf_counter() - wall_start)
+            _log.info("t = %.1f / %.1f s (%.1f s wall)", t, scenario.duration,
+                      time.perf_counter() - wall_start - outside)
         if stop_on_fall and _fallen(handles, context):
             _log.warning("the robot fell before t = %.2f s; stopping", t)
             break
-    wall_time = time.perf_counter() - wall_start
+        if between_chunks is not None:
+            outside_start = time.perf_counter()
+            between_chunks()
+            outside += time.perf_counter() - outside_start
+    wall_time = time.perf_counter() - wall_start - outside
 
     if handles.visualizer is not None and html is not None:
         handles.visualizer.StopRecording()

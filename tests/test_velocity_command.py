@@ -47,7 +47,7 @@ def test_bad_config_is_rejected(config, field):
 
 
 def test_port_agrees_with_value_at():
-    # The port uses a scalar interpolation of its own (for speed); `value_at` is numpy's.
+    # The port is Drake's first-order hold through the knots; `value_at` is numpy's interpolation.
     config = CommandConfig(segments=[CommandSegment(duration=0.3, vx=1.0, yaw_rate=0.4),
                                      CommandSegment(duration=2.0, vx=-0.2, vy=0.3), CommandSegment(duration=1.0)])
     system = VelocityCommand(config)

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import bisect
-
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 from drake_a1.config import CommandConfig
 
@@ -34,7 +34,7 @@ def rate_limited_knots(times: np.ndarray, targets: np.ndarray, rate: float) -> t
     return np.array(knot_t), np.array(knot_v)
 
 
-class VelocityCommand(LeafSystem):
+class VelocityCommand(Diagram):
     """The rate-limited velocity command; the reference that tracking error is measured against.
 
     .. pydrake_system::
@@ -44,6 +44,10 @@ class VelocityCommand(LeafSystem):
         - command
 
     - ``command`` (3): [vx (m/s), vy (m/s), yaw_rate (rad/s)] in the robot's heading frame.
+
+    The signal is piecewise linear, so the port is a `TrajectorySource` of a first-order hold
+    through its knots (computed in C++: the leg controller reads it at 500 Hz); it holds the last
+    value after the last knot. `value_at` is the same signal by numpy's interpolation.
     """
 
     def __init__(self, config: CommandConfig):
@@ -61,26 +65,20 @@ class VelocityCommand(LeafSystem):
         rates = (config.max_acceleration, config.max_acceleration, config.max_yaw_acceleration)
         targets = np.array([[s.vx, s.vy, s.yaw_rate] for s in config.segments], dtype=float)
         self._knots = [rate_limited_knots(starts, targets[:, axis], rates[axis]) for axis in range(3)]
-        # The same knots as Python lists, for the scalar interpolation at every leg-control tick.
-        self._knot_lists = [(t.tolist(), v.tolist()) for t, v in self._knots]
-        self._port = self.DeclareVectorOutputPort(
-            "command", 3, self._calc_command, prerequisites_of_calc={self.time_ticket()})
+        # One hold through the knots of all three axes (a knot of one axis is a point on the
+        # others' lines); a second break after the last keeps a constant command well-formed.
+        breaks = np.unique(np.concatenate([t for t, _ in self._knots]))
+        breaks = np.append(breaks, breaks[-1] + 1.0)
+        hold = PiecewisePolynomial.FirstOrderHold(breaks, self.value_at(breaks).T)
+        builder = DiagramBuilder()
+        source = builder.AddNamedSystem("command_knots", TrajectorySource(hold))
+        builder.ExportOutput(source.get_output_port(), "command")
+        builder.BuildInto(self)
 
     def get_command_output_port(self):
-        return self._port
+        return self.get_output_port(0)
 
     def value_at(self, time: float | np.ndarray) -> np.ndarray:
         """The command at `time` (3,), or (len(time), 3) for an array of times."""
         values = [np.interp(time, t, v) for t, v in self._knots]
         return np.stack(values, axis=-1)
-
-    def _calc_command(self, context, output: BasicVector):
-        # `value_at` for one time without numpy's per-call overhead (this runs at 500 Hz).
-        time, value = context.get_time(), output.get_mutable_value()
-        for axis, (knot_t, knot_v) in enumerate(self._knot_lists):
-            i = bisect.bisect_right(knot_t, time)
-            if i == len(knot_t):
-                value[axis] = knot_v[-1]
-            else:  # time < knot_t[i]; knot_t[0] = 0 ≤ time
-                t0, t1 = knot_t[i - 1], knot_t[i]
-                value[axis] = knot_v[i - 1] + (knot_v[i] - knot_v[i - 1]) * (time - t0) / (t1 - t0)
