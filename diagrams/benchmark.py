@@ -22,7 +22,7 @@ from drake_a1.model import A1Indices, nominal_foot_positions_in_trunk, nominal_p
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
-from drake_a1.systems.robot_kinematics import RobotKinematics
+from drake_a1.leg_kinematics import LegChains, body_states
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
 from diagrams.quadruped import add_a1_plant, build_quadruped_diagram
 from diagrams.simulation import RunResult, run_scenario
@@ -55,7 +55,7 @@ def recorded_mpc_inputs(result: RunResult, horizon: int) -> list[MpcInputs]:
     is a faithful workload, not a bit-exact rerun of the closed loop."""
     scenario = result.scenario
     diagram, handles = build_quadruped_diagram(scenario)
-    kinematics = RobotKinematics(handles.plant, handles.model_instance)
+    chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
     gait = GaitScheduler(scenario.gait, scenario.mpc.period, horizon)
     source = PeriodicForceSource(scenario.disturbance, handles.plant.GetBodyByName("trunk").index(), horizon,
                                  scenario.mpc.period)
@@ -64,10 +64,10 @@ def recorded_mpc_inputs(result: RunResult, horizon: int) -> list[MpcInputs]:
     inputs = []
     for k in ticks.astype(int):
         t = result.times[k]
-        kinematics.set_state(states[:, k])
+        body, _, feet = body_states(states[:, k], *chains)
         n, _ = gait.tick(t)
         times = t + (np.arange(horizon) + 0.5) * scenario.mpc.period
-        inputs.append(MpcInputs(t, kinematics.body_state(), kinematics.foot_positions().ravel(),
+        inputs.append(MpcInputs(t, body, feet,
                                 gait.contact_at(np.arange(n, n + horizon)).astype(float).ravel(),
                                 handles.command.value_at(t), source.wrench_at(times).ravel()))
     return inputs

@@ -15,7 +15,7 @@ from threadpoolctl import threadpool_limits
 
 from drake_a1.config import Scenario
 from drake_a1.metrics import RunSummary, fall_time, summarize
-from drake_a1.systems.robot_kinematics import RobotKinematics
+from drake_a1.leg_kinematics import LegChains, body_states
 from diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
 _log = logging.getLogger(__name__)
@@ -86,6 +86,7 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         handles.visualizer.StartRecording(False)
     simulator.Initialize()
 
+    chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
     wall_start = time.perf_counter()
     outside = 0.0  # wall time spent in `between_chunks`
     t, chunk = 0.0, min(1.0, scenario.duration)
@@ -98,7 +99,7 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         if progress_interval and (round(t / chunk) % max(1, round(progress_interval / chunk)) == 0):
             _log.info("t = %.1f / %.1f s (%.1f s wall)", t, scenario.duration,
                       time.perf_counter() - wall_start - outside)
-        if stop_on_fall and _fallen(handles, context):
+        if stop_on_fall and _fallen(handles, context, chains):
             _log.warning("the robot fell before t = %.2f s; stopping", t)
             break
         if between_chunks is not None:
@@ -115,14 +116,12 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     return _collect(scenario, handles, context, wall_time)
 
 
-def _fallen(handles: QuadrupedHandles, context) -> bool:
+def _fallen(handles: QuadrupedHandles, context, chains: tuple) -> bool:
     """Whether the last logged samples show a fall (height, trunk contact or tilt)."""
     states = handles.state_logger.FindLog(context).data()[:, -50:]
-    kinematics = RobotKinematics(handles.plant, handles.model_instance)
     trunk = np.empty((12, states.shape[1]))
     for k, state in enumerate(states.T):
-        kinematics.set_state(state)
-        trunk[:, k] = kinematics.trunk_state()
+        trunk[:, k] = body_states(state, *chains)[1]
     return fall_time(np.arange(states.shape[1], dtype=float), trunk) is not None
 
 
@@ -132,13 +131,11 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
 
     states = log(handles.state_logger)
     times = states.sample_times()
-    kinematics = RobotKinematics(handles.plant, handles.model_instance)
+    chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
     trunk = np.empty((12, len(times)))
     body = np.empty((12, len(times)))
     for k, state in enumerate(states.data().T):
-        kinematics.set_state(state)
-        trunk[:, k] = kinematics.trunk_state()
-        body[:, k] = kinematics.body_state()
+        body[:, k], trunk[:, k], _ = body_states(state, *chains)
     command = handles.command.value_at(times).T
     ticks = [handles.gait.tick(t)[0] for t in times]
     contact = handles.gait.contact_at(ticks).T.astype(float)

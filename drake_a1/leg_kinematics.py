@@ -235,3 +235,36 @@ def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotation
             for i in range(3):
                 jacobians[leg, i, k] = lever[i]
     return R_WB, feet, jacobians, gravity_torques, mass_moment / total_mass, momentum / total_mass
+
+
+@njit(cache=True)
+def roll_pitch_yaw(R: np.ndarray) -> tuple[float, float, float]:
+    """Space-fixed X-Y-Z angles of R = R_z(yaw) R_y(pitch) R_x(roll), pitch in [−pi/2, pi/2] (Drake's
+    `RollPitchYaw` convention)."""
+    pitch = math.atan2(-R[2, 0], math.sqrt(R[0, 0] * R[0, 0] + R[1, 0] * R[1, 0]))
+    return math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])
+
+
+@njit(cache=True)
+def body_states(state, joint_rotations, joint_positions, axes, child_rotations, child_positions, link_masses,
+                link_coms, foot_points, trunk_mass, trunk_com, gravity, position_indices, velocity_indices,
+                trunk_velocity_start):
+    """The MPC's view of the robot from the plant state (see `drake_a1.systems.body_state`).
+
+    Returns body (12): [rpy, p_WCom, w_WB, v_WCom]; trunk (12): [rpy, p_WB, w_WB, v_WB]; the foot
+    positions (12), foot after foot. The arguments are `leg_kinematics`'s.
+    """
+    R_WB, feet, _, _, com, com_velocity = leg_kinematics(
+        state, joint_rotations, joint_positions, axes, child_rotations, child_positions, link_masses, link_coms,
+        foot_points, trunk_mass, trunk_com, gravity, position_indices, velocity_indices, trunk_velocity_start)
+    roll, pitch, yaw = roll_pitch_yaw(R_WB)
+    body = np.empty(12)
+    trunk = np.empty(12)
+    for out in (body, trunk):
+        out[0], out[1], out[2] = roll, pitch, yaw
+        out[6:9] = state[trunk_velocity_start:trunk_velocity_start + 3]
+    body[3:6] = com
+    body[9:12] = com_velocity
+    trunk[3:6] = state[4:7]
+    trunk[9:12] = state[trunk_velocity_start + 3:trunk_velocity_start + 6]
+    return body, trunk, feet.ravel()

@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, SpatialInertia, UnitInertia
 
-from drake_a1.leg_kinematics import LegChains, leg_kinematics
+from drake_a1.leg_kinematics import LegChains, body_states, leg_kinematics
 from drake_a1.model import A1Indices, add_a1, nominal_positions
 
 
@@ -76,3 +76,27 @@ def test_a_payload_welded_to_the_trunk_counts_in_the_com():
         np.testing.assert_allclose(
             com_velocity, plant.CalcCenterOfMassTranslationalVelocityInWorld(context, [model_instance]),
             rtol=0, atol=1e-12)
+
+
+def test_body_states_equal_the_plants(a1):
+    plant, model_instance = a1
+    chains = LegChains.from_plant(plant, model_instance).arrays()
+    indices = A1Indices.from_plant(plant, model_instance)
+    context = plant.CreateDefaultContext()
+    trunk = plant.GetBodyByName("trunk", model_instance)
+    for state in random_states(plant, model_instance, 20, seed=5):
+        plant.SetPositionsAndVelocities(context, state)
+        body, trunk_state, feet = body_states(state, *chains)
+        X_WB = trunk.EvalPoseInWorld(context)
+        V_WB = trunk.EvalSpatialVelocityInWorld(context)
+        rpy = RollPitchYaw(X_WB.rotation()).vector()
+        np.testing.assert_allclose(trunk_state, np.concatenate([rpy, X_WB.translation(), V_WB.rotational(),
+                                                                V_WB.translational()]), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(body[:3], rpy, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(body[6:9], V_WB.rotational(), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(body[3:6], plant.CalcCenterOfMassPositionInWorld(context, [model_instance]),
+                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(body[9:], plant.CalcCenterOfMassTranslationalVelocityInWorld(context, [model_instance]),
+                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(feet, np.ravel([f.CalcPoseInWorld(context).translation() for f in indices.foot_frames]),
+                                   rtol=0, atol=1e-12)

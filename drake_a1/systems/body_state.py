@@ -6,8 +6,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_a1.leg_kinematics import LegChains, body_states
 from drake_a1.model import LEGS
-from drake_a1.systems.robot_kinematics import declare_kinematics_cache
 
 BODY_STATE_SIZE = 12
 
@@ -32,13 +32,16 @@ class BodyState(LeafSystem):
     - ``trunk_state`` (12): the same with the trunk origin's position and velocity; the tracking
       metric uses its velocity.
     - ``foot_positions`` (12): world positions of the foot centres, FR FL RR RL.
+
+    Computed in closed form from the legs' chains read off the plant (`drake_a1.leg_kinematics`,
+    held equal to the plant's own kinematics by the tests).
     """
 
     def __init__(self, plant: MultibodyPlant, model_instance: ModelInstanceIndex):
         super().__init__()
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
-        self._kinematics = declare_kinematics_cache(self, plant, model_instance, self._state_port)
-        prerequisites = {self._kinematics.ticket()}
+        self._chains = LegChains.from_plant(plant, model_instance).arrays()
+        prerequisites = {self._state_port.ticket()}
         self._body_port = self.DeclareVectorOutputPort(
             "body_state", BODY_STATE_SIZE, self._calc_body_state, prerequisites_of_calc=prerequisites)
         self._trunk_port = self.DeclareVectorOutputPort(
@@ -59,10 +62,10 @@ class BodyState(LeafSystem):
         return self._feet_port
 
     def _calc_body_state(self, context, output: BasicVector):
-        output.SetFromVector(self._kinematics.Eval(context).body_state())
+        output.SetFromVector(body_states(self._state_port.Eval(context), *self._chains)[0])
 
     def _calc_trunk_state(self, context, output: BasicVector):
-        output.SetFromVector(self._kinematics.Eval(context).trunk_state())
+        output.SetFromVector(body_states(self._state_port.Eval(context), *self._chains)[1])
 
     def _calc_foot_positions(self, context, output: BasicVector):
-        output.SetFromVector(self._kinematics.Eval(context).foot_positions().ravel())
+        output.SetFromVector(body_states(self._state_port.Eval(context), *self._chains)[2])

@@ -14,7 +14,7 @@ from pydrake.systems.framework import LeafSystem
 from drake_a1.config import LegControlConfig
 from drake_a1.leg_kinematics import LegChains, leg_kinematics
 from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices
-from drake_a1.swing import raibert_footholds, swing_reference
+from drake_a1.swing import swing_targets
 
 
 class LegController(LeafSystem):
@@ -120,9 +120,9 @@ class LegController(LeafSystem):
         memory = discrete_state.get_mutable_vector(self._memory_index).get_mutable_value()
         liftoff, swinging = record_liftoff(memory, feet, self._contact_port.Eval(context))
         # Swing targets for every leg (a stance leg's rows go unused: cheaper than selecting).
-        footholds = raibert_footholds(p_com, math.atan2(R_WB[1, 0], R_WB[0, 0]), v_com, command, (1.0 - phase) * self._swing_duration,
-                                      self._stance_duration, cfg.raibert_gain, self._anchors, FOOT_RADIUS)
-        p_des, v_des = swing_reference(liftoff, footholds, phase, self._swing_duration, cfg.swing_height)
+        p_des, v_des = swing_targets(p_com, R_WB, v_com, command, liftoff, phase, self._swing_duration,
+                                     self._stance_duration, cfg.raibert_gain, self._anchors, FOOT_RADIUS,
+                                     cfg.swing_height)
         leg_torques(state, R_WB, feet, jacobians, gravity, self._joint_rates, swinging, p_des, v_des,
                     self._forces_port.Eval(context), command, self._gains, self._actuation_indices,
                     self._effort_limits, discrete_state.get_mutable_vector(self._actuation_index).get_mutable_value())
