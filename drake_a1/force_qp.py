@@ -95,8 +95,8 @@ class ForceQp:
         if n_var == 0:
             return ForceQpResult(np.zeros(0), True, "no variables", 0)
         # The weights make the Hessian tiny (≈ 1e-4); scaling the cost leaves the minimiser unchanged
-        # and keeps the solvers' tolerances meaningful.
-        scale = 1.0 / max(float(np.mean(np.diag(hessian))), 1e-12)
+        # and keeps the iterative solvers' tolerances meaningful.
+        scale = 1.0 / max(float(np.trace(hessian)) / n_var, 1e-12)
         if self._solver == "daqp":
             # Most ticks of a trot need no constraint active: then the unconstrained minimiser (one
             # Cholesky factorisation) is the QP's solution, exactly; otherwise the active-set solver.

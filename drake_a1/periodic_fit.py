@@ -170,6 +170,7 @@ def _hann(n: int) -> np.ndarray:
     return np.hanning(n)
 
 
+@njit(cache=True)
 def _f_statistic(rss_offset: float, rss: float, n: int) -> float:
     """F statistic of the three sinusoid parameters against an offset-only fit."""
     return ((rss_offset - rss) / 3.0) / max(rss / max(n - 4, 1), 1e-300)
@@ -179,24 +180,83 @@ def offset_only(samples: np.ndarray) -> SinusoidFit:
     return SinusoidFit(offset=float(np.mean(samples)) if len(samples) else 0.0)
 
 
+@njit(cache=True)
+def _window_statistics(samples: np.ndarray) -> tuple[float, np.ndarray, float, float]:
+    """Mean, the centred samples, their sum of squares and the scale max(1, max |y|)."""
+    n = len(samples)
+    mean = 0.0
+    scale = 1.0
+    for i in range(n):
+        mean += samples[i]
+        scale = max(scale, abs(samples[i]))
+    mean /= n
+    centred = samples - mean
+    return mean, centred, float(np.dot(centred, centred)), scale
+
+
+@njit(cache=True)
+def _band_peak(spectrum: np.ndarray, length: int, dt: float, f_min: float, f_max: float) -> float:
+    """The frequency of the largest bin of an rfft of `length` points at spacing `dt` within
+    [f_min, f_max] (the first of equal ones), or −1 if no bin is in the band."""
+    peak, best = -1.0, -1.0
+    for k in range(len(spectrum)):
+        frequency = k / (length * dt)
+        if f_min <= frequency <= f_max and spectrum[k] > best:
+            peak, best = frequency, spectrum[k]
+    return peak
+
+
+@njit(cache=True)
+def _refined_fit(times: np.ndarray, samples: np.ndarray, rss_offset: float, peak: float, dt: float, f_min: float,
+                 f_max: float, min_f_statistic: float) -> np.ndarray:
+    """From the FFT peak: [offset, amplitude, frequency, phase, F statistic, significant (0/1)]."""
+    n = len(samples)
+    result = np.zeros(6)
+    # Times are taken from the window's end so that the fit is well conditioned.
+    t_ref = times[n - 1]
+    tau = times - t_ref
+    step = uniform_step(tau)
+    # A peak far from significant is not worth refining: refinement within a bin of a zero-padded
+    # peak lowers the residual only a little.
+    peak_f_statistic = _f_statistic(rss_offset, _linear_fit(tau, samples, 2 * math.pi * peak, step)[1], n)
+    if peak_f_statistic < 0.5 * min_f_statistic:
+        result[4] = peak_f_statistic
+        return result
+    # Refined: Brent's bounded search on the least-squares residual within one natural bin.
+    width = 1.0 / (n * dt)
+    low, high = max(f_min, peak - width), min(f_max, peak + width)
+    frequency = _refine_frequency(tau, samples, low, high, 1e-5 * max(peak, 1e-3), step) if high > low else peak
+    omega = 2 * math.pi * frequency
+    coefficients, rss = _linear_fit(tau, samples, omega, step)
+    f_statistic = _f_statistic(rss_offset, rss, n)
+    if not (math.isfinite(f_statistic) and f_statistic >= min_f_statistic):
+        result[4] = f_statistic if math.isfinite(f_statistic) else 0.0
+        return result
+    a, b = coefficients[1], coefficients[2]
+    # a sin(w tau) + b cos(w tau) = A sin(w tau + p), and w tau = w t − w t_ref; p wrapped to (−pi, pi].
+    phase = math.atan2(b, a) - omega * t_ref
+    phase = math.atan2(math.sin(phase), math.cos(phase))
+    result[0], result[1], result[2], result[3] = coefficients[0], math.hypot(a, b), frequency, phase
+    result[4], result[5] = f_statistic, 1.0
+    return result
+
+
 def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: float,
                  min_f_statistic: float = 25.0, zero_padding: int = 4) -> SinusoidFit:
     """Fits offset plus one sinusoid to uniformly sampled `samples` at `times` (s).
 
     Always returns finite numbers: an offset-only fit (the mean) for short, constant or
-    non-periodic windows, and 0 for an empty one.
+    non-periodic windows, and 0 for an empty one. Compiled but for the FFT.
     """
     times = np.asarray(times, dtype=float)
     samples = np.asarray(samples, dtype=float)
     finite = np.isfinite(times) & np.isfinite(samples)
-    times, samples = times[finite], samples[finite]
+    if not finite.all():
+        times, samples = times[finite], samples[finite]
     n = len(samples)
     if n < MIN_SAMPLES:
         return offset_only(samples)
-    mean = float(np.mean(samples))
-    centred = samples - mean
-    rss_offset = float(centred @ centred)
-    scale = max(1.0, float(np.max(np.abs(samples))))
+    mean, centred, rss_offset, scale = _window_statistics(samples)
     if rss_offset <= (1e-12 * scale) ** 2 * n:
         return SinusoidFit(offset=mean)
     dt = _median_interval(times)
@@ -204,35 +264,12 @@ def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: fl
         return SinusoidFit(offset=mean)
     # Coarse frequency: the FFT peak in the band.
     length = zero_padding * n
-    spectrum = np.abs(np.fft.rfft(centred * _hann(n), length))
-    frequencies = np.fft.rfftfreq(length, dt)
-    band = (frequencies >= f_min) & (frequencies <= f_max)
-    if not np.any(band):
+    peak = _band_peak(np.abs(np.fft.rfft(centred * _hann(n), length)), length, dt, f_min, f_max)
+    if peak < 0.0:
         return SinusoidFit(offset=mean)
-    peak = float(frequencies[band][np.argmax(spectrum[band])])
-    # Times are taken from the window's end so that the fit is well conditioned.
-    t_ref = float(times[-1])
-    tau = times - t_ref
-    # A peak far from significant is not worth refining: refinement within a bin of a zero-padded
-    # peak lowers the residual only a little.
-    step = uniform_step(tau)
-    peak_f_statistic = _f_statistic(rss_offset, _linear_fit(tau, samples, 2 * np.pi * peak, step)[1], n)
-    if peak_f_statistic < 0.5 * min_f_statistic:
-        return SinusoidFit(offset=mean, f_statistic=peak_f_statistic)
-    # Refined: Brent's bounded search on the least-squares residual within one natural bin.
-    width = 1.0 / (n * dt)
-    low, high = max(f_min, peak - width), min(f_max, peak + width)
-    if high > low:
-        frequency = _refine_frequency(tau, samples, low, high, 1e-5 * max(peak, 1e-3), step)
-    else:
-        frequency = peak
-    omega = 2 * np.pi * frequency
-    (offset, a, b), rss = _linear_fit(tau, samples, omega, step)
-    f_statistic = _f_statistic(rss_offset, rss, n)
-    if not (np.isfinite(f_statistic) and f_statistic >= min_f_statistic):
-        return SinusoidFit(offset=mean, f_statistic=float(f_statistic) if np.isfinite(f_statistic) else 0.0)
-    amplitude = float(np.hypot(a, b))
-    # a sin(w tau) + b cos(w tau) = A sin(w tau + p), and w tau = w t − w t_ref.
-    phase = float(np.angle(np.exp(1j * (np.arctan2(b, a) - omega * t_ref))))
-    return SinusoidFit(offset=float(offset), amplitude=amplitude, frequency=frequency, phase=phase,
-                       f_statistic=float(f_statistic))
+    offset, amplitude, frequency, phase, f_statistic, significant = _refined_fit(
+        times, samples, rss_offset, peak, dt, f_min, f_max, min_f_statistic)
+    if not significant:
+        return SinusoidFit(offset=mean, f_statistic=float(f_statistic))
+    return SinusoidFit(offset=float(offset), amplitude=float(amplitude), frequency=float(frequency),
+                       phase=float(phase), f_statistic=float(f_statistic))

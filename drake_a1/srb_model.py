@@ -165,6 +165,17 @@ def condensed_prediction(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.nd
 
 
 @njit(cache=True)
+def one_step_prediction(x: np.ndarray, lever_arms: np.ndarray, forces: np.ndarray, dt: float, mass: float,
+                        inertia_B: np.ndarray) -> np.ndarray:
+    """x_1 from x_0 = `x` under `forces` (12) on all four feet at `lever_arms` (4, 3), with no
+    external wrench: one step of the condensed prediction (compiled, for the regressor)."""
+    S_x, S_u, c = _condensed_prediction(x[2:3].copy(), lever_arms.reshape(1, lever_arms.shape[0], 3),
+                                        np.zeros((1, 6)), np.ones((1, lever_arms.shape[0]), dtype=np.bool_), dt,
+                                        mass, inertia_B)
+    return S_x @ x + S_u @ forces + c
+
+
+@njit(cache=True)
 def _apply_transition(rows: np.ndarray, columns: int, Rz: np.ndarray, dt: float) -> None:
     """rows[:, :columns] ← A rows[:, :columns] for A = I + dt A_c (theta += dt R_zᵀ w, p += dt v)."""
     for k in range(columns):

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from drake_a1.srb_model import (condense, condensed_cost, condensed_prediction, discretize, wrench_input_matrix)
+from drake_a1.srb_model import (condense, condensed_cost, condensed_prediction, discretize, one_step_prediction,
+                               wrench_input_matrix)
 
 N, DT, MASS = 16, 0.026, 13.74
 INERTIA = np.array([[0.152, 0.0, 0.01], [0.0, 0.369, 0.0], [0.01, 0.0, 0.388]])
@@ -68,3 +69,14 @@ def test_wrench_input_matrix_is_the_wrench_column_of_the_model():
     Q = wrench_input_matrix(yaw, DT, MASS, INERTIA)
     np.testing.assert_allclose(with_wrench - without, Q @ wrench, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(Q[9:, :3], np.eye(3) * DT / MASS)  # the paper's dt/m, in N
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_one_step_prediction_is_one_step_of_the_model(seed):
+    rng, _, lever_arms, _, _ = random_horizon(seed)
+    x0 = rng.normal(size=12)
+    forces = rng.normal(0.0, 30.0, 12)
+    model = discretize(x0[2:3], lever_arms[:1], np.zeros((1, 6)), DT, MASS, INERTIA)
+    expected = model.A[0] @ x0 + model.B[0] @ forces + model.d[0]
+    np.testing.assert_allclose(one_step_prediction(x0, lever_arms[0], forces, DT, MASS, INERTIA), expected,
+                               rtol=1e-12, atol=1e-12)

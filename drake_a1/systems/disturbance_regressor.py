@@ -14,7 +14,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from drake_a1.config import RegressorConfig
 from drake_a1.model import LEGS, RigidBodyParameters
 from drake_a1.periodic_fit import fit_sinusoid
-from drake_a1.srb_model import STATE_SIZE, condensed_prediction, wrench_input_matrix
+from drake_a1.srb_model import STATE_SIZE, one_step_prediction, wrench_input_matrix
 
 WRENCH_SIZE = 6
 MODES = ("none", "static", "periodic")
@@ -85,7 +85,6 @@ class DisturbanceRegressor(LeafSystem):
         self._capacity = max(1, int(round(config.window / mpc_period)))
         self._min_fit_samples = int(round(config.min_fit_duration / mpc_period))
         self._weights = np.asarray(config.residual_weights, dtype=float)
-        self._no_wrench, self._all_stance = np.zeros((1, WRENCH_SIZE)), np.ones((1, len(LEGS)), dtype=bool)
         self._fit_axes = range(WRENCH_SIZE if config.compensate_torque else 3)
         self._output_mask = np.array([1.0] * 3 + [1.0 if config.compensate_torque else 0.0] * 3)
         self._update_times: list[float] = []
@@ -141,11 +140,12 @@ class DisturbanceRegressor(LeafSystem):
                           x_now: np.ndarray) -> np.ndarray:
         """w* (6,) of paper eq. 10 for one interval (wrench on the robot, W)."""
         body, dt = self._body, self._dt
-        prediction = condensed_prediction(x_prev[2:3], (feet_prev - x_prev[3:6])[None], self._no_wrench,
-                                          self._all_stance, dt, body.mass, body.inertia)
+        predicted = one_step_prediction(x_prev, np.ascontiguousarray(feet_prev - x_prev[3:6]), forces, dt, body.mass,
+                                        body.inertia)
         x_now = x_now.copy()
-        x_now[2] = x_prev[2] + np.angle(np.exp(1j * (x_now[2] - x_prev[2])))  # unwrap yaw
-        residual = x_now - prediction.predict(x_prev, forces)
+        turn = x_now[2] - x_prev[2]
+        x_now[2] = x_prev[2] + math.atan2(math.sin(turn), math.cos(turn))  # unwrap yaw
+        residual = x_now - predicted
         Q = wrench_input_matrix(float(x_prev[2]), dt, body.mass, body.inertia)
         return _weighted_least_squares(Q, self._weights, residual)
 
