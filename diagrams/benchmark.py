@@ -13,7 +13,8 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import MathematicalProgram, OsqpSolver, SolverOptions
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 from threadpoolctl import threadpool_limits
 
 from drake_a1.config import MpcConfig, Scenario
@@ -24,7 +25,7 @@ from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
 from drake_a1.leg_kinematics import LegChains, body_states
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
-from diagrams.quadruped import add_a1_plant, build_quadruped_diagram
+from diagrams.quadruped import add_a1_plant, build_quadruped_diagram, connect_disturbance
 from diagrams.simulation import RunResult, run_scenario
 
 _log = logging.getLogger(__name__)
@@ -166,28 +167,75 @@ class PlantAlone:
         return self.simulated / self.wall
 
 
+def torque_replay(result: RunResult) -> tuple[float, float]:
+    """The run's plant, under its disturbance, replaying the run's logged torques open loop.
+
+    Returns the real-time factor and the largest difference of the replayed plant states from the
+    run's (0 when the replay is exact: the same steps on the same inputs). This is what the plant
+    itself costs on the closed loop's trajectory, trotting, without the controllers.
+    """
+    scenario = result.scenario
+    builder = DiagramBuilder()
+    plant, _, model_instance = add_a1_plant(builder, scenario)
+    trunk = plant.GetBodyByName("trunk", model_instance)
+    connect_disturbance(builder, plant, builder.AddSystem(PeriodicForceSource(
+        scenario.disturbance, trunk.index(), scenario.mpc.horizon, scenario.mpc.period)))
+    # One sample per plant step, at the step's own time: a zero-order hold through them.
+    source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(result.actuation_times,
+                                                                                  result.actuation)))
+    builder.Connect(source.get_output_port(), plant.get_actuation_input_port(model_instance))
+    logger = LogVectorOutput(plant.get_state_output_port(model_instance), builder,
+                             publish_period=scenario.leg_control.period)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(simulator.get_mutable_context()),
+                       nominal_positions(plant, model_instance))
+    simulator.Initialize()
+    duration = result.summary.duration
+    start = time.perf_counter()
+    with threadpool_limits(limits=1, user_api="blas"):
+        simulator.AdvanceTo(duration)
+    wall = time.perf_counter() - start
+    states = logger.FindLog(simulator.get_context()).data()
+    n = min(states.shape[1], result.plant_states.shape[1])
+    return duration / wall, float(np.max(np.abs(states[:, :n] - result.plant_states[:, :n])))
+
+
 def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = None, progress=print) -> dict:
     """Measures everything `drake-a1 bench` reports; returns the figures (and writes them as JSON)."""
     row = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))
     scenario = protocol_scenario(row, "periodic")
-    # The machine's speed drifts, by up to 2× over minutes: the plant alone steps one simulated
-    # second after each second of the closed loop, so that both are timed over the same minutes.
+
+    # The machine's speed drifts, by up to 2× over minutes: the plant alone is timed for the same
+    # 30 s just before and just after the closed loop, and the ratio uses the mean of the two.
+    def plant_alone() -> float:
+        plant = PlantAlone(scenario)
+        plant.step(scenario.duration)
+        return plant.realtime_factor()
+
     # A first short run loads the compiled kernels (numba's cache) so that the timed one does not.
     progress("warming up (1 s) ...")
     run_scenario(replace(scenario, duration=1.0), progress_interval=0)
-    progress("closed loop: the protocol with the periodic controller (30 s), the plant alone in between ...")
-    plant_alone = PlantAlone(scenario)
-    result = run_scenario(scenario, progress_interval=0, between_chunks=lambda: plant_alone.step(1.0))
+    progress("plant alone, torques held (30 s) ...")
+    alone = [plant_alone()]
+    progress("closed loop: the protocol with the periodic controller (30 s) ...")
+    result = run_scenario(scenario, progress_interval=0)
+    progress("plant alone, torques held (30 s) ...")
+    alone.append(plant_alone())
+    progress("plant replaying the closed loop's torques (30 s) ...")
+    replay_rtf, replay_difference = torque_replay(result)
     figures = {
         "closed_loop": {"realtime_factor": result.summary.realtime_factor, "wall_s": result.summary.wall_time,
                         "mse_vx_x1000": result.summary.mse_vx_x1000},
-        "plant_alone": {"realtime_factor": plant_alone.realtime_factor(), "wall_s": plant_alone.wall,
-                        "simulated_s": plant_alone.simulated},
+        "plant_alone": {"realtime_factor": float(np.mean(alone)), "before_and_after": alone},
+        "plant_replaying_the_trot": {"realtime_factor": replay_rtf, "max_state_difference": replay_difference},
         "leg_controller": _stats_ms(result.leg_controller_update_times),
         "regressor_periodic_10s_window": _stats_ms(result.regressor_update_times),
     }
-    figures["closed_loop"]["ratio_to_plant_alone"] = (figures["closed_loop"]["realtime_factor"]
-                                                      / figures["plant_alone"]["realtime_factor"])
+    closed = figures["closed_loop"]
+    closed["ratio_to_plant_alone"] = closed["realtime_factor"] / figures["plant_alone"]["realtime_factor"]
+    closed["ratio_to_plant_replaying_the_trot"] = closed["realtime_factor"] / replay_rtf
     diagram, handles = build_quadruped_diagram(scenario)
     body = whole_body_parameters(handles.plant, handles.model_instance)
     anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
@@ -240,8 +288,13 @@ def format_benchmark(figures: dict) -> str:
     closed, alone = figures["closed_loop"], figures["plant_alone"]
     lines.append(f"| real-time factor, closed loop (protocol, periodic) | {closed['realtime_factor']:.2f} | | "
                  f"{closed['ratio_to_plant_alone']:.2f} × the plant alone |")
+    around = ", ".join(f"{value:.2f}" for value in alone["before_and_after"])
     lines.append(f"| real-time factor, plant alone (torques held) | {alone['realtime_factor']:.2f} | | "
-                 f"{alone['simulated_s']:.0f} s, a second after each second of the closed loop |")
+                 f"mean of the 30 s runs before and after the closed loop: {around} |")
+    replay = figures["plant_replaying_the_trot"]
+    lines.append(f"| real-time factor, plant replaying the closed loop's torques | {replay['realtime_factor']:.2f} | | "
+                 f"the closed loop is {closed['ratio_to_plant_replaying_the_trot']:.2f} × this; states differ by "
+                 f"{replay['max_state_difference']:.0e} |")
     for key, value in figures.items():
         if key.startswith("table1_wall_s_"):
             lines.append(f"| `drake-a1 table1`, {key.split('_')[3]} worker(s) | {value:.0f} s | | 24 runs of 30 s |")

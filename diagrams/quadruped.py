@@ -45,6 +45,9 @@ class QuadrupedHandles:
     # (see diagrams.simulation.run_scenario).
     state_logger: VectorLogSink  # the A1's plant state [q, v], at the leg-control rate
     forces_logger: VectorLogSink  # ConvexMpc.forces, at the leg-control rate
+    # LegController.actuation (joint torques) at every plant step: a sample is the torque the plant
+    # applied at that step, so replaying the samples open loop reproduces the run.
+    actuation_logger: VectorLogSink
     parameters_logger: VectorLogSink  # DisturbanceRegressor.parameters, at the MPC rate
     residual_logger: VectorLogSink  # DisturbanceRegressor.residual (raw w*), at the MPC rate
     visualizer: MeshcatVisualizer | None
@@ -162,8 +165,10 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
         "parameters_logger": regressor.get_parameters_output_port(),
         "residual_logger": regressor.get_residual_output_port(),
     }
+    plant_step_loggers = {"actuation_logger": leg_controller.get_actuation_output_port()}
     logger_systems = {}
-    for loggers_at, publish_period in ((loggers, period), (slow_loggers, scenario.mpc.period)):
+    for loggers_at, publish_period in ((loggers, period), (slow_loggers, scenario.mpc.period),
+                                       (plant_step_loggers, plant.time_step())):
         for name, port in loggers_at.items():
             logger = LogVectorOutput(port, builder, publish_period=publish_period)
             logger.set_name(name)

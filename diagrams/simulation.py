@@ -6,7 +6,6 @@ import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat
@@ -31,6 +30,10 @@ class RunResult:
     trunk_state: np.ndarray  # [rpy, p, w, v] of the trunk origin, W
     body_state: np.ndarray  # [rpy, p_com, w, v_com], W
     forces: np.ndarray  # MPC ground-reaction forces, W
+    # Joint torques in actuator order as the plant applied them, one sample per plant step, at
+    # `actuation_times` (replaying them open loop reproduces the run exactly).
+    actuation: np.ndarray
+    actuation_times: np.ndarray
     contact: np.ndarray  # gait flags
     disturbance: np.ndarray  # applied [f, tau], W
     regressor_times: np.ndarray  # the MPC ticks at which the next two were logged
@@ -45,7 +48,8 @@ class RunResult:
 
     def save_npz(self, filename: str | Path) -> None:
         np.savez_compressed(filename, times=self.times, command=self.command, trunk_state=self.trunk_state,
-                            body_state=self.body_state, forces=self.forces, contact=self.contact,
+                            body_state=self.body_state, forces=self.forces, actuation=self.actuation,
+                            actuation_times=self.actuation_times, contact=self.contact,
                             disturbance=self.disturbance, regressor_times=self.regressor_times,
                             parameters=self.parameters, residual=self.residual, plant_states=self.plant_states)
 
@@ -58,8 +62,7 @@ def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:
 
 
 def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Meshcat | None = None,
-                 stop_on_fall: bool = True, progress_interval: float = 5.0,
-                 between_chunks: Callable[[], None] | None = None) -> RunResult:
+                 stop_on_fall: bool = True, progress_interval: float = 5.0) -> RunResult:
     """Simulates `scenario` from the standing pose and returns its logs and summary.
 
     Args:
@@ -68,8 +71,6 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         stop_on_fall: stop (within a simulated second) once the robot has fallen; the result then
             says when (`summary.fell_at`) and its tracking figures are marked invalid.
         progress_interval: log progress every this many simulated seconds (logging.INFO).
-        between_chunks: called after every simulated second (the benchmark times the plant alone
-            there); its time is not counted in the run's wall time.
     """
     if html is not None and meshcat is None:
         meshcat = Meshcat()
@@ -88,7 +89,6 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
 
     chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
     wall_start = time.perf_counter()
-    outside = 0.0  # wall time spent in `between_chunks`
     t, chunk = 0.0, min(1.0, scenario.duration)
     while t < scenario.duration - 1e-9:
         t = min(scenario.duration, t + chunk)
@@ -97,16 +97,11 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         with threadpool_limits(limits=1, user_api="blas"):
             simulator.AdvanceTo(t)
         if progress_interval and (round(t / chunk) % max(1, round(progress_interval / chunk)) == 0):
-            _log.info("t = %.1f / %.1f s (%.1f s wall)", t, scenario.duration,
-                      time.perf_counter() - wall_start - outside)
+            _log.info("t = %.1f / %.1f s (%.1f s wall)", t, scenario.duration, time.perf_counter() - wall_start)
         if stop_on_fall and _fallen(handles, context, chains):
             _log.warning("the robot fell before t = %.2f s; stopping", t)
             break
-        if between_chunks is not None:
-            outside_start = time.perf_counter()
-            between_chunks()
-            outside += time.perf_counter() - outside_start
-    wall_time = time.perf_counter() - wall_start - outside
+    wall_time = time.perf_counter() - wall_start
 
     if handles.visualizer is not None and html is not None:
         handles.visualizer.StopRecording()
@@ -146,7 +141,9 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     summary.mpc_failures = handles.mpc.failure_count(mpc_context)
     summary.mpc_dropped = handles.mpc.dropped_count(mpc_context)
     return RunResult(scenario=scenario, times=times, command=command, trunk_state=trunk, body_state=body,
-                     forces=log(handles.forces_logger).data(), contact=contact, disturbance=disturbance,
+                     forces=log(handles.forces_logger).data(), actuation=log(handles.actuation_logger).data(),
+                     actuation_times=log(handles.actuation_logger).sample_times(),
+                     contact=contact, disturbance=disturbance,
                      regressor_times=log(handles.parameters_logger).sample_times(),
                      parameters=log(handles.parameters_logger).data(), residual=log(handles.residual_logger).data(),
                      plant_states=states.data(), summary=summary, mpc_update_times=handles.mpc.solve_times(),

@@ -90,6 +90,10 @@ class ForceQp:
             self._workspaces[n_var] = (solver, (i, j))
         return self._workspaces[n_var]
 
+    def uses_warm_start(self) -> bool:
+        """Whether `solve` makes use of a warm start (OSQP does; DAQP's path starts cold)."""
+        return self._solver == "osqp"
+
     def solve(self, hessian: np.ndarray, gradient: np.ndarray, warm_start: np.ndarray | None = None) -> ForceQpResult:
         n_var = len(gradient)
         if n_var == 0:

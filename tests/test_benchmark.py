@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from diagrams.benchmark import recorded_mpc_inputs, time_mathematical_program, time_project_mpc
+from diagrams.benchmark import recorded_mpc_inputs, time_mathematical_program, time_project_mpc, torque_replay
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario
 from diagrams.quadruped import build_quadruped_diagram
 from diagrams.simulation import run_scenario
@@ -26,3 +26,15 @@ def test_project_and_mathematical_program_agree_on_recorded_ticks():
     _, project = time_project_mpc(mpc(), inputs)
     _, program = time_mathematical_program(mpc(), scenario.mpc, inputs)
     np.testing.assert_allclose(project, program, atol=1e-3)
+
+
+def test_the_logged_torques_replay_the_run_exactly():
+    # Past 1 s some leg-control ticks land a rounding error before the plant step they share; the
+    # torques are logged at every plant step so that the replay still matches step for step.
+    scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
+    scenario.duration = 1.5
+    result = run_scenario(scenario, progress_interval=0)
+    assert result.actuation.shape == (12, len(result.actuation_times))
+    assert np.max(np.abs(result.actuation)) > 1.0
+    _, difference = torque_replay(result)
+    assert difference == 0.0

@@ -190,18 +190,20 @@ class ConvexMpc(LeafSystem):
         start = time.perf_counter()
         n, legs = self._config.horizon, len(LEGS)
         contact = np.asarray(self._contact_port.Eval(context)).reshape(n, legs) > 0.5
-        mask = np.repeat(contact.ravel(), 3)  # the force components of feet in stance
         reference = np.array(context.get_discrete_state(self._reference_index).get_value())
-        previous = np.asarray(context.get_discrete_state(self._plan_index).get_value()).reshape(n, 3 * legs)
-        # What a tick without a solution holds: the previous plan shifted one step, on the feet in
-        # stance now.
-        held = np.where(mask, np.vstack([previous[1:], previous[-1:]]).ravel(), 0.0)
+
+        def held() -> np.ndarray:
+            # What a tick without a solution holds: the previous plan shifted one step, on the feet
+            # in stance now (also OSQP's warm start).
+            previous = np.asarray(context.get_discrete_state(self._plan_index).get_value()).reshape(n, 3 * legs)
+            return np.where(np.repeat(contact.ravel(), 3), np.vstack([previous[1:], previous[-1:]]).ravel(), 0.0)
+
         command = np.asarray(self._command_port.Eval(context))
         solved = False
         if reference[_REF_INIT] != 0.0 and self.tick_dropped(tick_index(context.get_time(), self._config.period)):
             dropped = discrete_state.get_mutable_vector(self._dropped_index)
             dropped.SetAtIndex(0, dropped.GetAtIndex(0) + 1)
-            plan = held
+            plan = held()
             reference = self._advance_reference_without_solve(reference, self._body_port.Eval(context), command)
         else:
             feet = np.asarray(self._feet_port.Eval(context)).reshape(legs, 3)
@@ -211,7 +213,8 @@ class ConvexMpc(LeafSystem):
                 wrench = np.zeros((n, WRENCH_SIZE))
             hessian, gradient, mask, reference = self.build_qp(
                 reference, self._body_port.Eval(context), feet, contact, command, wrench)
-            result = self._qp.solve(hessian, gradient, warm_start=held[mask])
+            warm_start = held()[mask] if self._qp.uses_warm_start() else None
+            result = self._qp.solve(hessian, gradient, warm_start=warm_start)
             solved = True
             if result.solved:
                 plan = np.zeros(n * 3 * legs)
@@ -222,12 +225,13 @@ class ConvexMpc(LeafSystem):
                     _log.warning("MPC QP failed at t = %.3f s (%s); holding the previous plan, shifted",
                                  context.get_time(), result.status)
                 failures.SetAtIndex(0, failures.GetAtIndex(0) + 1)
-                plan = held
+                plan = held()
         discrete_state.get_mutable_vector(self._plan_index).SetFromVector(plan)
         discrete_state.get_mutable_vector(self._forces_index).SetFromVector(plan[:3 * legs])
         discrete_state.get_mutable_vector(self._reference_index).SetFromVector(reference)
         if solved:  # a dropped tick is not a solve: not in solve_times
             self._solve_times.append(time.perf_counter() - start)
+
 
 @njit(cache=True)
 def advance_reference(reference, x, command, dt, max_position_error, max_yaw_error):

@@ -117,7 +117,7 @@ class LegController(LeafSystem):
         phase = self._swing_port.Eval(context)
         R_WB, feet, jacobians, gravity, p_com, v_com = leg_kinematics(state, *self._chains)
         # The discrete state arrives holding the current values; both groups are updated in place.
-        memory = discrete_state.get_mutable_vector(self._memory_index).get_mutable_value()
+        memory = discrete_state.get_mutable_value(self._memory_index)
         liftoff, swinging = record_liftoff(memory, feet, self._contact_port.Eval(context))
         # Swing targets for every leg (a stance leg's rows go unused: cheaper than selecting).
         p_des, v_des = swing_targets(p_com, R_WB, v_com, command, liftoff, phase, self._swing_duration,
@@ -125,7 +125,7 @@ class LegController(LeafSystem):
                                      cfg.swing_height)
         leg_torques(state, R_WB, feet, jacobians, gravity, self._joint_rates, swinging, p_des, v_des,
                     self._forces_port.Eval(context), command, self._gains, self._actuation_indices,
-                    self._effort_limits, discrete_state.get_mutable_vector(self._actuation_index).get_mutable_value())
+                    self._effort_limits, discrete_state.get_mutable_value(self._actuation_index))
         self._update_times.append(time.perf_counter() - start)
 
 
