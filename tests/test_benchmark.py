@@ -29,8 +29,10 @@ def test_project_and_mathematical_program_agree_on_recorded_ticks():
 
 
 def test_the_logged_torques_replay_the_run_exactly():
-    # Past 1 s some leg-control ticks land a rounding error before the plant step they share; the
-    # torques are logged at every plant step so that the replay still matches step for step.
+    # About a third of the leg-control ticks land a rounding error off the plant step they share
+    # (Drake computes each system's event times from its own period), so a torque is not always
+    # first applied at the same step after its tick; logged at every plant step, the replay still
+    # matches step for step.
     scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
     scenario.duration = 1.5
     result = run_scenario(scenario, progress_interval=0)
