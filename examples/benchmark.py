@@ -1,5 +1,5 @@
 """Benchmark: MPC tick (project vs MathematicalProgram + OsqpSolver), regressor, leg controller,
-closed-loop and plant-alone real-time factors; optionally `drake-a1 table1` wall time.
+closed-loop, plant-alone and torque-replay real-time factors; optionally `drake-a1 table1` wall time.
 
     python examples/benchmark.py                    # prints a table, writes benchmark.json
     python examples/benchmark.py --table1 1 2       # also times Table 1 with 1 and 2 workers
