@@ -1,8 +1,9 @@
 """Footholds and swing-foot trajectories, shared by the MPC (planned lever arms) and the leg
 controller (swing targets), so that both plan the same footholds.
 
-The two planners are compiled with numba (they run at 500 Hz inside the leg controller's kernel)
-and are written as loops over the feet; they take float64 arrays.
+The planners are compiled with numba and written as loops over the feet; they take float64
+arrays. `swing_targets` is the leg controller's one call per 500 Hz tick (footholds, then the
+swing reference).
 """
 
 from __future__ import annotations
