@@ -108,7 +108,7 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         handles.visualizer.PublishRecording()
         Path(html).write_text(meshcat.StaticHtml())
         _log.info("wrote %s", html)
-    return _collect(scenario, handles, context, wall_time)
+    return _collect(scenario, handles, context, wall_time, chains)
 
 
 def _fallen(handles: QuadrupedHandles, context, chains: tuple) -> bool:
@@ -120,13 +120,12 @@ def _fallen(handles: QuadrupedHandles, context, chains: tuple) -> bool:
     return fall_time(np.arange(states.shape[1], dtype=float), trunk) is not None
 
 
-def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: float) -> RunResult:
+def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: float, chains: tuple) -> RunResult:
     def log(logger):
         return logger.FindLog(context)
 
     states = log(handles.state_logger)
     times = states.sample_times()
-    chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
     trunk = np.empty((12, len(times)))
     body = np.empty((12, len(times)))
     for k, state in enumerate(states.data().T):

@@ -98,9 +98,6 @@ class ForceQp:
         n_var = len(gradient)
         if n_var == 0:
             return ForceQpResult(np.zeros(0), True, "no variables", 0)
-        # The weights make the Hessian tiny (≈ 1e-4); scaling the cost leaves the minimiser unchanged
-        # and keeps the iterative solvers' tolerances meaningful.
-        scale = 1.0 / max(float(np.trace(hessian)) / n_var, 1e-12)
         if self._solver == "daqp":
             # Most ticks of a trot need no constraint active: then the unconstrained minimiser (one
             # Cholesky factorisation) is the QP's solution, exactly; otherwise the active-set solver.
@@ -112,6 +109,10 @@ class ForceQp:
                 feasible = False
             if feasible:
                 return ForceQpResult(x, True, "unconstrained minimiser feasible", 0)
+        # The weights make the Hessian tiny (≈ 1e-4); scaling the cost leaves the minimiser unchanged
+        # and keeps the iterative solvers' tolerances meaningful.
+        scale = 1.0 / max(float(np.trace(hessian)) / n_var, 1e-12)
+        if self._solver == "daqp":
             A, upper, lower = self._dense_constraints(n_var)
             x, _, exitflag, info = daqp.solve(np.ascontiguousarray(hessian * scale), gradient * scale, A, upper, lower,
                                               primal_tol=self._settings.tolerance,

@@ -61,13 +61,13 @@ class LegChains:
         if not trunk.is_floating_base_body() or trunk.floating_positions_start() != 0:
             raise ValueError("the leg kinematics need the trunk to be the plant's first, free body")
         trunk_velocity_start = plant.num_positions() + trunk.floating_velocities_start_in_v()
-        fields = {name: [] for name in ("joint_rotations", "joint_positions", "axes", "child_rotations",
+        columns = {name: [] for name in ("joint_rotations", "joint_positions", "axes", "child_rotations",
                                         "child_positions", "link_masses", "link_coms", "foot_points",
                                         "position_indices", "velocity_indices")}
         accounted = set(plant.GetBodiesWeldedTo(trunk))
         for leg in LEGS:
             parent = trunk
-            rows = {name: [] for name in fields}
+            rows = {name: [] for name in columns}
             for name in LEG_JOINTS:
                 joint = plant.GetJointByName(f"{leg}_{name}_joint", model_instance)
                 if not isinstance(joint, RevoluteJoint) or joint.parent_body().index() != parent.index():
@@ -94,14 +94,14 @@ class LegChains:
                 raise ValueError(f"frame {foot.name()} is not welded to {parent.name()}")
             rows["foot_points"] = foot.CalcPose(context, parent.body_frame()).translation()
             for name, value in rows.items():
-                fields[name].append(value)
+                columns[name].append(value)
         missing = {plant.get_body(i).name() for i in plant.GetBodyIndices(model_instance)} - {b.name() for b in accounted}
         if missing:
             raise ValueError(f"bodies {sorted(missing)} are on no leg chain; the leg kinematics would miss their mass")
         trunk_inertia = plant.CalcSpatialInertia(context, trunk.body_frame(),
                                                  [b.index() for b in plant.GetBodiesWeldedTo(trunk)])
         arrays = {name: np.array(value, dtype=int if name.endswith("indices") else float)
-                  for name, value in fields.items()}
+                  for name, value in columns.items()}
         return LegChains(**arrays, trunk_mass=float(trunk_inertia.get_mass()), trunk_velocity_start=trunk_velocity_start,
                          trunk_com=np.array(trunk_inertia.get_com(), dtype=float),
                          gravity=np.array(plant.gravity_field().gravity_vector(), dtype=float))

@@ -4,7 +4,6 @@ and a periodic part and predicted over the MPC horizon (paper eqs. 9–10)."""
 from __future__ import annotations
 
 import math
-
 import time
 
 import numpy as np

@@ -65,16 +65,14 @@ class GaitScheduler(LeafSystem):
                              f"{self._period_ticks} ticks")
         self._offset_ticks = np.array([round(o * self._period_ticks) for o in config.phase_offsets])
         self._start_tick = round(config.start_time / mpc_period)
-        # `phase_ticks` over one cycle once the gait runs, tabulated for the 500 Hz outputs: the
-        # contact flags at tick k of the cycle, and the swing phase start[k] + rate[k] · (fraction
-        # of the tick).
+        # `phase_ticks` over one cycle once the gait runs, tabulated for the outputs: the swing phase
+        # at tick k of the cycle is start[k] + rate[k] · (fraction of the tick), and the contact
+        # horizon from tick k is a row (its first four flags are the contact now).
         cycle_phase = self.phase_ticks(self._start_tick + np.arange(self._period_ticks))
-        self._cycle_contact = (cycle_phase < self._stance_ticks).astype(float)
         swing_ticks = self._period_ticks - self._stance_ticks
         in_swing = cycle_phase >= self._stance_ticks
         self._cycle_swing_start = np.where(in_swing, (cycle_phase - self._stance_ticks) / swing_ticks, 0.0)
         self._cycle_swing_rate = np.where(in_swing, 1.0 / swing_ticks, 0.0)
-        # The contact horizon from tick k of the cycle, flattened (the MPC reads it every tick).
         self._cycle_horizon = np.array([self.contact_at(self._start_tick + k + np.arange(horizon)).ravel()
                                         for k in range(self._period_ticks)], dtype=float)
         self._all_stance = np.ones(len(LEGS))
@@ -127,7 +125,7 @@ class GaitScheduler(LeafSystem):
     def _calc_contact(self, context, output: BasicVector):
         n, _ = self.tick(context.get_time())
         if self._gait_running(n):
-            output.SetFromVector(self._cycle_contact[(n - self._start_tick) % self._period_ticks])
+            output.SetFromVector(self._cycle_horizon[(n - self._start_tick) % self._period_ticks, :len(LEGS)])
         else:
             output.SetFromVector(self._all_stance)
 
