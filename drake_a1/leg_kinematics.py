@@ -142,29 +142,17 @@ def _cross_into(a: np.ndarray, b0: float, b1: float, b2: float, out: np.ndarray)
 
 
 @njit(cache=True)
-def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotations, child_positions, link_masses,
-                   link_coms, foot_points, trunk_mass, trunk_com, gravity, position_indices, velocity_indices,
-                   trunk_velocity_start):
-    """The trunk's orientation, the feet, their Jacobians, the legs' gravity torques and the CoM, in W.
+def leg_kinematics_into(R_WB, feet, jacobians, gravity_torques, com, com_velocity, state, joint_rotations,
+                        joint_positions, axes, child_rotations, child_positions, link_masses, link_coms, foot_points,
+                        trunk_mass, trunk_com, gravity, position_indices, velocity_indices, trunk_velocity_start):
+    """`leg_kinematics` written into the first six arguments (buffers of its results' shapes).
 
-    Args:
-        state: the plant state [q, v]; q starts with the trunk's [qw qx qy qz x y z], v holds its
-            [w_WB, v_WBo] in W from `trunk_velocity_start` (the plant's floating-joint convention).
-        the rest: `LegChains.arrays()`.
-
-    Returns:
-        R_WB (3, 3): the trunk's orientation. feet (4, 3): foot-frame origins. jacobians (4, 3, 3): d(foot)/d(joint rates) of each leg's
-        own joints (rows x y z of W). gravity_torques (4, 3): the generalized forces of gravity on
-        the leg joints (the plant's `CalcGravityGeneralizedForces` there). com (3,), com_velocity (3,).
-
-    Written with scalar loops into preallocated buffers: small numpy temporaries would cost more
-    than the arithmetic.
-    """
+    The leg controller's form: at 500 Hz, returning six new arrays to Python costs more than the
+    arithmetic."""
     legs, joints = position_indices.shape
     qw, qx, qy, qz = state[0], state[1], state[2], state[3]
     norm = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
     qw, qx, qy, qz = qw / norm, qx / norm, qy / norm, qz / norm
-    R_WB = np.empty((3, 3))
     R_WB[0, 0], R_WB[0, 1], R_WB[0, 2] = 1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)
     R_WB[1, 0], R_WB[1, 1], R_WB[1, 2] = 2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx)
     R_WB[2, 0], R_WB[2, 1], R_WB[2, 2] = 2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)
@@ -172,9 +160,7 @@ def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotation
     w_WB = state[trunk_velocity_start:trunk_velocity_start + 3]
     v_WB = state[trunk_velocity_start + 3:trunk_velocity_start + 6]
 
-    feet = np.empty((legs, 3))
-    jacobians = np.empty((legs, 3, joints))
-    gravity_torques = np.zeros((legs, joints))
+    gravity_torques[:, :] = 0.0
     # Σ m, Σ m p and Σ m v over the trunk and the links, for the CoM and its velocity.
     total_mass = trunk_mass
     mass_moment = np.empty(3)
@@ -188,7 +174,7 @@ def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotation
         momentum[i] = trunk_mass * (v_WB[i] + lever[i])
 
     R, R_WF, R_WM, R_joint = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
-    p, com, velocity = np.empty(3), np.empty(3), np.empty(3)
+    p, link_com, velocity = np.empty(3), np.empty(3), np.empty(3)
     origins = np.empty((joints, 3))
     axes_W = np.empty((joints, 3))
     for leg in range(legs):
@@ -210,13 +196,14 @@ def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotation
             # The link's mass point: gravity on the joints up to it, and its share of the CoM.
             _rotate(R, link_coms[leg, j], point)
             for i in range(3):
-                com[i] = p[i] + point[i]
-            _cross_into(w_WB, com[0] - p_WB[0], com[1] - p_WB[1], com[2] - p_WB[2], velocity)
+                link_com[i] = p[i] + point[i]
+            _cross_into(w_WB, link_com[0] - p_WB[0], link_com[1] - p_WB[1], link_com[2] - p_WB[2], velocity)
             for i in range(3):
                 velocity[i] += v_WB[i]
             mass = link_masses[leg, j]
             for k in range(j + 1):
-                _cross_into(axes_W[k], com[0] - origins[k, 0], com[1] - origins[k, 1], com[2] - origins[k, 2], lever)
+                _cross_into(axes_W[k], link_com[0] - origins[k, 0], link_com[1] - origins[k, 1],
+                            link_com[2] - origins[k, 2], lever)
                 gravity_torques[leg, k] += mass * (lever[0] * gravity[0] + lever[1] * gravity[1]
                                                    + lever[2] * gravity[2])
                 rate = state[velocity_indices[leg, k]]
@@ -224,7 +211,7 @@ def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotation
                     velocity[i] += lever[i] * rate
             total_mass += mass
             for i in range(3):
-                mass_moment[i] += mass * com[i]
+                mass_moment[i] += mass * link_com[i]
                 momentum[i] += mass * velocity[i]
         _rotate(R, foot_points[leg], point)
         for i in range(3):
@@ -234,7 +221,38 @@ def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotation
                         feet[leg, 2] - origins[k, 2], lever)
             for i in range(3):
                 jacobians[leg, i, k] = lever[i]
-    return R_WB, feet, jacobians, gravity_torques, mass_moment / total_mass, momentum / total_mass
+    for i in range(3):
+        com[i] = mass_moment[i] / total_mass
+        com_velocity[i] = momentum[i] / total_mass
+
+
+@njit(cache=True)
+def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotations, child_positions, link_masses,
+                   link_coms, foot_points, trunk_mass, trunk_com, gravity, position_indices, velocity_indices,
+                   trunk_velocity_start):
+    """The trunk's orientation, the feet, their Jacobians, the legs' gravity torques and the CoM, in W.
+
+    Args:
+        state: the plant state [q, v]; q starts with the trunk's [qw qx qy qz x y z], v holds its
+            [w_WB, v_WBo] in W from `trunk_velocity_start` (the plant's floating-joint convention).
+        the rest: `LegChains.arrays()`.
+
+    Returns:
+        R_WB (3, 3): the trunk's orientation. feet (4, 3): foot-frame origins. jacobians (4, 3, 3): d(foot)/d(joint rates) of each leg's
+        own joints (rows x y z of W). gravity_torques (4, 3): the generalized forces of gravity on
+        the leg joints (the plant's `CalcGravityGeneralizedForces` there). com (3,), com_velocity (3,).
+
+    Written with scalar loops into preallocated buffers: small numpy temporaries would cost more
+    than the arithmetic.
+    """
+    legs, joints = position_indices.shape
+    R_WB, feet = np.empty((3, 3)), np.empty((legs, 3))
+    jacobians, gravity_torques = np.empty((legs, 3, joints)), np.empty((legs, joints))
+    com, com_velocity = np.empty(3), np.empty(3)
+    leg_kinematics_into(R_WB, feet, jacobians, gravity_torques, com, com_velocity, state, joint_rotations,
+                        joint_positions, axes, child_rotations, child_positions, link_masses, link_coms, foot_points,
+                        trunk_mass, trunk_com, gravity, position_indices, velocity_indices, trunk_velocity_start)
+    return R_WB, feet, jacobians, gravity_torques, com, com_velocity
 
 
 @njit(cache=True)

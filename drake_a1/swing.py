@@ -137,8 +137,10 @@ def planned_lever_arms(x: np.ndarray, feet: np.ndarray, contact: np.ndarray, com
 @njit(cache=True)
 def swing_targets(p_W: np.ndarray, R_WB: np.ndarray, v_W: np.ndarray, command: np.ndarray, liftoff: np.ndarray,
                   phase: np.ndarray, swing_duration: float, stance_duration: float, gain: float,
-                  anchors_B: np.ndarray, foot_height: float, apex_height: float) -> tuple[np.ndarray, np.ndarray]:
-    """The leg controller's swing targets (n, 3) position and velocity, one call per 500 Hz tick.
+                  anchors_B: np.ndarray, foot_height: float, apex_height: float, position: np.ndarray,
+                  velocity: np.ndarray) -> None:
+    """The leg controller's swing targets, one call per 500 Hz tick: writes the (n, 3) `position`
+    and `velocity` in W.
 
     Each foot swings from `liftoff` to its `raibert_footholds` foothold for a touchdown in
     ``(1 − phase) swing_duration`` (`swing_reference`); the heading is R_WB's yaw.
@@ -146,4 +148,6 @@ def swing_targets(p_W: np.ndarray, R_WB: np.ndarray, v_W: np.ndarray, command: n
     yaw = math.atan2(R_WB[1, 0], R_WB[0, 0])
     footholds = raibert_footholds(p_W, yaw, v_W, command, (1.0 - phase) * swing_duration, stance_duration, gain,
                                   anchors_B, foot_height)
-    return swing_reference(liftoff, footholds, phase, swing_duration, apex_height)
+    p, v = swing_reference(liftoff, footholds, phase, swing_duration, apex_height)
+    position[:, :] = p
+    velocity[:, :] = v

@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from pydrake.systems.analysis import Simulator
 
 from drake_a1.config import GaitConfig
 from drake_a1.systems.gait_scheduler import GaitScheduler
@@ -19,7 +20,7 @@ def outputs(system, t):
 def test_ports_and_durations():
     gait = GaitScheduler(GaitConfig(), DT, H)
     assert [gait.get_output_port(i).get_name() for i in range(gait.num_output_ports())] == [
-        "contact", "contact_horizon", "swing_phase"]
+        "contact", "contact_horizon", "swing_phase", "swing_windows"]
     assert gait.num_input_ports() == 0
     assert gait.swing_duration() == pytest.approx(0.234)
     assert gait.stance_duration() == pytest.approx(0.234)
@@ -89,3 +90,43 @@ def test_tabulated_outputs_follow_the_phase_rule_over_two_cycles():
             expected = np.where(phase >= stance_ticks, (phase - stance_ticks + fraction) / (period_ticks - stance_ticks), 0.0)
             np.testing.assert_allclose(swing, expected, rtol=0, atol=1e-12)
     assert gait.contact_at([10])[0].sum() == 3  # duty 0.6 over four offsets: the test is not trivially all-stance
+
+
+def schedule_from_windows(windows, t):
+    """(contact, swing phase) at time t by the rule of the windows port."""
+    start, end = windows.reshape(4, 2).T
+    swinging = start <= t
+    begin, finish = np.where(swinging, start, 0.0), np.where(swinging, end, 1.0)
+    return (~swinging).astype(float), np.where(swinging, (t - begin) / (finish - begin), 0.0)
+
+
+@pytest.mark.parametrize("config", [GaitConfig(), GaitConfig(duty=0.6, phase_offsets=[0.0, 0.25, 0.5, 0.7]),
+                                    GaitConfig(kind="stand")])
+def test_windows_latched_at_the_ticks_give_the_contact_and_phase_of_the_ports(config):
+    # The windows are state, latched by the gait's own periodic event at every MPC tick: stepped by
+    # a Simulator, they must say what the time-based ports say at every time between the ticks.
+    gait = GaitScheduler(config, DT, H)
+    simulator = Simulator(gait)
+    simulator.Initialize()
+    swung = 0
+    for n in range(0, 10 + 2 * 18):
+        for fraction in (0.05, 0.5, 0.95):
+            t = (n + fraction) * DT
+            simulator.AdvanceTo(t)
+            context = simulator.get_context()
+            contact, phase = schedule_from_windows(gait.get_swing_windows_output_port().Eval(context), t)
+            np.testing.assert_array_equal(contact, gait.get_contact_output_port().Eval(context))
+            np.testing.assert_allclose(phase, gait.get_swing_phase_output_port().Eval(context), rtol=0, atol=1e-12)
+            swung += np.sum(contact == 0)
+    assert (swung > 0) == (config.kind == "trot")
+
+
+def test_windows_are_initialised_at_the_start_time():
+    gait = GaitScheduler(GaitConfig(), DT, H)
+    simulator = Simulator(gait)
+    t0 = 14.5 * DT  # mid-swing of the first pair (the gait starts at tick 10)
+    simulator.get_mutable_context().SetTime(t0)
+    simulator.Initialize()
+    windows = gait.get_swing_windows_output_port().Eval(simulator.get_context()).reshape(4, 2)
+    np.testing.assert_allclose(windows[[1, 2]], [[10 * DT, 19 * DT]] * 2)
+    np.testing.assert_array_equal(windows[[0, 3]], np.inf)

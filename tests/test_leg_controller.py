@@ -9,7 +9,7 @@ from drake_a1.systems.leg_controller import LegController
 
 def controller_and_state(a1, anchors, **changes):
     plant, model_instance = a1
-    controller = LegController(LegControlConfig(**changes), plant, model_instance, anchors, 0.234, 0.234)
+    controller = LegController(LegControlConfig(**changes), plant, model_instance, anchors, SWING, 0.234)
     q = nominal_positions(plant, model_instance)
     # A generic pose: trunk rolled and pitched, joints away from the nominal angles.
     q[:4] = [0.98, 0.1, -0.12, 0.1]
@@ -18,11 +18,23 @@ def controller_and_state(a1, anchors, **changes):
     return controller, np.concatenate([q, np.zeros(plant.num_velocities())])
 
 
-def actuation_after_one_tick(controller, state, contact, forces, swing=np.zeros(4)):
+SWING = 0.234
+
+
+def swing_windows(contact, phase, t):
+    """The gait's windows at time t for these stance flags and swing phases."""
+    windows = np.full((4, 2), np.inf)
+    for leg, (down, fraction) in enumerate(zip(contact, phase)):
+        if not down:
+            windows[leg] = [t - fraction * SWING, t + (1 - fraction) * SWING]
+    return windows.ravel()
+
+
+def actuation_after_one_tick(controller, state, contact, forces, swing=np.zeros(4), t=1.0):
     context = controller.CreateDefaultContext()
+    context.SetTime(t)
     controller.get_state_input_port().FixValue(context, state)
-    controller.get_contact_input_port().FixValue(context, np.asarray(contact, float))
-    controller.get_swing_phase_input_port().FixValue(context, swing)
+    controller.get_swing_windows_input_port().FixValue(context, swing_windows(contact, swing, t))
     controller.get_forces_input_port().FixValue(context, np.asarray(forces).ravel())
     controller.get_command_input_port().FixValue(context, np.zeros(3))
     discrete = controller.AllocateDiscreteVariables()
@@ -48,7 +60,7 @@ def expected_stance_torques(a1, state, forces):
 def test_ports(a1, anchors):
     controller, _ = controller_and_state(a1, anchors)
     names = [controller.get_input_port(i).get_name() for i in range(controller.num_input_ports())]
-    assert names == ["state", "contact", "swing_phase", "forces", "command"]
+    assert names == ["state", "swing_windows", "forces", "command"]
     assert controller.get_output_port(0).get_name() == "actuation"
     assert not controller.HasAnyDirectFeedthrough()
 

@@ -36,15 +36,22 @@ class GaitScheduler(LeafSystem):
         - contact
         - contact_horizon
         - swing_phase
+        - swing_windows
 
     - ``contact`` (4): 1.0 for a foot in stance now, 0.0 in swing (FR FL RR RL).
     - ``contact_horizon`` (N × 4, row-major by step): the flags of the MPC step that contains now and
       the N − 1 steps after it.
     - ``swing_phase`` (4): for a swing foot the elapsed fraction of its swing in [0, 1); 0 in stance.
+    - ``swing_windows`` (4 × 2, leg after leg): for a foot in swing during the current MPC step,
+      when its swing began and when it ends, s; ``[inf, inf]`` for a foot in stance. A foot swings
+      at time t of the step when ``start <= t``, at phase ``(t − start) / (end − start)``: the same
+      schedule as ``contact`` and ``swing_phase`` (to rounding). It is state, latched at every MPC
+      tick (and at initialization), so reading it costs the 500 Hz leg controller no Python call.
 
     In the cycle of P = period / mpc_period ticks, leg i is in stance while
     ``(n − n_start − offset_i·P) mod P < duty·P`` for the integer MPC tick n, so every switch falls
-    on an MPC tick. Before ``start_time`` (and always for ``stand``) all feet are down.
+    on an MPC tick. Before ``start_time`` (and always for ``stand``) all feet are down. (A swing
+    under way at the start, possible with some phase offsets, has the window it would have had.)
     """
 
     def __init__(self, config: GaitConfig, mpc_period: float, horizon: int):
@@ -85,6 +92,10 @@ class GaitScheduler(LeafSystem):
             "contact_horizon", horizon * n, self._calc_contact_horizon, prerequisites_of_calc=time_only)
         self._swing_port = self.DeclareVectorOutputPort(
             "swing_phase", n, self._calc_swing_phase, prerequisites_of_calc=time_only)
+        self._windows_index = self.DeclareDiscreteState(self.swing_windows_at(0))
+        self.DeclarePeriodicDiscreteUpdateEvent(mpc_period, 0.0, self._latch_windows)
+        self.DeclareInitializationDiscreteUpdateEvent(self._latch_windows)
+        self._windows_port = self.DeclareStateOutputPort("swing_windows", self._windows_index)
 
     def get_contact_output_port(self):
         return self._contact_port
@@ -94,6 +105,9 @@ class GaitScheduler(LeafSystem):
 
     def get_swing_phase_output_port(self):
         return self._swing_port
+
+    def get_swing_windows_output_port(self):
+        return self._windows_port
 
     def swing_duration(self) -> float:
         """Length of one swing, s."""
@@ -121,6 +135,21 @@ class GaitScheduler(LeafSystem):
         """(len(ticks), 4) stance flags (bool) at the given integer ticks."""
         phase = self.phase_ticks(ticks)
         return phase < self._stance_ticks
+
+    def swing_windows_at(self, n: int) -> np.ndarray:
+        """(8,) the ``swing_windows`` of MPC tick n (see the class): per leg [start, end], s."""
+        windows = np.full((len(LEGS), 2), np.inf)
+        if self._gait_running(n):
+            phase = self.phase_ticks([n])[0]
+            start = n - (phase - self._stance_ticks)  # the tick its swing began, for a leg in swing
+            swing = phase >= self._stance_ticks
+            windows[swing, 0] = start[swing] * self._mpc_period
+            windows[swing, 1] = (start[swing] + self._period_ticks - self._stance_ticks) * self._mpc_period
+        return windows.ravel()
+
+    def _latch_windows(self, context, discrete_state):
+        n, _ = self.tick(context.get_time())
+        discrete_state.get_mutable_value(self._windows_index)[:] = self.swing_windows_at(n)
 
     def _calc_contact(self, context, output: BasicVector):
         n, _ = self.tick(context.get_time())

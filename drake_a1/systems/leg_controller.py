@@ -12,7 +12,7 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
 
 from drake_a1.config import LegControlConfig
-from drake_a1.leg_kinematics import LegChains, leg_kinematics
+from drake_a1.leg_kinematics import LegChains, leg_kinematics_into
 from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices
 from drake_a1.swing import swing_targets
 
@@ -25,15 +25,16 @@ class LegController(LeafSystem):
         name: LegController
         input_ports:
         - state
-        - contact
-        - swing_phase
+        - swing_windows
         - forces
         - command
         output_ports:
         - actuation
 
     - ``state``: the plant's state [q, v].
-    - ``contact``, ``swing_phase`` (4 each): from `GaitScheduler`.
+    - ``swing_windows`` (4 × 2): per leg, when its current swing began and ends, s, or ``inf`` in
+      stance (`GaitScheduler`): at time t a leg swings if ``start <= t``, at phase
+      ``(t − start) / (end − start)``.
     - ``forces`` (12): ground-reaction forces on the feet in W, N (from `ConvexMpc`).
     - ``command`` (3): [vx, vy, yaw_rate] in the heading frame (for the footholds).
     - ``actuation`` (12): joint torques in the plant's actuator order, N·m, held between ticks.
@@ -51,8 +52,10 @@ class LegController(LeafSystem):
 
     Per tick the plant is not called at all: the feet, their Jacobians, the legs' gravity torques
     and the CoM come in closed form from the chain read off the plant at construction
-    (`drake_a1.leg_kinematics`), and the arithmetic is compiled (`leg_torques`, with the swing
-    planners of `drake_a1.swing`).
+    (`drake_a1.leg_kinematics`), and the arithmetic is compiled (`swing_state`, `leg_torques`, with
+    the swing planners of `drake_a1.swing`). Every input is computed in C++ (the gait's windows
+    are state), and the compiled calls write into buffers allocated once: the tick is one Python
+    call, four reads and four compiled calls.
     """
 
     def __init__(self, config: LegControlConfig, plant: MultibodyPlant, model_instance: ModelInstanceIndex,
@@ -66,8 +69,7 @@ class LegController(LeafSystem):
         self._stance_duration = stance_duration
         legs = len(LEGS)
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
-        self._contact_port = self.DeclareVectorInputPort("contact", legs)
-        self._swing_port = self.DeclareVectorInputPort("swing_phase", legs)
+        self._windows_port = self.DeclareVectorInputPort("swing_windows", 2 * legs)
         self._forces_port = self.DeclareVectorInputPort("forces", 3 * legs)
         self._command_port = self.DeclareVectorInputPort("command", 3)
         self._chains = LegChains.from_plant(plant, model_instance).arrays()
@@ -86,15 +88,17 @@ class LegController(LeafSystem):
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         self._actuation_port = self.DeclareStateOutputPort("actuation", self._actuation_index)
         self._update_times: list[float] = []
+        # Buffers of the compiled calls' results (scratch, rewritten at every tick; not state).
+        self._kinematics = (np.empty((3, 3)), np.empty((legs, 3)), np.empty((legs, 3, 3)), np.empty((legs, 3)),
+                            np.empty(3), np.empty(3))
+        self._liftoff, self._swinging, self._phase = np.empty((legs, 3)), np.empty(legs, dtype=np.bool_), np.empty(legs)
+        self._p_des, self._v_des = np.empty((legs, 3)), np.empty((legs, 3))
 
     def get_state_input_port(self):
         return self._state_port
 
-    def get_contact_input_port(self):
-        return self._contact_port
-
-    def get_swing_phase_input_port(self):
-        return self._swing_port
+    def get_swing_windows_input_port(self):
+        return self._windows_port
 
     def get_forces_input_port(self):
         return self._forces_port
@@ -114,17 +118,17 @@ class LegController(LeafSystem):
         cfg = self._config
         state = self._state_port.Eval(context)
         command = self._command_port.Eval(context)
-        phase = self._swing_port.Eval(context)
-        R_WB, feet, jacobians, gravity, p_com, v_com = leg_kinematics(state, *self._chains)
+        R_WB, feet, jacobians, gravity, p_com, v_com = self._kinematics
+        leg_kinematics_into(R_WB, feet, jacobians, gravity, p_com, v_com, state, *self._chains)
         # The discrete state arrives holding the current values; both groups are updated in place.
-        memory = discrete_state.get_mutable_value(self._memory_index)
-        liftoff, swinging = record_liftoff(memory, feet, self._contact_port.Eval(context))
+        swing_state(discrete_state.get_mutable_value(self._memory_index), feet, self._windows_port.Eval(context),
+                    context.get_time(), self._liftoff, self._swinging, self._phase)
         # Swing targets for every leg (a stance leg's rows go unused: cheaper than selecting).
-        p_des, v_des = swing_targets(p_com, R_WB, v_com, command, liftoff, phase, self._swing_duration,
-                                     self._stance_duration, cfg.raibert_gain, self._anchors, FOOT_RADIUS,
-                                     cfg.swing_height)
-        leg_torques(state, R_WB, feet, jacobians, gravity, self._joint_rates, swinging, p_des, v_des,
-                    self._forces_port.Eval(context), command, self._gains, self._actuation_indices,
+        swing_targets(p_com, R_WB, v_com, command, self._liftoff, self._phase, self._swing_duration,
+                      self._stance_duration, cfg.raibert_gain, self._anchors, FOOT_RADIUS, cfg.swing_height,
+                      self._p_des, self._v_des)
+        leg_torques(state, R_WB, feet, jacobians, gravity, self._joint_rates, self._swinging, self._p_des,
+                    self._v_des, self._forces_port.Eval(context), command, self._gains, self._actuation_indices,
                     self._effort_limits, discrete_state.get_mutable_value(self._actuation_index))
         self._update_times.append(time.perf_counter() - start)
 
@@ -137,25 +141,26 @@ _MEMORY_PER_LEG = 4
 
 
 @njit(cache=True)
-def record_liftoff(memory: np.ndarray, feet: np.ndarray, contact: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Updates the memory (per leg: liftoff point, swinging flag) in place for this tick's contact.
+def swing_state(memory: np.ndarray, feet: np.ndarray, windows: np.ndarray, time: float, liftoff: np.ndarray,
+                swinging: np.ndarray, phase: np.ndarray) -> None:
+    """This tick's swing flags and phases from the gait's windows; updates the memory in place.
 
-    A leg that starts its swing now records where its foot is. Returns the (4, 3) liftoff points
-    and the (4,) swinging flags (bool).
+    A leg swings when its window has begun (``start <= time``); one that starts its swing now
+    records where its foot is. Writes the (4, 3) liftoff points, the (4,) swinging flags (bool)
+    and the (4,) phases in [0, 1] (0 in stance).
     """
     legs = feet.shape[0]
-    liftoff = np.empty((legs, 3))
-    swinging = np.empty(legs, dtype=np.bool_)
     for leg in range(legs):
         base = _MEMORY_PER_LEG * leg
-        swinging[leg] = contact[leg] < 0.5
+        begin, end = windows[2 * leg], windows[2 * leg + 1]
+        swinging[leg] = begin <= time
+        phase[leg] = min(max((time - begin) / (end - begin), 0.0), 1.0) if swinging[leg] else 0.0
         if swinging[leg] and memory[base + 3] < 0.5:
             for axis in range(3):
                 memory[base + axis] = feet[leg, axis]
         memory[base + 3] = 1.0 if swinging[leg] else 0.0
         for axis in range(3):
             liftoff[leg, axis] = memory[base + axis]
-    return liftoff, swinging
 
 
 @njit(cache=True)
