@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.math import RollPitchYaw
 
 from drake_a1.model import TRUNK_HALF_EXTENTS
 
@@ -31,11 +30,11 @@ def lowest_trunk_corner(trunk_state: np.ndarray) -> np.ndarray:
     Below zero the trunk touches the ground (the box is exact geometry against a flat ground)."""
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
     corners_B = signs * TRUNK_HALF_EXTENTS  # (8, 3)
-    heights = np.empty(trunk_state.shape[1])
-    for k in range(trunk_state.shape[1]):
-        R = RollPitchYaw(trunk_state[:3, k]).ToRotationMatrix().matrix()
-        heights[k] = trunk_state[5, k] + np.min(corners_B @ R[2])
-    return heights
+    roll, pitch = trunk_state[0], trunk_state[1]
+    # The bottom row of R_WB = R_z(yaw) R_y(pitch) R_x(roll) (Drake's RollPitchYaw): the world z of
+    # each trunk axis, whatever the yaw.
+    z_row = np.stack([-np.sin(pitch), np.cos(pitch) * np.sin(roll), np.cos(pitch) * np.cos(roll)])
+    return trunk_state[5] + np.min(corners_B @ z_row, axis=0)
 
 
 def fall_time(times: np.ndarray, trunk_state: np.ndarray) -> float | None:

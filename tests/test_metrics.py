@@ -1,0 +1,26 @@
+import numpy as np
+from pydrake.math import RollPitchYaw, RigidTransform
+
+from drake_a1.metrics import fall_time, lowest_trunk_corner
+from drake_a1.model import TRUNK_HALF_EXTENTS
+
+
+def test_lowest_trunk_corner_is_the_lowest_box_corner_in_the_world():
+    rng = np.random.default_rng(3)
+    trunk = np.zeros((12, 40))
+    trunk[:3] = rng.uniform(-np.pi, np.pi, (3, 40))
+    trunk[3:6] = rng.uniform(-1.0, 1.0, (3, 40))
+    corners = [np.array([sx, sy, sz]) * TRUNK_HALF_EXTENTS for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    expected = [min((RigidTransform(RollPitchYaw(s[:3]), s[3:6]) @ c)[2] for c in corners) for s in trunk.T]
+    np.testing.assert_allclose(lowest_trunk_corner(trunk), expected, rtol=0, atol=1e-12)
+
+
+def test_fall_time_is_the_first_fallen_sample():
+    times = np.arange(5) * 0.1
+    trunk = np.zeros((12, 5))
+    trunk[5] = [0.3, 0.3, 0.3, 0.1, 0.3]  # a level trunk 10 cm up: too low
+    assert fall_time(times, trunk) == times[3]
+    trunk[5, 3] = 0.3
+    assert fall_time(times, trunk) is None
+    trunk[1, 1] = np.radians(70.0)  # pitched past the tilt limit
+    assert fall_time(times, trunk) == times[1]
