@@ -74,30 +74,32 @@ def recorded_mpc_inputs(result: RunResult, horizon: int) -> list[MpcInputs]:
     return inputs
 
 
-def time_project_mpc(mpc: ConvexMpc, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
-    """Per-tick wall time of the project's MPC update (reference, condensing, QP), in sequence."""
+def project_mpc_path(mpc: ConvexMpc):
+    """The project's MPC update (reference, condensing, QP) as a function of one tick's inputs,
+    run in sequence over the ticks: returns (wall time of the update, s; the first-step forces)."""
     context = mpc.CreateDefaultContext()
     state = mpc.AllocateDiscreteVariables()
-    times, forces = [], []
-    for tick in inputs:
-        context.SetTime(tick.time)
-        mpc.get_body_state_input_port().FixValue(context, tick.body_state)
-        mpc.get_foot_positions_input_port().FixValue(context, tick.feet)
-        mpc.get_contact_horizon_input_port().FixValue(context, tick.contact)
-        mpc.get_command_input_port().FixValue(context, tick.command)
-        mpc.get_disturbance_input_port().FixValue(context, tick.disturbance)
+
+    def tick(inputs: MpcInputs) -> tuple[float, np.ndarray]:
+        context.SetTime(inputs.time)
+        mpc.get_body_state_input_port().FixValue(context, inputs.body_state)
+        mpc.get_foot_positions_input_port().FixValue(context, inputs.feet)
+        mpc.get_contact_horizon_input_port().FixValue(context, inputs.contact)
+        mpc.get_command_input_port().FixValue(context, inputs.command)
+        mpc.get_disturbance_input_port().FixValue(context, inputs.disturbance)
         start = time.perf_counter()
         mpc.CalcForcedDiscreteVariableUpdate(context, state)
-        times.append(time.perf_counter() - start)
+        seconds = time.perf_counter() - start
         context.SetDiscreteState(state)
-        forces.append(np.array(mpc.get_forces_output_port().Eval(context)))
-    return times, np.array(forces)
+        return seconds, np.array(mpc.get_forces_output_port().Eval(context))
+
+    return tick
 
 
-def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
-    """The straightforward pydrake path on the same ticks: the same condensed QP (the project's
-    condensing, `ConvexMpc.build_qp`) written as a `MathematicalProgram` built afresh every tick
-    and solved by Drake's `OsqpSolver`."""
+def mathematical_program_path(mpc: ConvexMpc, config: MpcConfig):
+    """The straightforward pydrake path, as a function of one tick's inputs like `project_mpc_path`:
+    the same condensed QP (the project's condensing, `ConvexMpc.build_qp`) written as a
+    `MathematicalProgram` built afresh every tick and solved by Drake's `OsqpSolver`."""
     solver = OsqpSolver()
     # OSQP's tolerance is the loosest that agrees with the project's exact (active-set) solution
     # within 1e-3 N on these ticks (1e-6 gave 2e-3 N); no polishing (it prints from C at every solve).
@@ -106,12 +108,13 @@ def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[Mp
         options.SetOption(OsqpSolver.id(), name, value)
     rows, lower, upper = friction_pyramid(ForceQpSettings(config.friction, config.fz_min, config.fz_max, 1e-6, 4000))
     reference = np.zeros(4)
-    times, forces = [], []
-    for tick in inputs:
+
+    def tick(inputs: MpcInputs) -> tuple[float, np.ndarray]:
+        nonlocal reference
         start = time.perf_counter()
-        contact = tick.contact.reshape(config.horizon, 4) > 0.5
-        H, g, mask, reference = mpc.build_qp(reference, tick.body_state, tick.feet.reshape(4, 3), contact,
-                                             tick.command, tick.disturbance.reshape(config.horizon, 6))
+        contact = inputs.contact.reshape(config.horizon, 4) > 0.5
+        H, g, mask, reference = mpc.build_qp(reference, inputs.body_state, inputs.feet.reshape(4, 3), contact,
+                                             inputs.command, inputs.disturbance.reshape(config.horizon, 6))
         scale = 1.0 / np.mean(np.diag(H))  # the same cost scaling as the project's solvers
         prog = MathematicalProgram()
         u = prog.NewContinuousVariables(len(g), "u")
@@ -121,9 +124,37 @@ def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[Mp
         result = solver.Solve(prog, None, options)
         solution = np.zeros(len(mask))
         solution[mask] = result.GetSolution(u)
-        times.append(time.perf_counter() - start)
-        forces.append(solution[:12])
-    return times, np.array(forces)
+        return time.perf_counter() - start, solution[:12]
+
+    return tick
+
+
+def time_paths(paths: dict, inputs: list[MpcInputs], block: int = 50) -> dict[str, tuple[list[float], np.ndarray]]:
+    """Runs every path over the ticks in order, interleaved by blocks: `block` ticks of each path
+    in turn (the order rotating from block to block), so that a drift of the machine's speed
+    reaches all paths alike while each runs as it would alone (tick after tick; interleaving
+    single ticks would let the slow path evict the fast one's data from the caches at every tick).
+    Returns, per path, its per-tick wall times and its (n, 12) forces."""
+    names = list(paths)
+    times = {name: [] for name in names}
+    forces = {name: [] for name in names}
+    for b, first in enumerate(range(0, len(inputs), block)):
+        for name in names[b % len(names):] + names[:b % len(names)]:
+            for inputs_k in inputs[first:first + block]:
+                seconds, f = paths[name](inputs_k)
+                times[name].append(seconds)
+                forces[name].append(f)
+    return {name: (times[name], np.array(forces[name])) for name in names}
+
+
+def time_project_mpc(mpc: ConvexMpc, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
+    """Per-tick wall time and forces of the project's MPC update alone (`project_mpc_path`)."""
+    return time_paths({"project": project_mpc_path(mpc)}, inputs)["project"]
+
+
+def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
+    """Per-tick wall time and forces of the `MathematicalProgram` path alone (`mathematical_program_path`)."""
+    return time_paths({"program": mathematical_program_path(mpc, config)}, inputs)["program"]
 
 
 class PlantAlone:
@@ -207,28 +238,21 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     row = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))
     scenario = protocol_scenario(row, "periodic")
 
-    # The machine's speed drifts, by up to 2× over minutes: the plant alone is timed for the same
-    # 30 s just before and just after the closed loop, and the ratio uses the mean of the two.
-    def plant_alone() -> float:
-        plant = PlantAlone(scenario)
-        plant.step(scenario.duration)
-        return plant.realtime_factor()
-
-    # A first short run loads the compiled kernels (numba's cache) so that the timed one does not.
+    # The machine's speed drifts, by up to 2× over minutes: the plant alone takes turns with the
+    # closed loop, one simulated second each, so that both see the same machine.
     progress("warming up (1 s) ...")
+    # A first short run loads the compiled kernels (numba's cache) so that the timed one does not.
     run_scenario(replace(scenario, duration=1.0), progress_interval=0)
-    progress("plant alone, torques held (30 s) ...")
-    alone = [plant_alone()]
-    progress("closed loop: the protocol with the periodic controller (30 s) ...")
-    result = run_scenario(scenario, progress_interval=0)
-    progress("plant alone, torques held (30 s) ...")
-    alone.append(plant_alone())
+    progress("closed loop: the protocol with the periodic controller (30 s), taking turns second by second "
+             "with the plant alone, torques held (30 s) ...")
+    plant = PlantAlone(scenario)
+    result = run_scenario(scenario, progress_interval=0, between_seconds=lambda: plant.step(1.0))
     progress("plant replaying the closed loop's torques (30 s) ...")
     replay_rtf, replay_difference = torque_replay(result)
     figures = {
         "closed_loop": {"realtime_factor": result.summary.realtime_factor, "wall_s": result.summary.wall_time,
                         "mse_vx_x1000": result.summary.mse_vx_x1000},
-        "plant_alone": {"realtime_factor": float(np.mean(alone)), "before_and_after": alone},
+        "plant_alone": {"realtime_factor": plant.realtime_factor(), "simulated_s": plant.simulated},
         "plant_replaying_the_trot": {"realtime_factor": replay_rtf, "max_state_difference": replay_difference},
         "leg_controller": _stats_ms(result.leg_controller_update_times),
         "regressor_periodic_10s_window": _stats_ms(result.regressor_update_times),
@@ -244,14 +268,17 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
         progress(f"MPC replay, horizon {horizon} ...")
         config = MpcConfig(**{**scenario.mpc.__dict__, "horizon": horizon})
         inputs = recorded_mpc_inputs(result, horizon)
+        osqp_config = MpcConfig(**{**config.__dict__, "solver": "osqp"})
+
+        def mpc_of(c: MpcConfig) -> ConvexMpc:
+            return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
+
         with threadpool_limits(limits=1, user_api="blas"):
-            project_times, project_forces = time_project_mpc(
-                ConvexMpc(config, body, anchors, handles.gait.stance_duration(), scenario.leg_control), inputs)
-            osqp_config = MpcConfig(**{**config.__dict__, "solver": "osqp"})
-            osqp_times, osqp_forces = time_project_mpc(
-                ConvexMpc(osqp_config, body, anchors, handles.gait.stance_duration(), scenario.leg_control), inputs)
-            program_times, program_forces = time_mathematical_program(
-                ConvexMpc(config, body, anchors, handles.gait.stance_duration(), scenario.leg_control), config, inputs)
+            timed = time_paths({"project": project_mpc_path(mpc_of(config)),
+                                "osqp": project_mpc_path(mpc_of(osqp_config)),
+                                "program": mathematical_program_path(mpc_of(config), config)}, inputs)
+        (project_times, project_forces), (osqp_times, _), (program_times, program_forces) = (
+            timed["project"], timed["osqp"], timed["program"])
         difference = np.abs(project_forces - program_forces)
         figures["mpc"][f"h{horizon}"] = {
             "project_daqp": _stats_ms(project_times), "project_osqp_workspace": _stats_ms(osqp_times),
@@ -288,9 +315,8 @@ def format_benchmark(figures: dict) -> str:
     closed, alone = figures["closed_loop"], figures["plant_alone"]
     lines.append(f"| real-time factor, closed loop (protocol, periodic) | {closed['realtime_factor']:.2f} | | "
                  f"{closed['ratio_to_plant_alone']:.2f} × the plant alone |")
-    around = ", ".join(f"{value:.2f}" for value in alone["before_and_after"])
     lines.append(f"| real-time factor, plant alone (torques held) | {alone['realtime_factor']:.2f} | | "
-                 f"mean of the 30 s runs before and after the closed loop: {around} |")
+                 f"{alone['simulated_s']:.0f} s, taking turns with the closed loop second by second |")
     replay = figures["plant_replaying_the_trot"]
     lines.append(f"| real-time factor, plant replaying the closed loop's torques | {replay['realtime_factor']:.2f} | | "
                  f"the closed loop is {closed['ratio_to_plant_replaying_the_trot']:.2f} × this; states differ by "

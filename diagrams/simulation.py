@@ -6,6 +6,7 @@ import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat
@@ -62,7 +63,8 @@ def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:
 
 
 def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Meshcat | None = None,
-                 stop_on_fall: bool = True, progress_interval: float = 5.0) -> RunResult:
+                 stop_on_fall: bool = True, progress_interval: float = 5.0,
+                 between_seconds: Callable[[], None] | None = None) -> RunResult:
     """Simulates `scenario` from the standing pose and returns its logs and summary.
 
     Args:
@@ -71,6 +73,8 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         stop_on_fall: stop (within a simulated second) once the robot has fallen; the result then
             says when (`summary.fell_at`) and its tracking figures are marked invalid.
         progress_interval: log progress every this many simulated seconds (logging.INFO).
+        between_seconds: called after every simulated second, its wall time left out of the run's
+            (the benchmark times the plant alone in the gaps, so that both see the same machine).
     """
     if html is not None and meshcat is None:
         meshcat = Meshcat()
@@ -89,6 +93,7 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
 
     chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
     wall_start = time.perf_counter()
+    outside = 0.0  # wall time spent in between_seconds
     t, chunk = 0.0, min(1.0, scenario.duration)
     while t < scenario.duration - 1e-9:
         t = min(scenario.duration, t + chunk)
@@ -101,7 +106,11 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         if stop_on_fall and _fallen(handles, context, chains):
             _log.warning("the robot fell before t = %.2f s; stopping", t)
             break
-    wall_time = time.perf_counter() - wall_start
+        if between_seconds is not None:
+            start = time.perf_counter()
+            between_seconds()
+            outside += time.perf_counter() - start
+    wall_time = time.perf_counter() - wall_start - outside
 
     if handles.visualizer is not None and html is not None:
         handles.visualizer.StopRecording()

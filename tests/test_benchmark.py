@@ -1,4 +1,6 @@
-"""The benchmark's two MPC paths solve the same QP on the same recorded ticks."""
+"""The benchmark: its MPC paths solve the same QP on the same ticks; its replay and timings mean what they say."""
+
+import time
 
 import numpy as np
 
@@ -6,6 +8,7 @@ from diagrams.benchmark import recorded_mpc_inputs, time_mathematical_program, t
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario
 from diagrams.quadruped import build_quadruped_diagram
 from diagrams.simulation import run_scenario
+from drake_a1.config import Scenario
 from drake_a1.model import nominal_foot_positions_in_trunk, whole_body_parameters
 from drake_a1.systems.convex_mpc import ConvexMpc
 
@@ -40,3 +43,18 @@ def test_the_logged_torques_replay_the_run_exactly():
     assert np.max(np.abs(result.actuation)) > 1.0
     _, difference = torque_replay(result)
     assert difference == 0.0
+
+
+def test_time_between_seconds_is_left_out_of_the_run():
+    # The benchmark times the plant alone in these gaps: they must not count as the closed loop's.
+    calls = []
+
+    def pause():
+        calls.append(time.perf_counter())
+        time.sleep(0.3)
+
+    start = time.perf_counter()
+    result = run_scenario(Scenario(duration=2.0), progress_interval=0, between_seconds=pause)
+    total = time.perf_counter() - start
+    assert len(calls) == 2
+    assert result.summary.wall_time < total - 0.6
