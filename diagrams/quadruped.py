@@ -43,11 +43,13 @@ class QuadrupedHandles:
     # Loggers read only ports computed in C++ (state ports), so logging adds no Python calls; the
     # command, gait flags, applied wrench and trunk/CoM states are functions of these and of time
     # (see diagrams.simulation.run_scenario).
+    # A logger samples at its times before the updates due then. Each state port below is logged at
+    # the rate it changes; `diagrams.simulation.run_scenario` spreads the forces over the state's
+    # samples and the torques over the plant's steps (each sample then holds the torque the plant
+    # applied at that step, so that replaying them open loop reproduces the run).
     state_logger: VectorLogSink  # the A1's plant state [q, v], at the leg-control rate
-    forces_logger: VectorLogSink  # ConvexMpc.forces, at the leg-control rate
-    # LegController.actuation (joint torques) at every plant step: a sample is the torque the plant
-    # applied at that step, so replaying the samples open loop reproduces the run.
-    actuation_logger: VectorLogSink
+    forces_logger: VectorLogSink  # ConvexMpc.forces, at the MPC rate (its ticks)
+    actuation_logger: VectorLogSink  # LegController.actuation (joint torques), at the leg-control rate
     parameters_logger: VectorLogSink  # DisturbanceRegressor.parameters, at the MPC rate
     residual_logger: VectorLogSink  # DisturbanceRegressor.residual (raw w*), at the MPC rate
     visualizer: MeshcatVisualizer | None
@@ -156,18 +158,19 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) 
         builder.Connect(force_source.get_wrench_horizon_output_port(), mpc.get_disturbance_input_port())
 
     period = scenario.leg_control.period
+    # Every logger publishes at the times of its rate, costing a simulator event each (a 1 kHz
+    # logger of the torques cost the closed loop a few per cent): each state is logged at its own rate.
     loggers = {
         "state_logger": state,
-        "forces_logger": mpc.get_forces_output_port(),
+        "actuation_logger": leg_controller.get_actuation_output_port(),
     }
     slow_loggers = {
+        "forces_logger": mpc.get_forces_output_port(),
         "parameters_logger": regressor.get_parameters_output_port(),
         "residual_logger": regressor.get_residual_output_port(),
     }
-    plant_step_loggers = {"actuation_logger": leg_controller.get_actuation_output_port()}
     logger_systems = {}
-    for loggers_at, publish_period in ((loggers, period), (slow_loggers, scenario.mpc.period),
-                                       (plant_step_loggers, plant.time_step())):
+    for loggers_at, publish_period in ((loggers, period), (slow_loggers, scenario.mpc.period)):
         for name, port in loggers_at.items():
             logger = LogVectorOutput(port, builder, publish_period=publish_period)
             logger.set_name(name)

@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
+# numba's compiled linear algebra (Cholesky, lstsq, inverses) calls scipy's LAPACK, which would be
+# loaded at the first call of such a kernel: inside the first run's `threadpool_limits`, which
+# limits only the libraries already loaded, so that the first second of the first run in a process
+# ran with several BLAS threads and other rounding than every later run. Loaded here, up front.
+import scipy.linalg.cython_lapack  # noqa: F401
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from threadpoolctl import threadpool_limits
@@ -129,9 +135,40 @@ def _fallen(handles: QuadrupedHandles, context, chains: tuple) -> bool:
     return fall_time(np.arange(states.shape[1], dtype=float), trunk) is not None
 
 
+def held_values(update_times: np.ndarray, outputs: np.ndarray, initial: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """A signal set by updates at the sorted `update_times` to the columns of `outputs` (`initial`
+    before the first), as read at `times`: before any update due at that very time (Drake
+    handles simultaneous events from the state before them)."""
+    index = np.searchsorted(update_times, times, side="left") - 1
+    values = outputs[:, np.maximum(index, 0)]
+    values[:, index < 0] = initial[:, None]
+    return values
+
+
+def _updates_from_log(log, update_times: np.ndarray, final: np.ndarray) -> np.ndarray:
+    """The value each update set, from a logger that samples once between consecutive updates
+    (before the first, then after each): sample k + 1 is what update k set; the last from `final`."""
+    samples = log.data()
+    return np.concatenate([samples[:, 1:], final[:, None]], axis=1)[:, :len(update_times)]
+
+
 def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: float, chains: tuple) -> RunResult:
     def log(logger):
         return logger.FindLog(context)
+
+    end = context.get_time()
+    # The forces: logged at the MPC's ticks (before each tick's update), spread over the state's samples.
+    forces_log = log(handles.forces_logger)
+    mpc_ticks = forces_log.sample_times()[forces_log.sample_times() < end]
+    mpc_forces = np.array(handles.mpc.get_forces_output_port().Eval(handles.mpc.GetMyContextFromRoot(context)))
+    # The torques: logged once between leg-control ticks, spread over the plant's steps.
+    leg = handles.leg_controller
+    actuation_log = log(handles.actuation_logger)
+    leg_ticks = leg.tick_times(end)
+    final_torques = np.array(leg.get_actuation_output_port().Eval(leg.GetMyContextFromRoot(context)))
+    step = handles.plant.time_step()
+    step_times = np.arange(int(math.floor(end / step + 1e-9)) + 2) * step
+    step_times = step_times[step_times <= end]
 
     states = log(handles.state_logger)
     times = states.sample_times()
@@ -149,8 +186,11 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     summary.mpc_failures = handles.mpc.failure_count(mpc_context)
     summary.mpc_dropped = handles.mpc.dropped_count(mpc_context)
     return RunResult(scenario=scenario, times=times, command=command, trunk_state=trunk, body_state=body,
-                     forces=log(handles.forces_logger).data(), actuation=log(handles.actuation_logger).data(),
-                     actuation_times=log(handles.actuation_logger).sample_times(),
+                     forces=held_values(mpc_ticks, _updates_from_log(forces_log, mpc_ticks, mpc_forces),
+                                        forces_log.data()[:, 0], times),
+                     actuation=held_values(leg_ticks, _updates_from_log(actuation_log, leg_ticks, final_torques),
+                                           actuation_log.data()[:, 0], step_times),
+                     actuation_times=step_times,
                      contact=contact, disturbance=disturbance,
                      regressor_times=log(handles.parameters_logger).sample_times(),
                      parameters=log(handles.parameters_logger).data(), residual=log(handles.residual_logger).data(),

@@ -1,12 +1,16 @@
 """The benchmark: its MPC paths solve the same QP on the same ticks; its replay and timings mean what they say."""
 
+import subprocess
+import sys
 import time
 
 import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from threadpoolctl import threadpool_limits
 
 from diagrams.benchmark import recorded_mpc_inputs, time_mathematical_program, time_project_mpc, torque_replay
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario
-from diagrams.quadruped import build_quadruped_diagram
+from diagrams.quadruped import build_quadruped_diagram, set_standing_state
 from diagrams.simulation import run_scenario
 from drake_a1.config import Scenario
 from drake_a1.model import nominal_foot_positions_in_trunk, whole_body_parameters
@@ -34,8 +38,8 @@ def test_project_and_mathematical_program_agree_on_recorded_ticks():
 def test_the_logged_torques_replay_the_run_exactly():
     # About a third of the leg-control ticks land a rounding error off the plant step they share
     # (Drake computes each system's event times from its own period), so a torque is not always
-    # first applied at the same step after its tick; logged at every plant step, the replay still
-    # matches step for step.
+    # first applied at the same step after its tick; spread over the plant's steps by the tick
+    # times Drake used, the replay still matches step for step.
     scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
     scenario.duration = 1.5
     result = run_scenario(scenario, progress_interval=0)
@@ -58,3 +62,50 @@ def test_time_between_seconds_is_left_out_of_the_run():
     total = time.perf_counter() - start
     assert len(calls) == 2
     assert result.summary.wall_time < total - 0.6
+
+
+def test_the_logs_hold_what_the_context_held_at_their_times():
+    # The forces are logged at the MPC's ticks and the torques between leg-control ticks; the run
+    # spreads them over the state's samples and the plant's steps. Stepping the same diagram to
+    # those times, the context must hold exactly those values (before the updates due then).
+    scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
+    scenario.duration = 0.7
+    result = run_scenario(scenario, progress_interval=0)
+    diagram, handles = build_quadruped_diagram(scenario)
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator_config, simulator)
+    context = simulator.get_mutable_context()
+    set_standing_state(diagram, handles, context)
+    simulator.Initialize()
+    # (From the first sample after 0: stepping to 0 itself also runs the updates due at 0; and the
+    # forces away from the MPC's ticks, where a stop of the Simulator's own is not a clean oracle.)
+    ticks = np.arange(0.0, scenario.duration + 1e-9, scenario.mpc.period)
+    between_ticks = np.min(np.abs(result.times[:, None] - ticks[None, :]), axis=1) > 1e-4
+    checks = sorted([(t, "forces", k) for k, t in enumerate(result.times) if k % 3 == 1 and between_ticks[k]]
+                    + [(t, "actuation", i) for i, t in enumerate(result.actuation_times) if i % 5 in (1, 2)])
+    with threadpool_limits(limits=1, user_api="blas"):
+        for t, what, index in checks:
+            simulator.AdvanceTo(t)
+            if what == "forces":
+                held = handles.mpc.get_forces_output_port().Eval(handles.mpc.GetMyContextFromRoot(context))
+                np.testing.assert_array_equal(held, result.forces[:, index])
+            else:
+                leg = handles.leg_controller
+                held = leg.get_actuation_output_port().Eval(leg.GetMyContextFromRoot(context))
+                np.testing.assert_array_equal(held, result.actuation[:, index])
+    assert np.max(np.abs(result.forces)) > 10.0 and np.max(np.abs(result.actuation)) > 1.0
+
+
+def test_the_first_run_in_a_process_is_the_same_as_the_next():
+    # A fresh process: the first run once loaded scipy's LAPACK (for numba's kernels) inside its
+    # BLAS thread limit, which then did not apply to it, and it came out different from a rerun.
+    code = (
+        "import numpy as np\n"
+        "from diagrams.experiments import PAPER_TABLE1, protocol_scenario\n"
+        "from diagrams.simulation import run_scenario\n"
+        "scenario = protocol_scenario(PAPER_TABLE1[4], 'periodic')\n"
+        "scenario.duration = 1.2\n"
+        "first, second = (run_scenario(scenario, progress_interval=0).plant_states for _ in range(2))\n"
+        "print(float(np.max(np.abs(first - second))))\n")
+    output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert float(output.stdout.split()[-1]) == 0.0

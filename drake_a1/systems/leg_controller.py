@@ -84,7 +84,7 @@ class LegController(LeafSystem):
         self._actuation_index = self.DeclareDiscreteState(plant.num_actuators())
         # Per leg: where its swing started (W, m; 3) and whether it was swinging (1.0) last tick.
         self._memory_index = self.DeclareDiscreteState(_MEMORY_PER_LEG * legs)
-        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.5 * config.period, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.5 * config.period, self._update)  # see tick_times
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         self._actuation_port = self.DeclareStateOutputPort("actuation", self._actuation_index)
         self._update_times: list[float] = []
@@ -112,6 +112,13 @@ class LegController(LeafSystem):
     def update_times(self) -> np.ndarray:
         """Wall time of every 500 Hz update so far, s. A diagnostic, not state."""
         return np.array(self._update_times)
+
+    def tick_times(self, end: float) -> np.ndarray:
+        """The simulated times of the periodic updates before `end`, s, as Drake computes them
+        (offset + k period: the same floating-point numbers)."""
+        period, offset = self._config.period, 0.5 * self._config.period
+        ticks = offset + np.arange(max(0, int(math.ceil((end - offset) / period)) + 1)) * period
+        return ticks[ticks < end]
 
     def _update(self, context, discrete_state):
         start = time.perf_counter()
