@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -9,7 +10,7 @@ from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder
-from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, MatrixGain, Sine, VectorLogSink
+from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Sine, VectorLogSink
 
 from drake_a1.config import Scenario
 from drake_a1.validation import validate_scenario
@@ -72,10 +73,10 @@ def connect_disturbance(builder: DiagramBuilder, plant: MultibodyPlant, force_so
     The plant reads its external forces at every 1 ms step, and an output port computed in Python
     costs it about as much as the rest of a step's overhead (measured: ~60 µs a step for the list of
     spatial forces). When the forces act at the trunk origin — the paper's protocol — they are
-    therefore applied through a compiled copy of the source: `Sine` + `ConstantVectorSource` +
-    `Adder` + `MatrixGain` into the plant's generalized-force input, where the free trunk's six
-    velocities are [w_WB, v_WBo] in W, so the wrench [f, tau] at the trunk origin enters as
-    [tau, f] (`PeriodicForceSource.sinusoids`; a test holds it equal to the source's `wrench`).
+    therefore applied through a compiled copy of the source: `Sine` + `MatrixGain` into the
+    plant's generalized-force input, where the free trunk's six velocities are [w_WB, v_WBo] in W,
+    so the wrench [f, tau] at the trunk origin enters as [tau, f] (`PeriodicForceSource.sinusoids`;
+    a test holds it equal to the source's `wrench`).
     Elsewhere on the trunk the moment depends on the attitude, and the source's own
     `spatial_forces` port is connected instead.
     """
@@ -90,13 +91,14 @@ def connect_disturbance(builder: DiagramBuilder, plant: MultibodyPlant, force_so
     to_generalized = np.zeros((plant.num_velocities(), n))
     to_generalized[start:start + 3] = directions[3:]  # torques on w_WB
     to_generalized[start + 3:start + 6] = directions[:3]  # forces on v_WBo
-    sines = builder.AddNamedSystem("disturbance_sinusoids", Sine(amplitudes, omegas, phases))
-    offset = builder.AddNamedSystem("disturbance_offsets", ConstantVectorSource(offsets))
-    total = builder.AddNamedSystem("disturbance_terms", Adder(2, n))
-    gain = builder.AddNamedSystem("disturbance_generalized_force", MatrixGain(to_generalized))
-    builder.Connect(sines.get_output_port(0), total.get_input_port(0))
-    builder.Connect(offset.get_output_port(), total.get_input_port(1))
-    builder.Connect(total.get_output_port(), gain.get_input_port())
+    # Each term's offset is one more sine, of frequency 0 and phase pi/2 (sin(pi/2) is exactly 1):
+    # two systems instead of four, each costing the simulator a little at every step.
+    sines = builder.AddNamedSystem("disturbance_sinusoids", Sine(
+        np.concatenate([amplitudes, offsets]), np.concatenate([omegas, np.zeros(n)]),
+        np.concatenate([phases, np.full(n, math.pi / 2)])))
+    gain = builder.AddNamedSystem("disturbance_generalized_force", MatrixGain(np.hstack([to_generalized,
+                                                                                         to_generalized])))
+    builder.Connect(sines.get_output_port(0), gain.get_input_port())
     builder.Connect(gain.get_output_port(), plant.get_applied_generalized_force_input_port())
 
 
