@@ -233,20 +233,36 @@ def torque_replay(result: RunResult) -> tuple[float, float]:
     return duration / wall, float(np.max(np.abs(states[:, :n] - result.plant_states[:, :n])))
 
 
-def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = None, progress=print) -> dict:
-    """Measures everything `drake-a1 bench` reports; returns the figures (and writes them as JSON)."""
+def interleaved_ratio(scenario: Scenario) -> tuple[RunResult, PlantAlone]:
+    """The closed loop of `scenario` with the plant alone (`PlantAlone`) taking turns with it one
+    simulated second each, so that both see the same machine (its speed drifts by up to 2× over
+    minutes). Returns the run and the plant alone (its real-time factor)."""
+    plant = PlantAlone(scenario)
+    return run_scenario(scenario, progress_interval=0, between_seconds=lambda: plant.step(1.0)), plant
+
+
+def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = None, progress=print,
+                  ratio_runs: int = 1) -> dict:
+    """Measures everything `drake-a1 bench` reports; returns the figures (and writes them as JSON).
+
+    `ratio_runs` > 1 repeats the closed loop against the plant alone that many times in all (their
+    ratio is the figure most sensitive to the machine) and reports each and the median."""
+    if ratio_runs < 1:
+        raise ValueError(f"ratio_runs = {ratio_runs} must be ≥ 1")
     row = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))
     scenario = protocol_scenario(row, "periodic")
 
-    # The machine's speed drifts, by up to 2× over minutes: the plant alone takes turns with the
-    # closed loop, one simulated second each, so that both see the same machine.
     progress("warming up (1 s) ...")
     # A first short run loads the compiled kernels (numba's cache) so that the timed one does not.
     run_scenario(replace(scenario, duration=1.0), progress_interval=0)
     progress("closed loop: the protocol with the periodic controller (30 s), taking turns second by second "
              "with the plant alone, torques held (30 s) ...")
-    plant = PlantAlone(scenario)
-    result = run_scenario(scenario, progress_interval=0, between_seconds=lambda: plant.step(1.0))
+    result, plant = interleaved_ratio(scenario)
+    ratios = [result.summary.realtime_factor / plant.realtime_factor()]
+    for k in range(1, ratio_runs):
+        progress(f"closed loop against the plant alone again ({k + 1} of {ratio_runs}) ...")
+        again, again_plant = interleaved_ratio(scenario)
+        ratios.append(again.summary.realtime_factor / again_plant.realtime_factor())
     progress("plant replaying the closed loop's torques (30 s) ...")
     replay_rtf, replay_difference = torque_replay(result)
     figures = {
@@ -260,6 +276,8 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     closed = figures["closed_loop"]
     closed["ratio_to_plant_alone"] = closed["realtime_factor"] / figures["plant_alone"]["realtime_factor"]
     closed["ratio_to_plant_replaying_the_trot"] = closed["realtime_factor"] / replay_rtf
+    closed["ratio_runs"] = ratios
+    closed["ratio_median"] = float(np.median(ratios))
     diagram, handles = build_quadruped_diagram(scenario)
     body = whole_body_parameters(handles.plant, handles.model_instance)
     anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
@@ -313,8 +331,13 @@ def format_benchmark(figures: dict) -> str:
     lines.append(f"| regressor update (periodic, 10 s window) | {reg['median_ms']:.3f} ms | {reg['p99_ms']:.3f} ms | |")
     lines.append(f"| leg controller tick (500 Hz) | {leg['median_ms']:.3f} ms | {leg['p99_ms']:.3f} ms | |")
     closed, alone = figures["closed_loop"], figures["plant_alone"]
+    repeated = ""
+    if len(closed.get("ratio_runs", [])) > 1:
+        runs = closed["ratio_runs"]
+        repeated = (f"; median of {len(runs)} runs {closed['ratio_median']:.2f} "
+                    f"({', '.join(f'{r:.3f}' for r in sorted(runs))})")
     lines.append(f"| real-time factor, closed loop (protocol, periodic) | {closed['realtime_factor']:.2f} | | "
-                 f"{closed['ratio_to_plant_alone']:.2f} × the plant alone |")
+                 f"{closed['ratio_to_plant_alone']:.2f} × the plant alone{repeated} |")
     lines.append(f"| real-time factor, plant alone (torques held) | {alone['realtime_factor']:.2f} | | "
                  f"{alone['simulated_s']:.0f} s, taking turns with the closed loop second by second |")
     replay = figures["plant_replaying_the_trot"]

@@ -122,6 +122,9 @@ def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", type=Path, default=Path("benchmark.json"), help="write the figures here")
     parser.add_argument("--table1", type=int, nargs="*", default=[], metavar="WORKERS",
                         help="also time `drake-a1 table1` with these worker counts, e.g. --table1 1 2 (slow)")
+    parser.add_argument("--ratio-runs", type=int, default=1, metavar="N",
+                        help="measure the closed loop against the plant alone N times and report the median "
+                             "(about 1 min each; default 1)")
 
 
 def bench_from_args(args: argparse.Namespace) -> int:
@@ -129,8 +132,11 @@ def bench_from_args(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
     from diagrams.benchmark import format_benchmark, run_benchmark
 
+    if args.ratio_runs < 1:
+        print(f"error: --ratio-runs {args.ratio_runs} must be ≥ 1", file=sys.stderr)
+        return 2
     figures = run_benchmark(table1_workers=tuple(args.table1), output=args.json,
-                            progress=lambda line: print(line, flush=True))
+                            progress=lambda line: print(line, flush=True), ratio_runs=args.ratio_runs)
     print()
     print(format_benchmark(figures))
     print(f"\nwrote {args.json}")

@@ -3,6 +3,7 @@ closed-loop, plant-alone and torque-replay real-time factors; optionally `drake-
 
     python examples/benchmark.py                    # prints a table, writes benchmark.json
     python examples/benchmark.py --table1 1 2       # also times Table 1 with 1 and 2 workers
+    python examples/benchmark.py --ratio-runs 5     # the closed loop against the plant alone 5 times
 """
 
 import argparse

@@ -5,10 +5,12 @@ import sys
 import time
 
 import numpy as np
+import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from threadpoolctl import threadpool_limits
 
-from diagrams.benchmark import recorded_mpc_inputs, time_mathematical_program, time_project_mpc, torque_replay
+from diagrams.benchmark import (interleaved_ratio, recorded_mpc_inputs, run_benchmark, time_mathematical_program,
+                                time_project_mpc, torque_replay)
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario
 from diagrams.quadruped import build_quadruped_diagram, set_standing_state
 from diagrams.simulation import run_scenario
@@ -109,3 +111,13 @@ def test_the_first_run_in_a_process_is_the_same_as_the_next():
         "print(float(np.max(np.abs(first - second))))\n")
     output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert float(output.stdout.split()[-1]) == 0.0
+
+
+def test_the_plant_alone_takes_turns_with_the_closed_loop_second_by_second():
+    scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
+    scenario.duration = 2.0
+    result, plant = interleaved_ratio(scenario)
+    assert result.summary.duration == 2.0 and plant.simulated == 2.0
+    assert 0.0 < result.summary.wall_time and 0.0 < plant.wall
+    with pytest.raises(ValueError, match="ratio_runs"):
+        run_benchmark(ratio_runs=0)
