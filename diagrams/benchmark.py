@@ -274,23 +274,23 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
         "regressor_periodic_10s_window": _stats_ms(result.regressor_update_times),
     }
     closed = figures["closed_loop"]
-    closed["ratio_to_plant_alone"] = closed["realtime_factor"] / figures["plant_alone"]["realtime_factor"]
+    closed["ratio_to_plant_alone"] = ratios[0]
     closed["ratio_to_plant_replaying_the_trot"] = closed["realtime_factor"] / replay_rtf
     closed["ratio_runs"] = ratios
     closed["ratio_median"] = float(np.median(ratios))
     diagram, handles = build_quadruped_diagram(scenario)
     body = whole_body_parameters(handles.plant, handles.model_instance)
     anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
+
+    def mpc_of(c: MpcConfig) -> ConvexMpc:
+        return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
+
     figures["mpc"] = {}
     for horizon in (16, 10):
         progress(f"MPC replay, horizon {horizon} ...")
         config = MpcConfig(**{**scenario.mpc.__dict__, "horizon": horizon})
         inputs = recorded_mpc_inputs(result, horizon)
         osqp_config = MpcConfig(**{**config.__dict__, "solver": "osqp"})
-
-        def mpc_of(c: MpcConfig) -> ConvexMpc:
-            return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
-
         with threadpool_limits(limits=1, user_api="blas"):
             timed = time_paths({"project": project_mpc_path(mpc_of(config)),
                                 "osqp": project_mpc_path(mpc_of(osqp_config)),
