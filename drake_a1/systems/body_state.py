@@ -4,15 +4,16 @@ from __future__ import annotations
 
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
 from drake_a1.leg_kinematics import LegChains, body_states
 from drake_a1.model import LEGS
+from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
 
 BODY_STATE_SIZE = 12
 
 
-class BodyState(LeafSystem):
+class BodyState(WitnessFreeLeafSystem):
     """Single-rigid-body state and foot positions from the MultibodyPlant state.
 
     .. pydrake_system::

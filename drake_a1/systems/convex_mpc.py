@@ -7,13 +7,13 @@ import time
 
 import numpy as np
 from numba import njit
-from pydrake.systems.framework import LeafSystem
 
 from drake_a1.config import MpcConfig, LegControlConfig
 from drake_a1.force_qp import ForceQp, ForceQpSettings
 from drake_a1.model import FOOT_RADIUS, LEGS, RigidBodyParameters
 from drake_a1.srb_model import STATE_SIZE, condensed_cost, condensed_prediction
 from drake_a1.swing import planned_lever_arms
+from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
 from drake_a1.tick_random import MPC_DROP_STREAM, tick_generator, tick_index
 
 _log = logging.getLogger(__name__)
@@ -22,7 +22,7 @@ WRENCH_SIZE = 6
 _REF_X, _REF_Y, _REF_YAW, _REF_INIT = range(4)
 
 
-class ConvexMpc(LeafSystem):
+class ConvexMpc(WitnessFreeLeafSystem):
     """Ground-reaction forces from a convex MPC on the single-rigid-body model.
 
     .. pydrake_system::

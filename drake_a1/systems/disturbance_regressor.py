@@ -8,12 +8,13 @@ import time
 
 import numpy as np
 from numba import njit
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
 from drake_a1.config import RegressorConfig
 from drake_a1.model import LEGS, RigidBodyParameters
 from drake_a1.periodic_fit import fit_sinusoid
 from drake_a1.srb_model import STATE_SIZE, one_step_prediction, wrench_input_matrix
+from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
 
 WRENCH_SIZE = 6
 MODES = ("none", "static", "periodic")
@@ -22,7 +23,7 @@ PARAMETERS_PER_AXIS = 4  # offset, amplitude, frequency, phase
 _PREVIOUS_SIZE = STATE_SIZE + 3 * len(LEGS) + 1
 
 
-class DisturbanceRegressor(LeafSystem):
+class DisturbanceRegressor(WitnessFreeLeafSystem):
     """Estimates the wrench on the robot from consecutive MPC ticks and predicts it.
 
     .. pydrake_system::

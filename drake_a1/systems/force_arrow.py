@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.geometry import Cylinder, Meshcat, MeshcatCone, Rgba
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import LeafSystem
 
+from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
 from drake_a1.systems.periodic_force_source import WRENCH_SIZE
 
 _ARROW = "/force_arrow"
@@ -14,7 +14,7 @@ _ARROW = "/force_arrow"
 ARROW_HEIGHT = 0.12
 
 
-class ForceArrow(LeafSystem):
+class ForceArrow(WitnessFreeLeafSystem):
     """Publishes an arrow along the applied force, from just above the trunk, its length ∝ |f|.
 
     .. pydrake_system::

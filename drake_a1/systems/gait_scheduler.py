@@ -5,10 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
 from drake_a1.config import GaitConfig
 from drake_a1.model import LEGS
+from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
 
 GAIT_KINDS = ("trot", "stand")
 # Times within this fraction of an MPC period below a tick count as that tick: the schedule is
@@ -26,7 +27,7 @@ def whole_ticks(duration: float, tick: float, what: str) -> int:
     return count
 
 
-class GaitScheduler(LeafSystem):
+class GaitScheduler(WitnessFreeLeafSystem):
     """A periodic contact schedule on the MPC's clock.
 
     .. pydrake_system::

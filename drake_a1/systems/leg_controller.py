@@ -9,15 +9,15 @@ import numpy as np
 from numba import njit
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
-from pydrake.systems.framework import LeafSystem
 
 from drake_a1.config import LegControlConfig
 from drake_a1.leg_kinematics import LegChains, leg_kinematics_into
 from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices
 from drake_a1.swing import swing_targets
+from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
 
 
-class LegController(LeafSystem):
+class LegController(WitnessFreeLeafSystem):
     """Stance legs realise the MPC forces, swing legs track a Bézier swing to a Raibert foothold.
 
     .. pydrake_system::

@@ -8,9 +8,10 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
 from drake_a1.config import DisturbanceConfig, ForceTerm
+from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
 
 WRENCH_SIZE = 6
 TERM_KINDS = ("force", "torque")
@@ -29,7 +30,7 @@ def term_value(term: ForceTerm, times: np.ndarray) -> np.ndarray:
     return term.offset + term.amplitude * np.sin(2 * np.pi * term.frequency * np.asarray(times) + term.phase)
 
 
-class PeriodicForceSource(LeafSystem):
+class PeriodicForceSource(WitnessFreeLeafSystem):
     """A sum of offset-plus-sinusoid forces and torques applied to the trunk.
 
     .. pydrake_system::

@@ -5,10 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
 from drake_a1.config import SensorNoiseConfig
 from drake_a1.systems.body_state import BODY_STATE_SIZE
+from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
 from drake_a1.tick_random import SENSOR_NOISE_STREAM, tick_generator, tick_index
 
 # Rows of the body state [rpy, p_WCom, w_WB, v_WCom] that get noise; the position gets none.
@@ -16,7 +17,7 @@ _RPY_ROWS, _ANGULAR_VELOCITY_ROWS, _VELOCITY_ROWS = slice(0, 3), slice(6, 9), sl
 _NOISY_ROWS = np.r_[0:3, 6:12]
 
 
-class SensorNoise(LeafSystem):
+class SensorNoise(WitnessFreeLeafSystem):
     """The body state as a noisy sensor reports it: the true one plus zero-mean Gaussian noise.
 
     .. pydrake_system::
