@@ -5,6 +5,8 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
+import drake_a1.systems.body_state as body_state_module
+from drake_a1.leg_kinematics import LegChains
 from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices, add_a1, add_ground, nominal_positions
 from drake_a1.systems.body_state import BodyState
 
@@ -86,3 +88,31 @@ def test_body_state_reads_attitude_com_and_feet(a1):
     np.testing.assert_allclose(p_B[:2], [0.1805, -0.1308], atol=1e-9)
 
 
+
+
+def test_body_state_computes_once_per_state_and_follows_a_new_one(a1, monkeypatch):
+    plant, model_instance = a1
+    system = BodyState(plant, model_instance)
+    calls = []
+    computed = body_state_module.body_states
+
+    def counted(*args):
+        calls.append(1)
+        return computed(*args)
+
+    monkeypatch.setattr(body_state_module, "body_states", counted)
+    context = system.CreateDefaultContext()
+    chains = LegChains.from_plant(plant, model_instance).arrays()
+    rng = np.random.default_rng(3)
+    for k in range(2):
+        q = nominal_positions(plant, model_instance)
+        q[:4] = RollPitchYaw(*rng.uniform(-0.3, 0.3, 3)).ToQuaternion().wxyz()
+        q[4:7] = rng.uniform(-1, 1, 3)
+        x = np.concatenate([q, rng.normal(size=plant.num_velocities())])
+        system.get_state_input_port().FixValue(context, x)
+        outputs = [system.get_output_port(i).Eval(context) for i in range(3)]
+        outputs += [system.get_output_port(i).Eval(context) for i in range(3)]
+        assert len(calls) == k + 1  # one evaluation for the three outputs, twice each
+        for i, expected in enumerate(computed(x, *chains)):
+            np.testing.assert_array_equal(outputs[i], expected)  # the new state's, exactly
+            np.testing.assert_array_equal(outputs[3 + i], expected)

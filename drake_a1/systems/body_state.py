@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
-from pydrake.systems.framework import BasicVector
+from pydrake.systems.framework import BasicVector, ValueProducer
 
 from drake_a1.leg_kinematics import LegChains, body_states
 from drake_a1.model import LEGS
@@ -35,14 +37,21 @@ class BodyState(WitnessFreeLeafSystem):
     - ``foot_positions`` (12): world positions of the foot centres, FR FL RR RL.
 
     Computed in closed form from the legs' chains read off the plant (`drake_a1.leg_kinematics`,
-    held equal to the plant's own kinematics by the tests).
+    held equal to the plant's own kinematics by the tests), once per state for the three outputs
+    (a cache entry).
     """
 
     def __init__(self, plant: MultibodyPlant, model_instance: ModelInstanceIndex):
         super().__init__()
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
         self._chains = LegChains.from_plant(plant, model_instance).arrays()
-        prerequisites = {self._state_port.ticket()}
+        # body_state, trunk_state and foot_positions, back to back: one evaluation per state.
+        self._sizes = (BODY_STATE_SIZE, BODY_STATE_SIZE, 3 * len(LEGS))
+        self._states = self.DeclareCacheEntry(
+            "body, trunk and foot states",
+            ValueProducer(allocate=AbstractValue.Make(BasicVector(sum(self._sizes))).Clone, calc=self._calc_states),
+            prerequisites_of_calc={self._state_port.ticket()})
+        prerequisites = {self._states.ticket()}
         self._body_port = self.DeclareVectorOutputPort(
             "body_state", BODY_STATE_SIZE, self._calc_body_state, prerequisites_of_calc=prerequisites)
         self._trunk_port = self.DeclareVectorOutputPort(
@@ -62,11 +71,21 @@ class BodyState(WitnessFreeLeafSystem):
     def get_foot_positions_output_port(self):
         return self._feet_port
 
+    def _calc_states(self, context, value: AbstractValue):
+        body, trunk, feet = body_states(self._state_port.Eval(context), *self._chains)
+        states = value.get_mutable_value().get_mutable_value()
+        states[:BODY_STATE_SIZE], states[BODY_STATE_SIZE:2 * BODY_STATE_SIZE], states[2 * BODY_STATE_SIZE:] = (
+            body, trunk, np.ravel(feet))
+
+    def _states_part(self, context, part: int) -> np.ndarray:
+        start = sum(self._sizes[:part])
+        return self._states.Eval(context).get_value()[start:start + self._sizes[part]]
+
     def _calc_body_state(self, context, output: BasicVector):
-        output.SetFromVector(body_states(self._state_port.Eval(context), *self._chains)[0])
+        output.SetFromVector(self._states_part(context, 0))
 
     def _calc_trunk_state(self, context, output: BasicVector):
-        output.SetFromVector(body_states(self._state_port.Eval(context), *self._chains)[1])
+        output.SetFromVector(self._states_part(context, 1))
 
     def _calc_foot_positions(self, context, output: BasicVector):
-        output.SetFromVector(body_states(self._state_port.Eval(context), *self._chains)[2])
+        output.SetFromVector(self._states_part(context, 2))
