@@ -248,28 +248,62 @@ def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: fl
     Always returns finite numbers: an offset-only fit (the mean) for short, constant or
     non-periodic windows, and 0 for an empty one. Compiled but for the FFT.
     """
+    samples = np.asarray(samples, dtype=float)
+    return fit_sinusoids(times, samples.reshape(-1, 1), f_min, f_max, min_f_statistic, zero_padding)[0]
+
+
+def fit_sinusoids(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: float,
+                  min_f_statistic: float = 25.0, zero_padding: int = 4) -> list[SinusoidFit]:
+    """`fit_sinusoid` of each column of `samples` (n, k) at the same `times` (n,): the same fits,
+    with the checks of the window and the FFT call shared by the columns (the regressor's three
+    axes). A column with a non-finite sample drops it, as `fit_sinusoid` does, on its own."""
     times = np.asarray(times, dtype=float)
     samples = np.asarray(samples, dtype=float)
-    finite = np.isfinite(times) & np.isfinite(samples)
-    if not finite.all():
-        times, samples = times[finite], samples[finite]
-    n = len(samples)
+    if samples.ndim != 2 or samples.shape[0] != times.shape[0]:
+        raise ValueError(f"samples {samples.shape} must be (n, k) for {times.shape[0]} times")
+    columns = np.ascontiguousarray(samples.T)
+    finite_times = np.isfinite(times)
+    if finite_times.all() and np.isfinite(columns).all():
+        return _finite_fits(times, columns, f_min, f_max, min_f_statistic, zero_padding)
+    fits = []
+    for column in columns:
+        finite = finite_times & np.isfinite(column)
+        fits += _finite_fits(times[finite], column[finite].reshape(1, -1), f_min, f_max, min_f_statistic,
+                             zero_padding)
+    return fits
+
+
+def _finite_fits(times: np.ndarray, columns: np.ndarray, f_min: float, f_max: float, min_f_statistic: float,
+                 zero_padding: int) -> list[SinusoidFit]:
+    """The fits of the rows of `columns` (k, n), all finite, at `times` (n,)."""
+    n = columns.shape[1]
     if n < MIN_SAMPLES:
-        return offset_only(samples)
-    mean, centred, rss_offset, scale = _window_statistics(samples)
-    if rss_offset <= (1e-12 * scale) ** 2 * n:
-        return SinusoidFit(offset=mean)
+        return [offset_only(column) for column in columns]
+    fits: list[SinusoidFit | None] = []
+    periodic = []  # (row, mean, centred) of the rows that go on to the FFT
     dt = _median_interval(times)
-    if not dt > 0:
-        return SinusoidFit(offset=mean)
-    # Coarse frequency: the FFT peak in the band.
+    for row, column in enumerate(columns):
+        mean, centred, rss_offset, scale = _window_statistics(column)
+        if rss_offset <= (1e-12 * scale) ** 2 * n or not dt > 0:
+            fits.append(SinusoidFit(offset=mean))
+        else:
+            fits.append(None)
+            periodic.append((row, mean, centred, rss_offset))
+    if not periodic:
+        return fits
+    # Coarse frequency: the FFT peak in the band, one transform per row in a single call.
     length = zero_padding * n
-    peak = _band_peak(np.abs(np.fft.rfft(centred * _hann(n), length)), length, dt, f_min, f_max)
-    if peak < 0.0:
-        return SinusoidFit(offset=mean)
-    offset, amplitude, frequency, phase, f_statistic, significant = _refined_fit(
-        times, samples, rss_offset, peak, dt, f_min, f_max, min_f_statistic)
-    if not significant:
-        return SinusoidFit(offset=mean, f_statistic=float(f_statistic))
-    return SinusoidFit(offset=float(offset), amplitude=float(amplitude), frequency=float(frequency),
-                       phase=float(phase), f_statistic=float(f_statistic))
+    spectra = np.abs(np.fft.rfft(np.stack([centred for _, _, centred, _ in periodic]) * _hann(n), length, axis=1))
+    for (row, mean, _, rss_offset), spectrum in zip(periodic, spectra):
+        peak = _band_peak(spectrum, length, dt, f_min, f_max)
+        if peak < 0.0:
+            fits[row] = SinusoidFit(offset=mean)
+            continue
+        offset, amplitude, frequency, phase, f_statistic, significant = _refined_fit(
+            times, columns[row], rss_offset, peak, dt, f_min, f_max, min_f_statistic)
+        if not significant:
+            fits[row] = SinusoidFit(offset=mean, f_statistic=float(f_statistic))
+        else:
+            fits[row] = SinusoidFit(offset=float(offset), amplitude=float(amplitude), frequency=float(frequency),
+                                    phase=float(phase), f_statistic=float(f_statistic))
+    return fits

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_a1.periodic_fit import _linear_fit, fit_sinusoid, uniform_step
+from drake_a1.periodic_fit import _linear_fit, fit_sinusoid, fit_sinusoids, uniform_step
 
 MPC_PERIOD = 0.026
 TIMES = np.arange(0.0, 10.0, MPC_PERIOD)  # a 10 s window at the MPC rate (385 samples)
@@ -78,3 +78,29 @@ def test_a_gap_in_the_window_takes_the_exact_path():
     tau = 0.026 * np.delete(np.arange(-384.0, 1.0), 100)
     assert uniform_step(tau) == 0.0
     assert uniform_step(0.026 * np.arange(-384.0, 1.0)) > 0.0
+
+
+@pytest.mark.parametrize("count", [len(TIMES), 200, 5])
+def test_fit_sinusoids_equals_fit_sinusoid_per_column(count):
+    rng = np.random.default_rng(11)
+    times = TIMES[:count] + 20.0
+    columns = [noisy(0.33, seed=1)[:count], noisy(1.2, seed=2, offset=3.0)[:count],
+               np.full(count, -10.0), rng.normal(0.0, 5.0, count), noisy(0.5, seed=3)[:count]]
+    columns[4][count // 2] = np.nan  # dropped from its own column only
+    samples = np.column_stack(columns)
+    fits = fit_sinusoids(times, samples, 0.1, 2.0)
+    assert len(fits) == len(columns)
+    for fit, column in zip(fits, columns):
+        alone = fit_sinusoid(times, column, 0.1, 2.0)
+        np.testing.assert_array_equal(fit.as_array(), alone.as_array())  # exactly the same numbers
+        assert fit.f_statistic == alone.f_statistic
+    if count == len(TIMES):
+        assert fits[0].amplitude > 0 and fits[1].amplitude > 0 and fits[4].amplitude > 0
+        assert fits[2].amplitude == 0 and fits[3].amplitude == 0
+
+
+def test_fit_sinusoids_rejects_mismatched_shapes():
+    with pytest.raises(ValueError, match="must be"):
+        fit_sinusoids(TIMES, np.zeros((len(TIMES) - 1, 3)), 0.1, 2.0)
+    with pytest.raises(ValueError, match="must be"):
+        fit_sinusoids(TIMES, np.zeros(len(TIMES)), 0.1, 2.0)

@@ -12,7 +12,7 @@ from pydrake.systems.framework import BasicVector
 
 from drake_a1.config import RegressorConfig
 from drake_a1.model import LEGS, RigidBodyParameters
-from drake_a1.periodic_fit import fit_sinusoid
+from drake_a1.periodic_fit import fit_sinusoids
 from drake_a1.srb_model import STATE_SIZE, one_step_prediction, wrench_input_matrix
 from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
 
@@ -166,8 +166,10 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         if self._mode != "periodic" or len(samples) < self._min_fit_samples:
             return parameters
         cfg = self._config
-        for axis in self._fit_axes:
-            fit = fit_sinusoid(times, samples[:, axis], cfg.min_frequency, cfg.max_frequency, cfg.min_f_statistic)
+        axes = self._fit_axes
+        fits = fit_sinusoids(times, samples[:, axes.start:axes.stop], cfg.min_frequency, cfg.max_frequency,
+                             cfg.min_f_statistic)
+        for axis, fit in zip(axes, fits):
             if fit.amplitude > 0:
                 parameters[axis] = fit.as_array()
         return parameters
@@ -178,7 +180,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         feet = np.asarray(self._feet_port.Eval(context))
         forces = np.asarray(self._forces_port.Eval(context))
         previous = np.asarray(context.get_discrete_state(self._previous_index).get_value())
-        window = np.array(context.get_discrete_state(self._window_index).get_value())
+        # The discrete state arrives holding the current values: the window is updated in place.
+        window = discrete_state.get_mutable_value(self._window_index)
         n_x, n_f = STATE_SIZE, 3 * len(LEGS)
         if previous[-1] > 0.5:
             sample = self.residual_estimate(previous[:n_x], previous[n_x:n_x + n_f].reshape(-1, 3), forces, x)
@@ -189,7 +192,6 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
                 window[head] = context.get_time() - 0.5 * self._dt
                 window[capacity + WRENCH_SIZE * head:capacity + WRENCH_SIZE * (head + 1)] = sample
                 window[-2], window[-1] = min(count + 1, capacity), (head + 1) % capacity
-                discrete_state.get_mutable_vector(self._window_index).SetFromVector(window)
                 discrete_state.get_mutable_vector(self._residual_index).SetFromVector(sample)
         # The forces read now were commanded at the previous tick for the interval that ends now;
         # the ones the MPC commands at this tick are read at the next one.
