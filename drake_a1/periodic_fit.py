@@ -280,7 +280,7 @@ def _finite_fits(times: np.ndarray, columns: np.ndarray, f_min: float, f_max: fl
     if n < MIN_SAMPLES:
         return [offset_only(column) for column in columns]
     fits: list[SinusoidFit | None] = []
-    periodic = []  # (row, mean, centred) of the rows that go on to the FFT
+    periodic = []  # (row, mean, centred samples, offset-only residual) of the rows that go on to the FFT
     dt = _median_interval(times)
     for row, column in enumerate(columns):
         mean, centred, rss_offset, scale = _window_statistics(column)

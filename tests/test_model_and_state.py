@@ -88,8 +88,6 @@ def test_body_state_reads_attitude_com_and_feet(a1):
     np.testing.assert_allclose(p_B[:2], [0.1805, -0.1308], atol=1e-9)
 
 
-
-
 def test_body_state_computes_once_per_state_and_follows_a_new_one(a1, monkeypatch):
     plant, model_instance = a1
     system = BodyState(plant, model_instance)

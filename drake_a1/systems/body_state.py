@@ -46,10 +46,12 @@ class BodyState(WitnessFreeLeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
         self._chains = LegChains.from_plant(plant, model_instance).arrays()
         # body_state, trunk_state and foot_positions, back to back: one evaluation per state.
-        self._sizes = (BODY_STATE_SIZE, BODY_STATE_SIZE, 3 * len(LEGS))
+        sizes = (BODY_STATE_SIZE, BODY_STATE_SIZE, 3 * len(LEGS))
+        ends = np.cumsum(sizes)
+        self._parts = tuple(slice(end - size, end) for size, end in zip(sizes, ends))
         self._states = self.DeclareCacheEntry(
             "body, trunk and foot states",
-            ValueProducer(allocate=AbstractValue.Make(BasicVector(sum(self._sizes))).Clone, calc=self._calc_states),
+            ValueProducer(allocate=AbstractValue.Make(BasicVector(int(ends[-1]))).Clone, calc=self._calc_states),
             prerequisites_of_calc={self._state_port.ticket()})
         prerequisites = {self._states.ticket()}
         self._body_port = self.DeclareVectorOutputPort(
@@ -72,14 +74,12 @@ class BodyState(WitnessFreeLeafSystem):
         return self._feet_port
 
     def _calc_states(self, context, value: AbstractValue):
-        body, trunk, feet = body_states(self._state_port.Eval(context), *self._chains)
         states = value.get_mutable_value().get_mutable_value()
-        states[:BODY_STATE_SIZE], states[BODY_STATE_SIZE:2 * BODY_STATE_SIZE], states[2 * BODY_STATE_SIZE:] = (
-            body, trunk, np.ravel(feet))
+        for part, computed in zip(self._parts, body_states(self._state_port.Eval(context), *self._chains)):
+            states[part] = computed
 
     def _states_part(self, context, part: int) -> np.ndarray:
-        start = sum(self._sizes[:part])
-        return self._states.Eval(context).get_value()[start:start + self._sizes[part]]
+        return self._states.Eval(context).get_value()[self._parts[part]]
 
     def _calc_body_state(self, context, output: BasicVector):
         output.SetFromVector(self._states_part(context, 0))

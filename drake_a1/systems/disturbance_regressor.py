@@ -166,10 +166,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         if self._mode != "periodic" or len(samples) < self._min_fit_samples:
             return parameters
         cfg = self._config
-        axes = self._fit_axes
-        fits = fit_sinusoids(times, samples[:, axes.start:axes.stop], cfg.min_frequency, cfg.max_frequency,
+        fits = fit_sinusoids(times, samples[:, self._fit_axes], cfg.min_frequency, cfg.max_frequency,
                              cfg.min_f_statistic)
-        for axis, fit in zip(axes, fits):
+        for axis, fit in zip(self._fit_axes, fits):
             if fit.amplitude > 0:
                 parameters[axis] = fit.as_array()
         return parameters
