@@ -22,10 +22,10 @@ from drake_a1.force_qp import friction_pyramid, ForceQpSettings
 from drake_a1.model import A1Indices, nominal_foot_positions_in_trunk, nominal_positions, whole_body_parameters
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.gait_scheduler import GaitScheduler
-from drake_a1.systems.periodic_force_source import PeriodicForceSource
 from drake_a1.leg_kinematics import LegChains, body_states
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
-from diagrams.quadruped import add_a1_plant, build_quadruped_diagram, connect_disturbance
+from diagrams.quadruped import build_quadruped_diagram
+from diagrams.station import add_a1_plant, periodic_force_source
 from diagrams.simulation import RunResult, run_scenario
 
 _log = logging.getLogger(__name__)
@@ -58,8 +58,7 @@ def recorded_mpc_inputs(result: RunResult, horizon: int) -> list[MpcInputs]:
     diagram, handles = build_quadruped_diagram(scenario)
     chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
     gait = GaitScheduler(scenario.gait, scenario.mpc.period, horizon)
-    source = PeriodicForceSource(scenario.disturbance, handles.plant.GetBodyByName("trunk").index(), horizon,
-                                 scenario.mpc.period)
+    source = handles.disturbance_source
     states = result.plant_states
     ticks = np.round(np.arange(0.0, result.times[-1], scenario.mpc.period) / (result.times[1] - result.times[0]))
     inputs = []
@@ -208,9 +207,11 @@ def torque_replay(result: RunResult) -> tuple[float, float]:
     scenario = result.scenario
     builder = DiagramBuilder()
     plant, _, model_instance = add_a1_plant(builder, scenario)
-    trunk = plant.GetBodyByName("trunk", model_instance)
-    connect_disturbance(builder, plant, builder.AddSystem(PeriodicForceSource(
-        scenario.disturbance, trunk.index(), scenario.mpc.horizon, scenario.mpc.period)))
+    disturbance = builder.AddSystem(periodic_force_source(scenario, plant, model_instance))
+    for name, plant_input in (("applied_generalized_force", plant.get_applied_generalized_force_input_port()),
+                              ("applied_spatial_force", plant.get_applied_spatial_force_input_port())):
+        if disturbance.HasOutputPort(name):
+            builder.Connect(disturbance.GetOutputPort(name), plant_input)
     # One sample per plant step, at the step's own time: a zero-order hold through them.
     source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(result.actuation_times,
                                                                                   result.actuation)))

@@ -30,8 +30,11 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_scenario: Path | 
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
-def run_from_args(args: argparse.Namespace) -> int:
-    """Runs the scenario the arguments name and prints its summary. Returns the exit code."""
+def run_from_args(args: argparse.Namespace, **blocks) -> int:
+    """Runs the scenario the arguments name and prints its summary. Returns the exit code.
+
+    `blocks`: factories of blocks of your own for `diagrams.build_quadruped_diagram` (``mpc=...``).
+    """
     logging.basicConfig(level=logging.WARNING if args.quiet else logging.INFO, format="%(message)s")
     # Imported here so that `--help` and bad YAML answer without loading the simulation stack.
     from pydrake.geometry import Meshcat
@@ -49,7 +52,7 @@ def run_from_args(args: argparse.Namespace) -> int:
         scenario.simulator_config.target_realtime_rate = 1.0
         print(f"Meshcat: {meshcat.web_url()}")
     try:
-        result = run_scenario(scenario, html=args.html, meshcat=meshcat)
+        result = run_scenario(scenario, html=args.html, meshcat=meshcat, **blocks)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

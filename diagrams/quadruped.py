@@ -1,200 +1,204 @@
-"""The trotting A1: plant, gait, command, state extraction, convex MPC and leg controller."""
+"""The trotting A1's closed loop: the station, the controller blocks, loggers and a visualizer.
+
+`build_quadruped_diagram(scenario)` builds today's controller; each controller block is made by a
+factory given as a keyword argument, so one block of your own replaces one of ours:
+
+    def my_mpc(scenario, station):
+        return MyMpc(station.body.mass)   # any System with input/output ports named after SIGNALS
+
+    diagram, handles = build_quadruped_diagram(scenario, mpc=my_mpc)
+
+A factory takes the Scenario and the `QuadrupedStation` (plant, whole-robot parameters, gait, ...)
+and returns a System; its ports are connected by name (`diagrams.station.SIGNALS`). The MPC must
+output ``forces``, the leg controller ``actuation``; an estimator's ``disturbance`` output feeds
+the MPC's ``disturbance`` input (except with ``controller: oracle``, which feeds it the source's
+``wrench_horizon``). An estimator factory may return None: the MPC then gets no disturbance.
+"""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role, SceneGraph
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
-from pydrake.systems.framework import Context, Diagram, DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, MatrixGain, Sine, VectorLogSink
+from pydrake.systems.framework import Context, Diagram, DiagramBuilder, System
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from drake_a1.config import Scenario
-from drake_a1.validation import validate_scenario
-from drake_a1.model import (TRUNK_BODY, add_a1, add_ground, nominal_foot_positions_in_trunk, nominal_positions,
-                            whole_body_parameters)
-from drake_a1.systems.body_state import BodyState
+from drake_a1.model import nominal_positions
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.disturbance_regressor import DisturbanceRegressor
 from drake_a1.systems.force_arrow import ForceArrow
-from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.systems.leg_controller import LegController
-from drake_a1.systems.periodic_force_source import PeriodicForceSource
-from drake_a1.systems.sensor_noise import SensorNoise
-from drake_a1.systems.velocity_command import VelocityCommand
+from drake_a1.validation import validate_scenario
+from diagrams.station import (DisturbanceSourceFactory, QuadrupedStation, add_block, add_quadruped_station,
+                              connect_inputs, connect_plant_inputs, output_names, periodic_force_source)
+
+BlockFactory = Callable[[Scenario, QuadrupedStation], System]
+
+
+def convex_mpc(scenario: Scenario, station: QuadrupedStation) -> ConvexMpc:
+    """The default MPC: the paper's convex single-rigid-body MPC."""
+    return ConvexMpc(scenario.mpc, station.body, station.foot_anchors_B, station.gait.stance_duration(),
+                     scenario.leg_control, scenario.random_seed)
+
+
+def leg_controller(scenario: Scenario, station: QuadrupedStation) -> LegController:
+    """The default leg controller: stance torques from the forces, Bézier swings to Raibert footholds."""
+    return LegController(scenario.leg_control, station.plant, station.model_instance, station.foot_anchors_B,
+                         station.gait.swing_duration(), station.gait.stance_duration())
+
+
+def disturbance_regressor(scenario: Scenario, station: QuadrupedStation) -> DisturbanceRegressor:
+    """The default estimator: the paper's regressor, compensating for ``static`` and ``periodic`` (for
+    the other controllers it still estimates, for the logs, and its ``disturbance`` is zero)."""
+    mode = scenario.controller if scenario.controller in ("static", "periodic") else "none"
+    return DisturbanceRegressor(scenario.regressor, mode, station.body, scenario.mpc.period, scenario.mpc.horizon)
 
 
 @dataclass(frozen=True)
 class QuadrupedHandles:
     """The parts of a built diagram that a user reads or replaces."""
 
-    plant: MultibodyPlant
-    scene_graph: SceneGraph
-    model_instance: ModelInstanceIndex
-    gait: GaitScheduler
-    command: VelocityCommand
-    body_state: BodyState
-    mpc: ConvexMpc
-    leg_controller: LegController
-    force_source: PeriodicForceSource
-    regressor: DisturbanceRegressor  # in mode "none" (estimating, not compensating) unless static/periodic
-    # Loggers read only ports computed in C++ (state ports), so logging adds no Python calls; the
-    # command, gait flags, applied wrench and trunk/CoM states are functions of these and of time
-    # (see diagrams.simulation.run_scenario).
-    # A logger samples at its times before the updates due then. Each state port below is logged at
-    # the rate it changes; `diagrams.simulation.run_scenario` spreads the forces over the state's
-    # samples and the torques over the plant's steps (each sample then holds the torque the plant
-    # applied at that step, so that replaying them open loop reproduces the run).
-    state_logger: VectorLogSink  # the A1's plant state [q, v], at the leg-control rate
-    forces_logger: VectorLogSink  # ConvexMpc.forces, at the MPC rate (its ticks)
-    actuation_logger: VectorLogSink  # LegController.actuation (joint torques), at the leg-control rate
-    parameters_logger: VectorLogSink  # DisturbanceRegressor.parameters, at the MPC rate
-    residual_logger: VectorLogSink  # DisturbanceRegressor.residual (raw w*), at the MPC rate
-    visualizer: MeshcatVisualizer | None
-    # Between body_state and the MPC and regressor when `Scenario.sensor_noise` is on; else None.
-    sensor_noise: SensorNoise | None = None
+    station: QuadrupedStation
+    mpc: System
+    leg_controller: System
+    estimator: System | None
+    # Loggers of the signals the blocks expose, by signal name (absent where no block offers it);
+    # see LOGGED_SIGNALS. Each samples before the updates due at its times.
+    loggers: dict[str, VectorLogSink]
+    visualizer: MeshcatVisualizer | None = None
+
+    # The station's parts, for short paths.
+    @property
+    def plant(self) -> MultibodyPlant:
+        return self.station.plant
+
+    @property
+    def scene_graph(self) -> SceneGraph:
+        return self.station.scene_graph
+
+    @property
+    def model_instance(self) -> ModelInstanceIndex:
+        return self.station.model_instance
+
+    @property
+    def gait(self):
+        return self.station.gait
+
+    @property
+    def command(self):
+        return self.station.command
+
+    @property
+    def body_state(self):
+        return self.station.body_state
+
+    @property
+    def disturbance_source(self) -> System:
+        return self.station.disturbance_source
+
+    @property
+    def sensor_noise(self):
+        return self.station.sensor_noise
+
+    @property
+    def state_logger(self) -> VectorLogSink:
+        return self.loggers["state"]
 
 
-def add_a1_plant(builder: DiagramBuilder, scenario: Scenario) -> tuple[MultibodyPlant, SceneGraph, ModelInstanceIndex]:
-    """Adds the scenario's finalized plant (the A1 on flat ground) and scene graph to `builder`."""
-    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    model_instance = add_a1(plant, scene_graph)
-    add_ground(plant, scenario.ground_friction)
-    plant.Finalize()
-    return plant, scene_graph, model_instance
+# What is logged, if a block offers it, and how often: "plant" at every plant step (the torques: a
+# leg-control tick lands a rounding error before or after the plant step it shares, so only a
+# sample at every step tells which torque each step applied, and replays the run exactly), "legs"
+# at the leg-control rate (the state and what is read against it), "mpc" at the MPC rate (the
+# estimator's outputs, which change at its ticks).
+LOGGED_SIGNALS = {"state": "legs", "command": "legs", "forces": "legs", "wrench": "legs", "actuation": "plant",
+                  "parameters": "mpc", "residual": "mpc"}
 
 
-def connect_disturbance(builder: DiagramBuilder, plant: MultibodyPlant, force_source: PeriodicForceSource) -> None:
-    """Applies the force source's disturbance to the plant.
-
-    The plant reads its external forces at every 1 ms step, and an output port computed in Python
-    costs it about as much as the rest of a step's overhead (measured: ~60 µs a step for the list of
-    spatial forces). When the forces act at the trunk origin — the paper's protocol — they are
-    therefore applied through a compiled copy of the source: `Sine` + `MatrixGain` into the
-    plant's generalized-force input, where the free trunk's six velocities are [w_WB, v_WBo] in W,
-    so the wrench [f, tau] at the trunk origin enters as [tau, f] (`PeriodicForceSource.sinusoids`;
-    a test holds it equal to the source's `wrench`).
-    Elsewhere on the trunk the moment depends on the attitude, and the source's own
-    `spatial_forces` port is connected instead.
-    """
-    if not force_source.has_terms():
-        return
-    if np.any(force_source.application_point() != 0.0):
-        builder.Connect(force_source.get_spatial_forces_output_port(), plant.get_applied_spatial_force_input_port())
-        return
-    offsets, amplitudes, omegas, phases, directions = force_source.sinusoids()
-    n = len(offsets)
-    start = plant.get_body(force_source.body_index()).floating_velocities_start_in_v()
-    to_generalized = np.zeros((plant.num_velocities(), n))
-    to_generalized[start:start + 3] = directions[3:]  # torques on w_WB
-    to_generalized[start + 3:start + 6] = directions[:3]  # forces on v_WBo
-    # Each term's offset is one more sine, of frequency 0 and phase pi/2 (sin(pi/2) is exactly 1):
-    # two systems instead of four, each costing the simulator a little at every step.
-    sines = builder.AddNamedSystem("disturbance_sinusoids", Sine(
-        np.concatenate([amplitudes, offsets]), np.concatenate([omegas, np.zeros(n)]),
-        np.concatenate([phases, np.full(n, math.pi / 2)])))
-    gain = builder.AddNamedSystem("disturbance_generalized_force", MatrixGain(np.hstack([to_generalized,
-                                                                                         to_generalized])))
-    builder.Connect(sines.get_output_port(0), gain.get_input_port())
-    builder.Connect(gain.get_output_port(), plant.get_applied_generalized_force_input_port())
-
-
-def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None) -> tuple[Diagram, QuadrupedHandles]:
+def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
+                            mpc: BlockFactory = convex_mpc, leg_controller: BlockFactory = leg_controller,
+                            estimator: Callable[[Scenario, QuadrupedStation], System | None] = disturbance_regressor,
+                            disturbance_source: DisturbanceSourceFactory = periodic_force_source,
+                            prebuild: Callable[[DiagramBuilder, QuadrupedHandles], None] | None = None,
+                            ) -> tuple[Diagram, QuadrupedHandles]:
     """Builds the closed-loop diagram of `scenario`; with `meshcat`, adds a visualizer.
 
-    Returns the Diagram and the handles of its parts. Raises ValueError for an invalid scenario.
+    Args:
+        mpc, leg_controller, estimator: factories ``(scenario, station) -> System`` of the
+            controller blocks (see the module); today's blocks by default.
+        disturbance_source: factory ``(scenario, plant, model_instance) -> System`` of the source.
+        prebuild: called with the builder and the handles just before ``Build()`` (to add and
+            connect systems of your own; ``handles.station.signals`` has every output by name).
+    Returns the Diagram and the handles of its parts. Raises ValueError for an invalid scenario or
+    a block whose ports do not fit.
     """
     validate_scenario(scenario)
     builder = DiagramBuilder()
-    plant, scene_graph, model_instance = add_a1_plant(builder, scenario)
-
-    body = whole_body_parameters(plant, model_instance)
-    anchors = nominal_foot_positions_in_trunk(plant, model_instance)
-    gait = builder.AddNamedSystem("gait_scheduler", GaitScheduler(scenario.gait, scenario.mpc.period,
-                                                                   scenario.mpc.horizon))
-    command = builder.AddNamedSystem("velocity_command", VelocityCommand(scenario.command))
-    body_state = builder.AddNamedSystem("body_state", BodyState(plant, model_instance))
-    mpc = builder.AddNamedSystem("convex_mpc", ConvexMpc(scenario.mpc, body, anchors, gait.stance_duration(),
-                                                         scenario.leg_control, scenario.random_seed))
-    leg_controller = builder.AddNamedSystem("leg_controller", LegController(
-        scenario.leg_control, plant, model_instance, anchors, gait.swing_duration(), gait.stance_duration()))
-
-    state = plant.get_state_output_port(model_instance)
-    builder.Connect(state, body_state.get_state_input_port())
-    # What the controllers measure: the body state, through the sensor-noise fault when it is on
-    # (when it is off the system is not added at all).
-    measured_body_state = body_state.get_body_state_output_port()
-    sensor_noise = None
-    if scenario.sensor_noise.enabled:
-        sensor_noise = builder.AddNamedSystem("sensor_noise", SensorNoise(
-            scenario.sensor_noise, scenario.mpc.period, scenario.random_seed))
-        builder.Connect(measured_body_state, sensor_noise.get_body_state_input_port())
-        measured_body_state = sensor_noise.get_body_state_output_port()
-    builder.Connect(measured_body_state, mpc.get_body_state_input_port())
-    builder.Connect(body_state.get_foot_positions_output_port(), mpc.get_foot_positions_input_port())
-    builder.Connect(gait.get_contact_horizon_output_port(), mpc.get_contact_horizon_input_port())
-    builder.Connect(command.get_command_output_port(), mpc.get_command_input_port())
-    builder.Connect(state, leg_controller.get_state_input_port())
-    builder.Connect(gait.get_swing_windows_output_port(), leg_controller.get_swing_windows_input_port())
-    builder.Connect(mpc.get_forces_output_port(), leg_controller.get_forces_input_port())
-    builder.Connect(command.get_command_output_port(), leg_controller.get_command_input_port())
-    builder.Connect(leg_controller.get_actuation_output_port(), plant.get_actuation_input_port(model_instance))
-
-    trunk = plant.GetBodyByName(TRUNK_BODY, model_instance)
-    force_source = builder.AddNamedSystem("periodic_force_source", PeriodicForceSource(
-        scenario.disturbance, trunk.index(), scenario.mpc.horizon, scenario.mpc.period))
-    connect_disturbance(builder, plant, force_source)
-
-    mode = scenario.controller if scenario.controller in ("static", "periodic") else "none"
-    regressor = builder.AddNamedSystem("disturbance_regressor", DisturbanceRegressor(
-        scenario.regressor, mode, body, scenario.mpc.period, scenario.mpc.horizon))
-    builder.Connect(measured_body_state, regressor.get_body_state_input_port())
-    builder.Connect(body_state.get_foot_positions_output_port(), regressor.get_foot_positions_input_port())
-    builder.Connect(mpc.get_forces_output_port(), regressor.get_forces_input_port())
-    if mode != "none":
-        builder.Connect(regressor.get_disturbance_output_port(), mpc.get_disturbance_input_port())
-    elif scenario.controller == "oracle":
-        builder.Connect(force_source.get_wrench_horizon_output_port(), mpc.get_disturbance_input_port())
-
-    period = scenario.leg_control.period
-    # Every logger publishes at the times of its rate, a simulator event each: each state is logged
-    # at the rate it changes (the torques once between leg ticks, not at every plant step; the
-    # closed loop's speed did not measurably change, 0 ± 3 %, but ~1,000 events a second go).
-    loggers = {
-        "state_logger": state,
-        "actuation_logger": leg_controller.get_actuation_output_port(),
-    }
-    slow_loggers = {
-        "forces_logger": mpc.get_forces_output_port(),
-        "parameters_logger": regressor.get_parameters_output_port(),
-        "residual_logger": regressor.get_residual_output_port(),
-    }
-    logger_systems = {}
-    for loggers_at, publish_period in ((loggers, period), (slow_loggers, scenario.mpc.period)):
-        for name, port in loggers_at.items():
-            logger = LogVectorOutput(port, builder, publish_period=publish_period)
-            logger.set_name(name)
-            logger_systems[name] = logger
-
-    visualizer = None
-    if meshcat is not None:
-        visualizer = MeshcatVisualizer.AddToBuilder(
-            builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / 60))
-        if scenario.disturbance.terms:
-            arrow = builder.AddNamedSystem("force_arrow", ForceArrow(meshcat))
-            builder.Connect(body_state.get_trunk_state_output_port(), arrow.get_trunk_state_input_port())
-            builder.Connect(force_source.get_wrench_output_port(), arrow.get_wrench_input_port())
-
+    station = add_quadruped_station(builder, scenario, disturbance_source)
+    blocks = add_controllers(builder, scenario, station, mpc, leg_controller, estimator)
+    handles = QuadrupedHandles(station=station, **blocks, loggers=add_loggers(builder, scenario, station.signals),
+                               visualizer=add_visualizer(builder, station, meshcat))
+    if prebuild is not None:
+        prebuild(builder, handles)
     diagram = builder.Build()
     diagram.set_name("a1_convex_mpc")
-    handles = QuadrupedHandles(plant=plant, scene_graph=scene_graph, model_instance=model_instance, gait=gait,
-                               command=command, body_state=body_state, mpc=mpc, leg_controller=leg_controller,
-                               force_source=force_source, regressor=regressor,
-                               visualizer=visualizer, sensor_noise=sensor_noise, **logger_systems)
     return diagram, handles
+
+
+def add_controllers(builder: DiagramBuilder, scenario: Scenario, station: QuadrupedStation, mpc: BlockFactory,
+                    leg_controller: BlockFactory, estimator) -> dict[str, System | None]:
+    """Adds the MPC, the leg controller and the estimator, then connects them all by name (each reads
+    the others' outputs: the MPC the estimate, the estimator the MPC's forces)."""
+    signals = station.signals
+    blocks = {"mpc": add_block(builder, "mpc", mpc(scenario, station), signals, connect=False),
+              "leg_controller": add_block(builder, "leg_controller", leg_controller(scenario, station), signals,
+                                          connect=False)}
+    made = estimator(scenario, station)
+    blocks["estimator"] = None if made is None else add_block(builder, "estimator", made, signals, connect=False)
+    for name, output in (("mpc", "forces"), ("leg_controller", "actuation")):
+        if output not in output_names(blocks[name]):
+            raise ValueError(f"the {name} block has no output port named {output!r} (its outputs: "
+                             f"{', '.join(output_names(blocks[name])) or 'none'})")
+    if scenario.controller == "oracle":
+        if "wrench_horizon" not in signals:
+            raise ValueError("controller = 'oracle' needs a disturbance source with a 'wrench_horizon' output")
+        signals["disturbance"] = signals["wrench_horizon"]
+    for block in blocks.values():
+        if block is not None:
+            connect_inputs(builder, block, signals)
+    connect_plant_inputs(builder, station)
+    return blocks
+
+
+def add_loggers(builder: DiagramBuilder, scenario: Scenario, signals: dict) -> dict[str, VectorLogSink]:
+    """A logger for each of LOGGED_SIGNALS that the diagram has, named ``<signal>_logger``."""
+    loggers = {}
+    periods = {"plant": scenario.plant_config.time_step, "legs": scenario.leg_control.period,
+               "mpc": scenario.mpc.period}
+    for name, rate in LOGGED_SIGNALS.items():
+        if name in signals:
+            period = periods[rate]
+            logger = LogVectorOutput(signals[name], builder, publish_period=period)
+            logger.set_name(f"{name}_logger")
+            loggers[name] = logger
+    return loggers
+
+
+def add_visualizer(builder: DiagramBuilder, station: QuadrupedStation,
+                   meshcat: Meshcat | None) -> MeshcatVisualizer | None:
+    """A Meshcat visualizer of the robot and, when the source offers a ``wrench``, the force as an arrow."""
+    if meshcat is None:
+        return None
+    visualizer = MeshcatVisualizer.AddToBuilder(
+        builder, station.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / 60))
+    source = station.disturbance_source
+    if "wrench" in station.signals and getattr(source, "has_terms", lambda: True)():
+        add_block(builder, "force_arrow", ForceArrow(meshcat), station.signals)
+    return visualizer
 
 
 def set_standing_state(diagram: Diagram, handles: QuadrupedHandles, context: Context) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import logging
-import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,19 +35,23 @@ class RunResult:
     command: np.ndarray  # [vx, vy, yaw_rate]
     trunk_state: np.ndarray  # [rpy, p, w, v] of the trunk origin, W
     body_state: np.ndarray  # [rpy, p_com, w, v_com], W
-    forces: np.ndarray  # MPC ground-reaction forces, W
+    # The rest as logged at `times`, before the updates due then. NaN where the diagram's blocks do
+    # not offer the signal.
+    forces: np.ndarray  # (12, n) MPC ground-reaction forces, W (at an MPC tick: the plan of the tick before)
     # Joint torques in actuator order as the plant applied them, one sample per plant step, at
-    # `actuation_times` (replaying them open loop reproduces the run exactly).
+    # `actuation_times` (a zero-order hold through them, replayed open loop, reproduces the run).
     actuation: np.ndarray
     actuation_times: np.ndarray
     contact: np.ndarray  # gait flags
-    disturbance: np.ndarray  # applied [f, tau], W
+    disturbance: np.ndarray  # applied [f, tau], W (the source's `wrench`)
+    # The estimator's outputs, at its (MPC) ticks; empty when it offers none.
     regressor_times: np.ndarray  # the MPC ticks at which the next two were logged
     parameters: np.ndarray  # (24, m): per axis offset, amplitude, frequency, phase (DisturbanceRegressor)
     residual: np.ndarray  # (6, m): raw w* samples
     plant_states: np.ndarray  # the A1's plant state [q, v]
     summary: RunSummary
-    # Wall time of each update of the MPC, the regressor and the leg controller, s (diagnostics).
+    # Wall time of each update of the MPC, the regressor and the leg controller, s (diagnostics;
+    # empty for a block that does not offer them).
     mpc_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     regressor_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     leg_controller_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -70,10 +73,13 @@ def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:
 
 def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Meshcat | None = None,
                  stop_on_fall: bool = True, progress_interval: float = 5.0,
-                 between_seconds: Callable[[], None] | None = None) -> RunResult:
+                 between_seconds: Callable[[], None] | None = None, **blocks) -> RunResult:
     """Simulates `scenario` from the standing pose and returns its logs and summary.
 
     Args:
+        blocks: the block factories of `build_quadruped_diagram` (``mpc``, ``leg_controller``,
+            ``estimator``, ``disturbance_source``, ``prebuild``), to run a diagram with blocks of
+            your own. Figures a block does not offer (its solve times, say) are reported as n/a.
         html: write a self-contained Meshcat recording of the run to this file.
         meshcat: show the run live in this Meshcat (one is created for `html` if not given).
         stop_on_fall: stop (within a simulated second) once the robot has fallen; the result then
@@ -84,7 +90,7 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     """
     if html is not None and meshcat is None:
         meshcat = Meshcat()
-    diagram, handles = build_quadruped_diagram(scenario, meshcat=meshcat)
+    diagram, handles = build_quadruped_diagram(scenario, meshcat=meshcat, **blocks)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
     context = simulator.get_mutable_context()
@@ -135,65 +141,53 @@ def _fallen(handles: QuadrupedHandles, context, chains: tuple) -> bool:
     return fall_time(np.arange(states.shape[1], dtype=float), trunk) is not None
 
 
-def held_values(update_times: np.ndarray, outputs: np.ndarray, initial: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """A signal set by updates at the sorted `update_times` to the columns of `outputs` (`initial`
-    before the first), as read at `times`: before any update due at that very time (Drake
-    handles simultaneous events from the state before them)."""
-    index = np.searchsorted(update_times, times, side="left") - 1
-    values = outputs[:, np.maximum(index, 0)]
-    values[:, index < 0] = initial[:, None]
-    return values
+def diagnostic(block, name: str, *args):
+    """A block's optional diagnostic method (`solve_times`, `failure_count`, ...), or None when the
+    block does not offer it (a block of your own need not)."""
+    method = getattr(block, name, None)
+    return None if method is None else method(*args)
 
 
-def _updates_from_log(log, update_times: np.ndarray, final: np.ndarray) -> np.ndarray:
-    """The value each update set, from a logger that samples once between consecutive updates
-    (before the first, then after each): sample k + 1 is what update k set; the last from `final`."""
-    samples = log.data()
-    return np.concatenate([samples[:, 1:], final[:, None]], axis=1)[:, :len(update_times)]
+def _logged(handles: QuadrupedHandles, context, name: str, size: int, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """(times, data) of the logger of signal `name`; without one, NaN data of `size` rows."""
+    logger = handles.loggers.get(name)
+    if logger is None:
+        return np.zeros(0), np.full((size, samples), np.nan)
+    log = logger.FindLog(context)
+    return log.sample_times(), log.data()
 
 
 def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: float, chains: tuple) -> RunResult:
-    def log(logger):
-        return logger.FindLog(context)
-
-    end = context.get_time()
-    # The forces: logged at the MPC's ticks (before each tick's update), spread over the state's samples.
-    forces_log = log(handles.forces_logger)
-    mpc_ticks = forces_log.sample_times()[forces_log.sample_times() < end]
-    mpc_forces = np.array(handles.mpc.get_forces_output_port().Eval(handles.mpc.GetMyContextFromRoot(context)))
-    # The torques: logged once between leg-control ticks, spread over the plant's steps.
-    leg = handles.leg_controller
-    actuation_log = log(handles.actuation_logger)
-    leg_ticks = leg.tick_times(end)
-    final_torques = np.array(leg.get_actuation_output_port().Eval(leg.GetMyContextFromRoot(context)))
-    step = handles.plant.time_step()
-    step_times = np.arange(int(math.floor(end / step + 1e-9)) + 2) * step
-    step_times = step_times[step_times <= end]
-
-    states = log(handles.state_logger)
-    times = states.sample_times()
-    trunk = np.empty((12, len(times)))
-    body = np.empty((12, len(times)))
-    for k, state in enumerate(states.data().T):
+    times, states = _logged(handles, context, "state", 0, 0)
+    n = len(times)
+    trunk = np.empty((12, n))
+    body = np.empty((12, n))
+    for k, state in enumerate(states.T):
         body[:, k], trunk[:, k], _ = body_states(state, *chains)
-    command = handles.command.value_at(times).T
-    ticks = [handles.gait.tick(t)[0] for t in times]
-    contact = handles.gait.contact_at(ticks).T.astype(float)
-    disturbance = handles.force_source.wrench_at(times).T
+    command = _logged(handles, context, "command", 3, n)[1]
+    actuation_times, actuation = _logged(handles, context, "actuation", handles.plant.num_actuators(), n)
+    if len(actuation_times) == 0:
+        actuation_times = times
+    contact = handles.gait.contact_at([handles.gait.tick(t)[0] for t in times]).T.astype(float)
+    regressor_times, parameters = _logged(handles, context, "parameters", 0, 0)
+    mpc, estimator = handles.mpc, handles.estimator
+    solve_times = diagnostic(mpc, "solve_times")
+    estimator_times = diagnostic(estimator, "update_times")
     summary = summarize(times, command, trunk, body, segment_bounds(scenario), wall_time,
-                        handles.mpc.solve_times(), handles.regressor.update_times())
-    mpc_context = handles.mpc.GetMyContextFromRoot(context)
-    summary.mpc_failures = handles.mpc.failure_count(mpc_context)
-    summary.mpc_dropped = handles.mpc.dropped_count(mpc_context)
+                        np.zeros(0) if solve_times is None else solve_times,
+                        np.zeros(0) if estimator_times is None else estimator_times)
+    mpc_context = mpc.GetMyContextFromRoot(context)
+    summary.mpc_failures = diagnostic(mpc, "failure_count", mpc_context)
+    summary.mpc_dropped = diagnostic(mpc, "dropped_count", mpc_context)
     return RunResult(scenario=scenario, times=times, command=command, trunk_state=trunk, body_state=body,
-                     forces=held_values(mpc_ticks, _updates_from_log(forces_log, mpc_ticks, mpc_forces),
-                                        forces_log.data()[:, 0], times),
-                     actuation=held_values(leg_ticks, _updates_from_log(actuation_log, leg_ticks, final_torques),
-                                           actuation_log.data()[:, 0], step_times),
-                     actuation_times=step_times,
-                     contact=contact, disturbance=disturbance,
-                     regressor_times=log(handles.parameters_logger).sample_times(),
-                     parameters=log(handles.parameters_logger).data(), residual=log(handles.residual_logger).data(),
-                     plant_states=states.data(), summary=summary, mpc_update_times=handles.mpc.solve_times(),
-                     regressor_update_times=handles.regressor.update_times(),
-                     leg_controller_update_times=handles.leg_controller.update_times())
+                     forces=_logged(handles, context, "forces", 12, n)[1],
+                     actuation=actuation, actuation_times=actuation_times,
+                     contact=contact, disturbance=_logged(handles, context, "wrench", 6, n)[1],
+                     regressor_times=regressor_times, parameters=parameters,
+                     residual=_logged(handles, context, "residual", 0, 0)[1], plant_states=states, summary=summary,
+                     mpc_update_times=_or_empty(solve_times), regressor_update_times=_or_empty(estimator_times),
+                     leg_controller_update_times=_or_empty(diagnostic(handles.leg_controller, "update_times")))
+
+
+def _or_empty(values) -> np.ndarray:
+    return np.zeros(0) if values is None else np.asarray(values)

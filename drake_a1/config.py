@@ -13,6 +13,11 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
+# The allowed values of the string fields below (checked in `drake_a1.validation`).
+GAIT_KINDS = ("trot", "stand")
+SOLVERS = ("daqp", "osqp")
+TERM_KINDS = ("force", "torque")
+CONTROLLERS = ("baseline", "static", "periodic", "oracle")
 
 
 @dataclass
@@ -183,9 +188,6 @@ class SensorNoiseConfig:
     def enabled(self) -> bool:
         """Whether any standard deviation is non-zero."""
         return any(std != 0.0 for std in (self.velocity_std, self.angular_velocity_std, self.rpy_std))
-
-
-CONTROLLERS = ("baseline", "static", "periodic", "oracle")
 
 
 @dataclass

@@ -22,7 +22,8 @@ import osqp
 from numba import njit
 from scipy import sparse
 
-SOLVERS = ("daqp", "osqp")
+from drake_a1.config import SOLVERS
+
 # DAQP's stand-in for an infinite bound.
 _DAQP_INF = 1e30
 

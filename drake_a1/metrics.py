@@ -66,8 +66,10 @@ class RunSummary:
     mpc_solve_ms_median: float = float("nan")
     mpc_solve_ms_p99: float = float("nan")
     regressor_update_ms_median: float = float("nan")
-    mpc_failures: int = 0  # MPC solves that failed (the previous plan, shifted, was used)
-    mpc_dropped: int = 0  # MPC ticks dropped by the fault option (not solved; the previous plan, shifted)
+    # MPC solves that failed (the previous plan, shifted, was used); None for an MPC that does not count them.
+    mpc_failures: int | None = 0
+    # MPC ticks dropped by the fault option (not solved; the previous plan, shifted); None likewise.
+    mpc_dropped: int | None = 0
 
     @property
     def mse_valid(self) -> bool:
@@ -88,10 +90,20 @@ class RunSummary:
                 f"1000 x MSE vy: {self.mse_vy_x1000:.3f}   1000 x MSE yaw rate: {self.mse_yaw_rate_x1000:.3f}\n"
                 f"mean CoM height: {self.mean_com_height:.4f} m   CoM drift in x-y: {self.horizontal_drift:.4f} m\n"
                 f"max |roll| {self.max_abs_roll_deg:.2f} deg   max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"
-                f"MPC update: median {self.mpc_solve_ms_median:.2f} ms, p99 {self.mpc_solve_ms_p99:.2f} ms   "
-                f"regressor update: median {self.regressor_update_ms_median:.2f} ms   "
-                f"failed MPC solves: {self.mpc_failures}   dropped MPC ticks: {self.mpc_dropped}\n"
+                f"MPC update: median {_or_na(self.mpc_solve_ms_median, 'ms')}, "
+                f"p99 {_or_na(self.mpc_solve_ms_p99, 'ms')}   "
+                f"regressor update: median {_or_na(self.regressor_update_ms_median, 'ms')}   "
+                f"failed MPC solves: {_or_na(self.mpc_failures)}   dropped MPC ticks: {_or_na(self.mpc_dropped)}\n"
                 f"real-time factor {self.realtime_factor:.2f} ({self.duration:g} s in {self.wall_time:.1f} s)")
+
+
+def _or_na(value, unit: str = "") -> str:
+    """A diagnostic figure, or "n/a" where the block does not offer it (None or NaN)."""
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return "n/a"
+    if isinstance(value, float):
+        return f"{value:.2f} {unit}".rstrip()
+    return f"{value} {unit}".rstrip()
 
 
 def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, body_state: np.ndarray,

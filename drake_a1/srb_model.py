@@ -23,7 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+# Sizes: the state [rpy, p, w, v] and the wrench [f, tau] of the single-rigid-body model, the
+# one definition of each (the systems' ports take theirs from here).
 STATE_SIZE = 12
+WRENCH_SIZE = 6
 GRAVITY = np.array([0.0, 0.0, -9.81])
 # Slices of the state vector.
 THETA, POSITION, OMEGA, VELOCITY = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12)

@@ -9,8 +9,6 @@ three words [seed, stream, tick]; seeds and ticks are below 2³² (checked in
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 # One stream per fault, so that turning one on does not change the other's draws.
@@ -18,15 +16,6 @@ SENSOR_NOISE_STREAM = 1
 MPC_DROP_STREAM = 2
 # Largest seed + 1: the seed is one 32-bit word of the generator's key (Drake's seeds are 32-bit too).
 SEED_LIMIT = 2 ** 32
-# Times within this fraction of a period below a tick count as that tick (as in `GaitScheduler`).
-_TICK_TOLERANCE = 1e-6
-
-
-def tick_index(time: float, period: float) -> int:
-    """The tick k with k·period ≤ time < (k + 1)·period (a time a hair before a tick counts as it)."""
-    return max(0, math.floor(time / period + _TICK_TOLERANCE))
-
-
 def tick_generator(seed: int, stream: int, tick: int) -> np.random.Generator:
     """A generator for the draws of `stream` at `tick` under `seed` (all ≥ 0 and < 2³²)."""
     return np.random.default_rng([int(seed), int(stream), int(tick)])

@@ -40,8 +40,8 @@ def test_project_and_mathematical_program_agree_on_recorded_ticks():
 def test_the_logged_torques_replay_the_run_exactly():
     # About a third of the leg-control ticks land a rounding error off the plant step they share
     # (Drake computes each system's event times from its own period), so a torque is not always
-    # first applied at the same step after its tick; spread over the plant's steps by the tick
-    # times Drake used, the replay still matches step for step.
+    # first applied at the same step after its tick; logged at every plant step, the replay still
+    # matches step for step.
     scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
     scenario.duration = 1.5
     result = run_scenario(scenario, progress_interval=0)
@@ -67,9 +67,9 @@ def test_time_between_seconds_is_left_out_of_the_run():
 
 
 def test_the_logs_hold_what_the_context_held_at_their_times():
-    # The forces are logged at the MPC's ticks and the torques between leg-control ticks; the run
-    # spreads them over the state's samples and the plant's steps. Stepping the same diagram to
-    # those times, the context must hold exactly those values (before the updates due then).
+    # The forces are logged with the state and the torques at every plant step. Stepping the same
+    # diagram to those times, the context must hold exactly the values the run reports (before
+    # the updates due then): the run's fields are the blocks' outputs, not something rebuilt.
     scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
     scenario.duration = 0.7
     result = run_scenario(scenario, progress_interval=0)

@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, PublishEvent, WitnessFunctionDirection
 
 import drake_a1.systems
-from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
+from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
 LOOKUPS = collections.Counter()
 

@@ -1,21 +1,31 @@
 import numpy as np
 import pytest
+from pydrake.systems.framework import DiagramBuilder
 
-from pydrake.multibody.tree import BodyIndex
-
-from drake_a1.config import DisturbanceConfig, ForceTerm
+from drake_a1.config import DisturbanceConfig, ForceTerm, Scenario
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
+from diagrams.station import add_a1_plant
 
 DT, H = 0.026, 16
 
 
 def source(*terms, point=(0.0, 0.0, 0.0)):
-    return PeriodicForceSource(DisturbanceConfig(terms=list(terms), point=list(point)), BodyIndex(1), H, DT)
+    plant, _, model_instance = add_a1_plant(DiagramBuilder(), Scenario())
+    trunk = plant.GetBodyByName("trunk", model_instance)
+    return PeriodicForceSource(DisturbanceConfig(terms=list(terms), point=list(point)), plant, trunk.index(), H, DT)
 
 
-def test_ports():
-    system = source()
-    assert [system.get_output_port(i).get_name() for i in range(3)] == ["spatial_forces", "wrench", "wrench_horizon"]
+def names(system):
+    return [system.get_output_port(i).get_name() for i in range(system.num_output_ports())]
+
+
+def test_ports_by_where_the_force_acts():
+    # The plant-facing port is the one the plant's input of that name takes: generalized forces at
+    # the trunk origin (exact there), spatial forces elsewhere, none without terms.
+    assert sorted(names(source())) == ["wrench", "wrench_horizon"]
+    assert sorted(names(source(ForceTerm(offset=1.0)))) == ["applied_generalized_force", "wrench", "wrench_horizon"]
+    assert sorted(names(source(ForceTerm(offset=1.0), point=(0.1, 0.0, 0.0)))) == [
+        "applied_spatial_force", "wrench", "wrench_horizon"]
 
 
 def test_force_and_torque_terms_sum_along_their_directions():
@@ -30,8 +40,8 @@ def test_force_and_torque_terms_sum_along_their_directions():
     tz = -2.0 * np.sin(2 * np.pi * t)
     expected = [fx, 3 / np.sqrt(2), 3 / np.sqrt(2), 0.0, 0.0, tz]
     np.testing.assert_allclose(system.get_wrench_output_port().Eval(context), expected, atol=1e-12)
-    (force,) = system.get_spatial_forces_output_port().Eval(context)
-    assert int(force.body_index) == 1
+    (force,) = system.GetOutputPort("applied_spatial_force").Eval(context)
+    assert force.body_index == system.body_index()
     np.testing.assert_allclose(force.p_BoBq_B, [0.1, 0.0, 0.05])
     np.testing.assert_allclose(force.F_Bq_W.translational(), expected[:3], atol=1e-12)
     np.testing.assert_allclose(force.F_Bq_W.rotational(), expected[3:], atol=1e-12)
@@ -42,7 +52,7 @@ def test_force_and_torque_terms_sum_along_their_directions():
 def test_no_terms_gives_no_force():
     system = source()
     context = system.CreateDefaultContext()
-    assert system.get_spatial_forces_output_port().Eval(context) == []
+    np.testing.assert_array_equal(system.get_wrench_output_port().Eval(context), 0.0)
     np.testing.assert_array_equal(system.get_wrench_horizon_output_port().Eval(context), 0.0)
 
 
@@ -56,9 +66,8 @@ def test_bad_terms_are_rejected(term, field):
 
 @pytest.mark.parametrize("point", [(0.0, 0.0, 0.0), (0.05, 0.0, 0.02)])
 def test_the_plant_receives_the_wrench_of_the_source(point):
-    # At the trunk origin the diagram applies a compiled copy of the source (generalized forces);
-    # elsewhere the source's spatial forces. Either way the plant gets the source's wrench.
-    from drake_a1.config import Scenario
+    # At the trunk origin the source gives generalized forces (compiled); elsewhere spatial forces.
+    # Either way the plant gets the source's wrench.
     from diagrams.quadruped import build_quadruped_diagram, set_standing_state
 
     scenario = Scenario()
@@ -68,7 +77,7 @@ def test_the_plant_receives_the_wrench_of_the_source(point):
     diagram, handles = build_quadruped_diagram(scenario)
     context = diagram.CreateDefaultContext()
     set_standing_state(diagram, handles, context)
-    plant, source = handles.plant, handles.force_source
+    plant, source = handles.plant, handles.disturbance_source
     plant_context = plant.GetMyContextFromRoot(context)
     trunk = plant.get_body(source.body_index())
     start = trunk.floating_velocities_start_in_v()

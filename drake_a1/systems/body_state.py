@@ -10,10 +10,8 @@ from pydrake.systems.framework import BasicVector, ValueProducer
 
 from drake_a1.leg_kinematics import LegChains, body_states
 from drake_a1.model import LEGS
-from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
-
-BODY_STATE_SIZE = 12
-
+from drake_a1.srb_model import STATE_SIZE
+from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
 class BodyState(WitnessFreeLeafSystem):
     """Single-rigid-body state and foot positions from the MultibodyPlant state.
@@ -46,7 +44,7 @@ class BodyState(WitnessFreeLeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
         self._chains = LegChains.from_plant(plant, model_instance).arrays()
         # body_state, trunk_state and foot_positions, back to back: one evaluation per state.
-        sizes = (BODY_STATE_SIZE, BODY_STATE_SIZE, 3 * len(LEGS))
+        sizes = (STATE_SIZE, STATE_SIZE, 3 * len(LEGS))
         ends = np.cumsum(sizes)
         self._parts = tuple(slice(end - size, end) for size, end in zip(sizes, ends))
         self._states = self.DeclareCacheEntry(
@@ -55,9 +53,9 @@ class BodyState(WitnessFreeLeafSystem):
             prerequisites_of_calc={self._state_port.ticket()})
         prerequisites = {self._states.ticket()}
         self._body_port = self.DeclareVectorOutputPort(
-            "body_state", BODY_STATE_SIZE, self._calc_body_state, prerequisites_of_calc=prerequisites)
+            "body_state", STATE_SIZE, self._calc_body_state, prerequisites_of_calc=prerequisites)
         self._trunk_port = self.DeclareVectorOutputPort(
-            "trunk_state", BODY_STATE_SIZE, self._calc_trunk_state, prerequisites_of_calc=prerequisites)
+            "trunk_state", STATE_SIZE, self._calc_trunk_state, prerequisites_of_calc=prerequisites)
         self._feet_port = self.DeclareVectorOutputPort(
             "foot_positions", 3 * len(LEGS), self._calc_foot_positions, prerequisites_of_calc=prerequisites)
 

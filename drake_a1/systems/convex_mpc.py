@@ -11,13 +11,14 @@ from numba import njit
 from drake_a1.config import MpcConfig, LegControlConfig
 from drake_a1.force_qp import ForceQp, ForceQpSettings
 from drake_a1.model import FOOT_RADIUS, LEGS, RigidBodyParameters
-from drake_a1.srb_model import STATE_SIZE, condensed_cost, condensed_prediction
+from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, condensed_cost, condensed_prediction
 from drake_a1.swing import planned_lever_arms
-from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
-from drake_a1.tick_random import MPC_DROP_STREAM, tick_generator, tick_index
+from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
+from drake_a1.clock import tick_index
+from drake_a1.tick_random import MPC_DROP_STREAM, tick_generator
+from drake_a1.validation import check_mpc
 
 _log = logging.getLogger(__name__)
-WRENCH_SIZE = 6
 # Layout of the "reference" discrete state: integrated desired x, y (m) and yaw (rad), and a flag.
 _REF_X, _REF_Y, _REF_YAW, _REF_INIT = range(4)
 
@@ -65,14 +66,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
     def __init__(self, config: MpcConfig, body: RigidBodyParameters, foot_anchors_B: np.ndarray,
                  stance_duration: float, leg_config: LegControlConfig | None = None, random_seed: int = 0):
         super().__init__()
-        if not config.horizon >= 1:
-            raise ValueError(f"mpc.horizon = {config.horizon} must be ≥ 1")
-        if not config.period > 0:
-            raise ValueError(f"mpc.period = {config.period} must be > 0")
-        if len(config.state_weights) != STATE_SIZE:
-            raise ValueError(f"mpc.state_weights needs {STATE_SIZE} values, got {len(config.state_weights)}")
-        if not 0.0 <= config.drop_probability < 1.0:
-            raise ValueError(f"mpc.drop_probability = {config.drop_probability!r}: must be in [0, 1)")
+        check_mpc(config)
         self._random_seed = random_seed
         self._config = config
         self._body = body

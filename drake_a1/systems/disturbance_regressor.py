@@ -13,10 +13,10 @@ from pydrake.systems.framework import BasicVector
 from drake_a1.config import RegressorConfig
 from drake_a1.model import LEGS, RigidBodyParameters
 from drake_a1.periodic_fit import fit_sinusoids
-from drake_a1.srb_model import STATE_SIZE, one_step_prediction, wrench_input_matrix
-from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
+from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, one_step_prediction, wrench_input_matrix
+from drake_a1.validation import check_regressor
+from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
-WRENCH_SIZE = 6
 MODES = ("none", "static", "periodic")
 PARAMETERS_PER_AXIS = 4  # offset, amplitude, frequency, phase
 # Layout of the "previous" state: x (12), foot positions (12), valid flag (1).
@@ -71,12 +71,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         super().__init__()
         if mode not in MODES:
             raise ValueError(f"regressor mode {mode!r} is not one of {MODES}")
-        if not (np.isfinite(config.window) and config.window > 0):
-            raise ValueError(f"regressor.window = {config.window} must be > 0 (s)")
-        if len(config.residual_weights) != STATE_SIZE or np.any(np.asarray(config.residual_weights) < 0):
-            raise ValueError(f"regressor.residual_weights needs {STATE_SIZE} values ≥ 0, got {config.residual_weights}")
-        if not 0 <= config.min_frequency < config.max_frequency:
-            raise ValueError(f"regressor frequency band [{config.min_frequency}, {config.max_frequency}] Hz is empty")
+        check_regressor(config)
         self._config = config
         self._mode = mode
         self._body = body

@@ -6,8 +6,8 @@ import numpy as np
 from pydrake.geometry import Cylinder, Meshcat, MeshcatCone, Rgba
 from pydrake.math import RigidTransform, RotationMatrix
 
-from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
-from drake_a1.systems.periodic_force_source import WRENCH_SIZE
+from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
+from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE
 
 _ARROW = "/force_arrow"
 # Height of the arrow's tail above the trunk origin, m.
@@ -33,7 +33,7 @@ class ForceArrow(WitnessFreeLeafSystem):
         super().__init__()
         self._meshcat = meshcat
         self._scale = metres_per_newton
-        self._trunk_port = self.DeclareVectorInputPort("trunk_state", 12)
+        self._trunk_port = self.DeclareVectorInputPort("trunk_state", STATE_SIZE)
         self._wrench_port = self.DeclareVectorInputPort("wrench", WRENCH_SIZE)
         meshcat.SetObject(f"{_ARROW}/shaft", Cylinder(0.015, 1.0), color)
         meshcat.SetObject(f"{_ARROW}/head", MeshcatCone(0.06, 0.04, 0.04), color)

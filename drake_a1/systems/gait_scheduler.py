@@ -2,29 +2,15 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
+from drake_a1.clock import tick_and_fraction
 from drake_a1.config import GaitConfig
+from drake_a1.validation import check_gait, check_whole_multiple
 from drake_a1.model import LEGS
-from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
+from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
-GAIT_KINDS = ("trot", "stand")
-# Times within this fraction of an MPC period below a tick count as that tick: the schedule is
-# computed from integer tick counts so that a time landing a hair before a switch is not read as
-# the old contact pair.
-_TICK_TOLERANCE = 1e-6
-
-
-def whole_ticks(duration: float, tick: float, what: str) -> int:
-    """`duration / tick` as an int, or ValueError if it is not whole (within 1e-6 of a tick)."""
-    ratio = duration / tick
-    count = round(ratio)
-    if abs(ratio - count) > 1e-6:
-        raise ValueError(f"{what} = {duration} s is not a whole number of {tick} s periods")
-    return count
 
 
 class GaitScheduler(WitnessFreeLeafSystem):
@@ -57,16 +43,11 @@ class GaitScheduler(WitnessFreeLeafSystem):
 
     def __init__(self, config: GaitConfig, mpc_period: float, horizon: int):
         super().__init__()
-        if config.kind not in GAIT_KINDS:
-            raise ValueError(f"gait.kind = {config.kind!r} is not one of {GAIT_KINDS}")
-        if not 0.0 < config.duty < 1.0:
-            raise ValueError(f"gait.duty = {config.duty} must be in (0, 1)")
-        if len(config.phase_offsets) != len(LEGS):
-            raise ValueError(f"gait.phase_offsets needs {len(LEGS)} values, got {config.phase_offsets}")
+        check_gait(config)
         self._config = config
         self._mpc_period = mpc_period
         self._horizon = horizon
-        self._period_ticks = whole_ticks(config.period, mpc_period, "gait.period")
+        self._period_ticks = check_whole_multiple("gait.period", config.period, "mpc.period", mpc_period)
         self._stance_ticks = round(config.duty * self._period_ticks)
         if not 0 < self._stance_ticks < self._period_ticks:
             raise ValueError(f"gait.duty = {config.duty} leaves no stance or no swing tick in "
@@ -119,10 +100,8 @@ class GaitScheduler(WitnessFreeLeafSystem):
         return self._stance_ticks * self._mpc_period
 
     def tick(self, time: float) -> tuple[int, float]:
-        """The MPC tick containing `time` and the elapsed fraction of it."""
-        ratio = time / self._mpc_period
-        n = math.floor(ratio + _TICK_TOLERANCE)
-        return n, min(max(ratio - n, 0.0), 1.0)
+        """The MPC tick containing `time` and the elapsed fraction of it (`drake_a1.clock`)."""
+        return tick_and_fraction(time, self._mpc_period)
 
     def phase_ticks(self, ticks: np.ndarray) -> np.ndarray:
         """(len(ticks), 4) position of each leg in its cycle, in ticks; −1 while all feet are down."""

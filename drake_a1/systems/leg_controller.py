@@ -11,10 +11,11 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
 from drake_a1.config import LegControlConfig
+from drake_a1.validation import check_leg_control
 from drake_a1.leg_kinematics import LegChains, leg_kinematics_into
 from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices
 from drake_a1.swing import swing_targets
-from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
+from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
 
 class LegController(WitnessFreeLeafSystem):
@@ -61,8 +62,7 @@ class LegController(WitnessFreeLeafSystem):
     def __init__(self, config: LegControlConfig, plant: MultibodyPlant, model_instance: ModelInstanceIndex,
                  foot_anchors_B: np.ndarray, swing_duration: float, stance_duration: float):
         super().__init__()
-        if not config.period > 0:
-            raise ValueError(f"leg_control.period = {config.period} must be > 0")
+        check_leg_control(config)
         self._config = config
         self._anchors = np.asarray(foot_anchors_B, dtype=float)
         self._swing_duration = swing_duration
@@ -84,7 +84,7 @@ class LegController(WitnessFreeLeafSystem):
         self._actuation_index = self.DeclareDiscreteState(plant.num_actuators())
         # Per leg: where its swing started (W, m; 3) and whether it was swinging (1.0) last tick.
         self._memory_index = self.DeclareDiscreteState(_MEMORY_PER_LEG * legs)
-        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.5 * config.period, self._update)  # see tick_times
+        self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.5 * config.period, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         self._actuation_port = self.DeclareStateOutputPort("actuation", self._actuation_index)
         self._update_times: list[float] = []
@@ -112,13 +112,6 @@ class LegController(WitnessFreeLeafSystem):
     def update_times(self) -> np.ndarray:
         """Wall time of every 500 Hz update so far, s. A diagnostic, not state."""
         return np.array(self._update_times)
-
-    def tick_times(self, end: float) -> np.ndarray:
-        """The simulated times of the periodic updates before `end`, s, as Drake computes them
-        (offset + k period: the same floating-point numbers)."""
-        period, offset = self._config.period, 0.5 * self._config.period
-        ticks = offset + np.arange(max(0, int(math.ceil((end - offset) / period)) + 1)) * period
-        return ticks[ticks < end]
 
     def _update(self, context, discrete_state):
         start = time.perf_counter()

@@ -7,22 +7,15 @@ import math
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.framework import BasicVector
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Sine
 
 from drake_a1.config import DisturbanceConfig, ForceTerm
-from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
-
-WRENCH_SIZE = 6
-TERM_KINDS = ("force", "torque")
-
-
-def _unit(direction, what: str) -> np.ndarray:
-    direction = np.asarray(direction, dtype=float)
-    norm = np.linalg.norm(direction) if direction.shape == (3,) else 0.0
-    if not np.isfinite(norm) or norm < 1e-9:
-        raise ValueError(f"{what}.direction = {list(direction)} must be a finite 3-vector of non-zero length")
-    return direction / norm
+from drake_a1.srb_model import WRENCH_SIZE
+from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
+from drake_a1.validation import check_disturbance
 
 
 def term_value(term: ForceTerm, times: np.ndarray) -> np.ndarray:
@@ -30,69 +23,95 @@ def term_value(term: ForceTerm, times: np.ndarray) -> np.ndarray:
     return term.offset + term.amplitude * np.sin(2 * np.pi * term.frequency * np.asarray(times) + term.phase)
 
 
-class PeriodicForceSource(WitnessFreeLeafSystem):
+class PeriodicForceSource(Diagram):
     """A sum of offset-plus-sinusoid forces and torques applied to the trunk.
 
     .. pydrake_system::
 
         name: PeriodicForceSource
         output_ports:
-        - spatial_forces
+        - applied_generalized_force (with terms, at the trunk origin)
+        - applied_spatial_force (with terms, elsewhere on the trunk)
         - wrench
         - wrench_horizon
 
     Each term is ``offset + amplitude sin(2 pi frequency t + phase)`` along a fixed world
     direction, either a force at `point` on the trunk (trunk frame, m) or a torque.
 
-    - ``spatial_forces``: list of one ExternallyAppliedSpatialForce for the plant's
-      ``applied_spatial_force`` input.
+    - ``applied_generalized_force`` (the plant's velocities): the wrench as generalized forces, for
+      the plant's input of that name. Only when the forces act at the trunk origin (the paper's
+      protocol), where the free trunk's six velocities are [w_WB, v_WBo] in W, so that the wrench
+      [f, tau] enters as [tau, f] (exactly, whatever the attitude).
+    - ``applied_spatial_force``: a list of one ExternallyAppliedSpatialForce, for the plant's input of
+      that name. Only when the forces act elsewhere on the trunk (their moment then depends on the
+      attitude).
     - ``wrench`` (6): [f (N), tau (N·m)] in W now.
     - ``wrench_horizon`` (N × 6): the same at the middle of each of the N MPC steps that start now,
       in the layout of the MPC's ``disturbance`` port (the oracle's prediction). The torque of the
       force about the CoM (the point is a few cm from it) is not included.
+
+    With no terms there is no plant-facing port, and the other two are zeros.
+
+    Inside, the terms are one Drake `Sine` (each offset a sine of frequency 0 and phase pi/2, whose
+    value is exactly 1) into `MatrixGain`s: the plant reads its applied forces at every 1 ms step,
+    and these are computed in C++ (a Python output port read at every step cost ~35 µs a step).
+    Only ``wrench_horizon`` (read at the MPC's ticks) and ``applied_spatial_force`` are Python.
+    A source of your own for `diagrams.build_quadruped_diagram` needs only ports of these names.
     """
 
-    def __init__(self, config: DisturbanceConfig, trunk_body_index, horizon: int, mpc_period: float):
+    def __init__(self, config: DisturbanceConfig, plant: MultibodyPlant, trunk_body_index: BodyIndex,
+                 horizon: int, mpc_period: float):
         super().__init__()
-        for i, term in enumerate(config.terms):
-            what = f"disturbance.terms[{i}]"
-            if term.kind not in TERM_KINDS:
-                raise ValueError(f"{what}.kind = {term.kind!r} is not one of {TERM_KINDS}")
-            if not (np.isfinite(term.frequency) and term.frequency >= 0):
-                raise ValueError(f"{what}.frequency = {term.frequency} must be a finite number ≥ 0 (Hz)")
-            for name in ("offset", "amplitude", "phase"):
-                if not np.isfinite(getattr(term, name)):
-                    raise ValueError(f"{what}.{name} = {getattr(term, name)} must be finite")
+        check_disturbance(config)
         self._terms = list(config.terms)
-        self._axes = [(_unit(t.direction, f"disturbance.terms[{i}]"), 0 if t.kind == "force" else 3)
-                      for i, t in enumerate(self._terms)]
         self._point = np.asarray(config.point, dtype=float)
         self._body_index = trunk_body_index
-        self._force = ExternallyAppliedSpatialForce()
-        self._force.body_index = trunk_body_index
-        self._force.p_BoBq_B = self._point
-        self._force_list = [self._force]
-        self._horizon = horizon
-        self._mpc_period = mpc_period
-        time_only = {self.time_ticket()}
-        self._forces_port = self.DeclareAbstractOutputPort(
-            "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-            self._calc_spatial_forces, prerequisites_of_calc=time_only)
-        self._wrench_port = self.DeclareVectorOutputPort(
-            "wrench", WRENCH_SIZE, self._calc_wrench, prerequisites_of_calc=time_only)
-        self._horizon_port = self.DeclareVectorOutputPort(
-            "wrench_horizon", horizon * WRENCH_SIZE, self._calc_wrench_horizon, prerequisites_of_calc=time_only)
+        self._directions = np.zeros((WRENCH_SIZE, len(self._terms)))
+        for i, term in enumerate(self._terms):
+            start = 0 if term.kind == "force" else 3
+            self._directions[start:start + 3, i] = np.asarray(term.direction, dtype=float) / np.linalg.norm(
+                term.direction)
+        builder = DiagramBuilder()
+        horizon_system = builder.AddNamedSystem("wrench_horizon", _WrenchHorizon(self.wrench_at, horizon, mpc_period))
+        builder.ExportOutput(horizon_system.get_output_port(), "wrench_horizon")
+        if not self._terms:
+            zeros = builder.AddNamedSystem("no_wrench", ConstantVectorSource(np.zeros(WRENCH_SIZE)))
+            builder.ExportOutput(zeros.get_output_port(), "wrench")
+        else:
+            self._add_sinusoids(builder, plant)
+        builder.BuildInto(self)
 
-    def get_spatial_forces_output_port(self):
-        return self._forces_port
+    def _add_sinusoids(self, builder: DiagramBuilder, plant: MultibodyPlant) -> None:
+        """The terms' `Sine` and the gains that map them to the wrench and to the plant's input."""
+        offsets, amplitudes, omegas, phases, directions = self.sinusoids()
+        n = len(offsets)
+        sines = builder.AddNamedSystem("sinusoids", Sine(
+            np.concatenate([amplitudes, offsets]), np.concatenate([omegas, np.zeros(n)]),
+            np.concatenate([phases, np.full(n, math.pi / 2)])))
+        wrench = builder.AddNamedSystem("wrench", MatrixGain(np.hstack([directions, directions])))
+        builder.Connect(sines.get_output_port(0), wrench.get_input_port())
+        builder.ExportOutput(wrench.get_output_port(), "wrench")
+        if np.any(self._point != 0.0):
+            spatial = builder.AddNamedSystem("spatial_force", _SpatialForce(self._body_index, self._point))
+            builder.Connect(wrench.get_output_port(), spatial.get_input_port())
+            builder.ExportOutput(spatial.get_output_port(), "applied_spatial_force")
+            return
+        start = plant.get_body(self._body_index).floating_velocities_start_in_v()
+        to_generalized = np.zeros((plant.num_velocities(), n))
+        to_generalized[start:start + 3] = directions[3:]  # torques on w_WB
+        to_generalized[start + 3:start + 6] = directions[:3]  # forces on v_WBo
+        generalized = builder.AddNamedSystem("generalized_force", MatrixGain(np.hstack([to_generalized,
+                                                                                         to_generalized])))
+        builder.Connect(sines.get_output_port(0), generalized.get_input_port())
+        builder.ExportOutput(generalized.get_output_port(), "applied_generalized_force")
 
     def get_wrench_output_port(self):
-        return self._wrench_port
+        return self.GetOutputPort("wrench")
 
     def get_wrench_horizon_output_port(self):
-        return self._horizon_port
+        return self.GetOutputPort("wrench_horizon")
 
-    def body_index(self):
+    def body_index(self) -> BodyIndex:
         """The body the forces act on (the trunk)."""
         return self._body_index
 
@@ -104,39 +123,50 @@ class PeriodicForceSource(WitnessFreeLeafSystem):
         return self._point.copy()
 
     def sinusoids(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The terms as arrays, for a compiled copy of this source (see `diagrams.quadruped`):
-        offsets, amplitudes, angular frequencies ``2 pi f`` (rad/s) and phases (n each), and the
-        (6, n) matrix that maps the n term values to the wrench [f, tau] in W."""
-        directions = np.zeros((WRENCH_SIZE, len(self._terms)))
-        for i, (axis, start) in enumerate(self._axes):
-            directions[start:start + 3, i] = axis
+        """The terms as arrays: offsets, amplitudes, angular frequencies ``2 pi f`` (rad/s) and
+        phases (n each), and the (6, n) matrix that maps the n term values to the wrench [f, tau] in W."""
         return (np.array([t.offset for t in self._terms], dtype=float),
                 np.array([t.amplitude for t in self._terms], dtype=float),
                 np.array([2 * math.pi * t.frequency for t in self._terms], dtype=float),
-                np.array([t.phase for t in self._terms], dtype=float), directions)
+                np.array([t.phase for t in self._terms], dtype=float), self._directions.copy())
 
     def wrench_at(self, times: np.ndarray) -> np.ndarray:
         """(len(times), 6) applied [f, tau] in W."""
         times = np.atleast_1d(np.asarray(times, dtype=float))
         wrench = np.zeros((len(times), WRENCH_SIZE))
-        for term, (axis, start) in zip(self._terms, self._axes):
-            wrench[:, start:start + 3] += term_value(term, times)[:, None] * axis
+        for i, term in enumerate(self._terms):
+            wrench += term_value(term, times)[:, None] * self._directions[:, i]
         return wrench
 
-    def _calc_spatial_forces(self, context, output):
-        # With no terms the list stays empty.
-        if not self._terms:
-            output.set_value([])
-            return
-        # One reused force object. At the trunk origin the diagram applies a compiled copy of the
-        # terms instead (`diagrams.quadruped.connect_disturbance`), so this is not the 1 kHz path.
-        wrench = self.wrench_at(context.get_time())[0]
-        self._force.F_Bq_W = SpatialForce(tau=wrench[3:], f=wrench[:3])
-        output.set_value(self._force_list)
 
-    def _calc_wrench(self, context, output: BasicVector):
-        output.SetFromVector(self.wrench_at(context.get_time())[0])
+class _WrenchHorizon(WitnessFreeLeafSystem):
+    """``wrench_horizon`` (N × 6): a wrench function of time at the middles of the N MPC steps from now."""
 
-    def _calc_wrench_horizon(self, context, output: BasicVector):
-        times = context.get_time() + (np.arange(self._horizon) + 0.5) * self._mpc_period
-        output.SetFromVector(self.wrench_at(times).ravel())
+    def __init__(self, wrench_at, horizon: int, mpc_period: float):
+        super().__init__()
+        self._wrench_at = wrench_at
+        self._offsets = (np.arange(horizon) + 0.5) * mpc_period
+        self.DeclareVectorOutputPort("wrench_horizon", horizon * WRENCH_SIZE, self._calc,
+                                     prerequisites_of_calc={self.time_ticket()})
+
+    def _calc(self, context, output: BasicVector):
+        output.SetFromVector(self._wrench_at(context.get_time() + self._offsets).ravel())
+
+
+class _SpatialForce(WitnessFreeLeafSystem):
+    """``applied_spatial_force``: the input wrench [f, tau] (W) at a point of one body, as a list of one
+    ExternallyAppliedSpatialForce."""
+
+    def __init__(self, body_index: BodyIndex, p_BoBq_B: np.ndarray):
+        super().__init__()
+        self._wrench_port = self.DeclareVectorInputPort("wrench", WRENCH_SIZE)
+        self._force = ExternallyAppliedSpatialForce()
+        self._force.body_index = body_index
+        self._force.p_BoBq_B = p_BoBq_B
+        self.DeclareAbstractOutputPort("applied_spatial_force",
+                                       lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc)
+
+    def _calc(self, context, output):
+        wrench = self._wrench_port.Eval(context)
+        self._force.F_Bq_W = SpatialForce(tau=wrench[3:], f=wrench[:3])  # one reused force object
+        output.set_value([self._force])

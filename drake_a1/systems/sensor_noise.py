@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
 from drake_a1.config import SensorNoiseConfig
-from drake_a1.systems.body_state import BODY_STATE_SIZE
-from drake_a1.systems.leaf_system import WitnessFreeLeafSystem
-from drake_a1.tick_random import SENSOR_NOISE_STREAM, tick_generator, tick_index
+from drake_a1.validation import check_sensor_noise
+from drake_a1.srb_model import STATE_SIZE
+from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
+from drake_a1.clock import tick_index
+from drake_a1.tick_random import SENSOR_NOISE_STREAM, tick_generator
 
 # Rows of the body state [rpy, p_WCom, w_WB, v_WCom] that get noise; the position gets none.
 _RPY_ROWS, _ANGULAR_VELOCITY_ROWS, _VELOCITY_ROWS = slice(0, 3), slice(6, 9), slice(9, 12)
@@ -48,23 +49,20 @@ class SensorNoise(WitnessFreeLeafSystem):
 
     def __init__(self, config: SensorNoiseConfig, period: float, random_seed: int):
         super().__init__()
-        for name in ("velocity_std", "angular_velocity_std", "rpy_std"):
-            value = getattr(config, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"sensor_noise.{name} = {value!r}: must be a finite number ≥ 0")
+        check_sensor_noise(config)
         if not period > 0:
             raise ValueError(f"sensor noise period = {period!r}: must be > 0 (s)")
         self._config = config
         self._period = period
         self._seed = random_seed
-        std = np.zeros(BODY_STATE_SIZE)
+        std = np.zeros(STATE_SIZE)
         std[_RPY_ROWS] = config.rpy_std
         std[_ANGULAR_VELOCITY_ROWS] = config.angular_velocity_std
         std[_VELOCITY_ROWS] = config.velocity_std
         self._std = std
-        self._input_port = self.DeclareVectorInputPort("body_state", BODY_STATE_SIZE)
+        self._input_port = self.DeclareVectorInputPort("body_state", STATE_SIZE)
         self._output_port = self.DeclareVectorOutputPort(
-            "body_state", BODY_STATE_SIZE, self._calc_body_state,
+            "body_state", STATE_SIZE, self._calc_body_state,
             prerequisites_of_calc={self._input_port.ticket(), self.time_ticket()})
 
     def get_body_state_input_port(self):
@@ -79,7 +77,7 @@ class SensorNoise(WitnessFreeLeafSystem):
 
     def noise(self, tick: int) -> np.ndarray:
         """(12,) the noise added over MPC tick `tick` (zero on the position)."""
-        noise = np.zeros(BODY_STATE_SIZE)
+        noise = np.zeros(STATE_SIZE)
         draws = tick_generator(self._seed, SENSOR_NOISE_STREAM, tick).standard_normal(len(_NOISY_ROWS))
         noise[_NOISY_ROWS] = self._std[_NOISY_ROWS] * draws
         return noise

@@ -8,6 +8,7 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_a1.config import CommandConfig
+from drake_a1.validation import check_command
 
 
 def rate_limited_knots(times: np.ndarray, targets: np.ndarray, rate: float) -> tuple[np.ndarray, np.ndarray]:
@@ -52,15 +53,8 @@ class VelocityCommand(Diagram):
 
     def __init__(self, config: CommandConfig):
         super().__init__()
-        if not config.segments:
-            raise ValueError("command.segments is empty; give at least one segment")
-        for name in ("max_acceleration", "max_yaw_acceleration"):
-            value = getattr(config, name)
-            if not value > 0.0:
-                raise ValueError(f"command.{name} = {value} must be > 0")
+        check_command(config)
         durations = np.array([s.duration for s in config.segments], dtype=float)
-        if not np.all(durations > 0.0):
-            raise ValueError(f"command.segments durations {durations.tolist()} must all be > 0")
         starts = np.concatenate([[0.0], np.cumsum(durations)[:-1]])
         rates = (config.max_acceleration, config.max_acceleration, config.max_yaw_acceleration)
         targets = np.array([[s.vx, s.vy, s.yaw_rate] for s in config.segments], dtype=float)

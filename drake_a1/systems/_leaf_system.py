@@ -1,4 +1,7 @@
-"""WitnessFreeLeafSystem: the base of this package's Python LeafSystems."""
+"""WitnessFreeLeafSystem: the base of this package's Python LeafSystems (private: a speed detail).
+
+Your own block needs none of this: derive it from pydrake's `LeafSystem`.
+"""
 
 from __future__ import annotations
 
@@ -19,10 +22,15 @@ class WitnessFreeLeafSystem(LeafSystem):
     The function placed there is never called: pybind11 calls the C++ base method, which returns
     no witness functions. A subclass that has witness functions defines
     ``DoGetWitnessFunctions(self, context)`` returning them, as pydrake documents, and that
-    definition takes precedence. Your own block in a diagram of this package may derive from this
-    class, or from `LeafSystem` (slower, otherwise the same).
+    definition takes precedence.
+
+    Guards against a change of pydrake's bindings: if pydrake ever binds the method itself (so that
+    `LeafSystem` has the attribute), the builtin would shadow a real binding, and it is not set; if
+    pydrake ever called it, `len(context)` would raise at once; and `tests/test_leaf_system.py`
+    counts the lookups, so a binding change that brought them back fails the tests.
     """
 
-    # Any builtin function marks the method as not overridden; `len` would raise if ever called
-    # with a Context, so a change in pydrake that started calling it would fail loudly.
-    DoGetWitnessFunctions = len
+    if not hasattr(LeafSystem, "DoGetWitnessFunctions"):
+        # Any builtin function marks the method as not overridden; `len` would raise if ever
+        # called with a Context, so a change in pydrake that started calling it would fail loudly.
+        DoGetWitnessFunctions = len

@@ -1,0 +1,170 @@
+"""The quadruped station: the A1 on the ground and the blocks every controller reads, wired by name.
+
+`add_quadruped_station` adds the plant and scene graph (the A1 on flat ground), the body-state
+extraction (and the sensor-noise fault when it is on), the gait, the velocity command and the
+disturbance source to a `DiagramBuilder`, and returns their handles with `signals`: every output
+they offer, by port name. A controller block is then connected by the names of its input ports
+(`connect_inputs`): a block of your own needs no wiring code, only ports named after the signals
+it reads (`SIGNALS` lists them all).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.geometry import SceneGraph
+from pydrake.systems.framework import DiagramBuilder, OutputPort, PortDataType, System
+
+from drake_a1.config import Scenario
+from drake_a1.model import (TRUNK_BODY, RigidBodyParameters, add_a1, add_ground, nominal_foot_positions_in_trunk,
+                            whole_body_parameters)
+from drake_a1.systems.body_state import BodyState
+from drake_a1.systems.gait_scheduler import GaitScheduler
+from drake_a1.systems.periodic_force_source import PeriodicForceSource
+from drake_a1.systems.sensor_noise import SensorNoise
+from drake_a1.systems.velocity_command import VelocityCommand
+
+# Every signal a block's input port can be connected to by its name, and where it comes from.
+SIGNALS = {
+    "state": "the A1's plant state [q, v] (MultibodyPlant)",
+    "body_state": "[rpy, p_WCom, w_WB, v_WCom] as the controllers measure it (BodyState, through SensorNoise)",
+    "true_body_state": "the same without sensor noise (BodyState)",
+    "trunk_state": "[rpy, p_WBo, w_WB, v_WBo] of the trunk origin (BodyState)",
+    "foot_positions": "foot centres in W, FR FL RR RL (BodyState)",
+    "contact": "stance flags now (GaitScheduler)",
+    "contact_horizon": "stance flags of the N MPC steps from now (GaitScheduler)",
+    "swing_phase": "elapsed fraction of each swing (GaitScheduler)",
+    "swing_windows": "when each current swing began and ends (GaitScheduler)",
+    "command": "[vx, vy, yaw_rate] in the heading frame (VelocityCommand)",
+    "wrench": "the applied disturbance [f, tau] in W now (the disturbance source)",
+    "wrench_horizon": "the applied disturbance over the N MPC steps (the disturbance source; the oracle)",
+    "forces": "the ground-reaction forces the MPC commands now (the MPC)",
+    "disturbance": "the wrench expected over the N MPC steps (the estimator; the source's wrench_horizon "
+                   "for the oracle)",
+    "actuation": "joint torques, into the plant (the leg controller)",
+    "applied_generalized_force": "the disturbance as generalized forces, into the plant (the source)",
+    "applied_spatial_force": "the disturbance as spatial forces, into the plant (the source)",
+}
+# Signals that go into the plant's input of the same meaning.
+PLANT_INPUTS = ("actuation", "applied_generalized_force", "applied_spatial_force")
+
+DisturbanceSourceFactory = Callable[[Scenario, MultibodyPlant, ModelInstanceIndex], System]
+
+
+def periodic_force_source(scenario: Scenario, plant: MultibodyPlant, model_instance: ModelInstanceIndex) -> System:
+    """The default disturbance source: the scenario's terms on the trunk (`PeriodicForceSource`)."""
+    trunk = plant.GetBodyByName(TRUNK_BODY, model_instance)
+    return PeriodicForceSource(scenario.disturbance, plant, trunk.index(), scenario.mpc.horizon, scenario.mpc.period)
+
+
+@dataclass(frozen=True)
+class QuadrupedStation:
+    """The station's parts, the whole-robot parameters the controllers need, and its signals."""
+
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    model_instance: ModelInstanceIndex
+    body: RigidBodyParameters  # whole-robot mass and inertia (for a model-based controller)
+    foot_anchors_B: np.ndarray  # (4, 3) nominal foot positions in the trunk frame, m
+    body_state: BodyState
+    gait: GaitScheduler
+    command: VelocityCommand
+    disturbance_source: System
+    sensor_noise: SensorNoise | None  # between body_state and the controllers when the fault is on
+    # Output ports by name (see SIGNALS); controller blocks add theirs.
+    signals: dict[str, OutputPort] = field(default_factory=dict)
+
+
+def add_a1_plant(builder: DiagramBuilder, scenario: Scenario) -> tuple[MultibodyPlant, SceneGraph, ModelInstanceIndex]:
+    """Adds the scenario's finalized plant (the A1 on flat ground) and scene graph to `builder`."""
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    model_instance = add_a1(plant, scene_graph)
+    add_ground(plant, scenario.ground_friction)
+    plant.Finalize()
+    return plant, scene_graph, model_instance
+
+
+def add_quadruped_station(builder: DiagramBuilder, scenario: Scenario,
+                          disturbance_source: DisturbanceSourceFactory = periodic_force_source) -> QuadrupedStation:
+    """Adds the station of `scenario` to `builder` (the scenario is assumed valid) and returns it.
+
+    `disturbance_source(scenario, plant, model_instance)` makes the source of the external wrench:
+    a System with outputs named after the signals it gives (``wrench``, ``wrench_horizon``, and
+    ``applied_generalized_force`` or ``applied_spatial_force`` for the plant).
+    """
+    plant, scene_graph, model_instance = add_a1_plant(builder, scenario)
+    signals = {"state": plant.get_state_output_port(model_instance)}
+    body_state = add_block(builder, "body_state", BodyState(plant, model_instance), signals)
+    signals["true_body_state"] = signals["body_state"]
+    sensor_noise = None
+    if scenario.sensor_noise.enabled:  # the fault's system is only there when it is on
+        sensor_noise = add_block(builder, "sensor_noise", SensorNoise(
+            scenario.sensor_noise, scenario.mpc.period, scenario.random_seed), signals, replaces=("body_state",))
+    gait = add_block(builder, "gait_scheduler", GaitScheduler(scenario.gait, scenario.mpc.period,
+                                                               scenario.mpc.horizon), signals)
+    command = add_block(builder, "velocity_command", VelocityCommand(scenario.command), signals)
+    source = add_block(builder, "disturbance_source", disturbance_source(scenario, plant, model_instance), signals)
+    return QuadrupedStation(
+        plant=plant, scene_graph=scene_graph, model_instance=model_instance,
+        body=whole_body_parameters(plant, model_instance),
+        foot_anchors_B=nominal_foot_positions_in_trunk(plant, model_instance), body_state=body_state, gait=gait,
+        command=command, disturbance_source=source, sensor_noise=sensor_noise, signals=signals)
+
+
+def input_names(system: System) -> list[str]:
+    return [system.get_input_port(i).get_name() for i in range(system.num_input_ports())]
+
+
+def output_names(system: System) -> list[str]:
+    return [system.get_output_port(i).get_name() for i in range(system.num_output_ports())]
+
+
+def add_block(builder: DiagramBuilder, name: str, system: System, signals: dict[str, OutputPort],
+              replaces: tuple[str, ...] = (), connect: bool = True) -> System:
+    """Adds `system` under `name`, connects its inputs by name (unless `connect` is False) and adds
+    its outputs to `signals`. An output may take over an existing signal only if listed in `replaces`."""
+    builder.AddNamedSystem(name, system)
+    if connect:
+        connect_inputs(builder, system, signals)
+    for port_name in output_names(system):
+        if port_name in signals and port_name not in replaces:
+            raise ValueError(f"{name}: output port {port_name!r} is already a signal of the diagram (from "
+                             f"{signals[port_name].get_system().get_name()}); rename it")
+        signals[port_name] = system.GetOutputPort(port_name)
+    return system
+
+
+def connect_inputs(builder: DiagramBuilder, system: System, signals: dict[str, OutputPort]) -> None:
+    """Connects each input port of `system` to the signal of the same name.
+
+    A port named after a known signal that this diagram does not have (``disturbance`` without an
+    estimator, say) stays unconnected; a name that is not a signal at all is a ValueError listing them.
+    """
+    for port_name in input_names(system):
+        if port_name not in SIGNALS:
+            raise ValueError(f"{system.get_name()}: input port {port_name!r} is not a signal of the diagram; "
+                             f"the signals are: {', '.join(SIGNALS)}")
+        if port_name not in signals:
+            continue
+        source, sink = signals[port_name], system.GetInputPort(port_name)
+        vectors = (source.get_data_type() == PortDataType.kVectorValued
+                   and sink.get_data_type() == PortDataType.kVectorValued)
+        if vectors and source.size() != sink.size():
+            raise ValueError(f"{system.get_name()}: input port {port_name!r} has size {sink.size()}, but the "
+                             f"signal from {source.get_system().get_name()} has size {source.size()}")
+        builder.Connect(source, sink)
+
+
+def connect_plant_inputs(builder: DiagramBuilder, station: QuadrupedStation) -> None:
+    """Connects the signals meant for the plant (torques, the disturbance) to its inputs."""
+    plant = station.plant
+    inputs = {"actuation": plant.get_actuation_input_port(station.model_instance),
+              "applied_generalized_force": plant.get_applied_generalized_force_input_port(),
+              "applied_spatial_force": plant.get_applied_spatial_force_input_port()}
+    for name in PLANT_INPUTS:
+        if name in station.signals:
+            builder.Connect(station.signals[name], inputs[name])
