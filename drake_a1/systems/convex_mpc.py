@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 from numba import njit
+from pydrake.common.containers import namedview
 
 from drake_a1.config import MpcConfig, LegControlConfig
 from drake_a1.force_qp import ForceQp, ForceQpSettings
@@ -19,8 +20,16 @@ from drake_a1.tick_random import MPC_DROP_STREAM, tick_generator
 from drake_a1.validation import check_mpc
 
 _log = logging.getLogger(__name__)
-# Layout of the "reference" discrete state: integrated desired x, y (m) and yaw (rad), and a flag.
-_REF_X, _REF_Y, _REF_YAW, _REF_INIT = range(4)
+# The "reference" discrete state: the integrated desired x, y (m) and yaw (rad), and whether the
+# first tick has set them (1.0).
+DesiredPose = namedview("DesiredPose", ["x", "y", "yaw", "initialized"])
+
+
+def _desired_pose(x: float, y: float, yaw: float) -> np.ndarray:
+    """The "reference" state of an initialized desired pose."""
+    pose = DesiredPose.Zero()
+    pose.x, pose.y, pose.yaw, pose.initialized = x, y, yaw, 1.0
+    return pose[:]
 
 
 class ConvexMpc(WitnessFreeLeafSystem):
@@ -88,7 +97,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
 
         self._forces_index = self.DeclareDiscreteState(3 * legs)
         self._plan_index = self.DeclareDiscreteState(n * 3 * legs)
-        self._reference_index = self.DeclareDiscreteState(4)
+        self._reference_index = self.DeclareDiscreteState(len(DesiredPose.get_fields()))
         self._failures_index = self.DeclareDiscreteState(1)
         self._dropped_index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update)
@@ -139,7 +148,8 @@ class ConvexMpc(WitnessFreeLeafSystem):
 
     def desired_pose(self, context) -> np.ndarray:
         """The integrated desired [x (m), y (m), yaw (rad)] of the last tick (zeros before the first)."""
-        return np.array(context.get_discrete_state(self._reference_index).get_value()[:_REF_INIT])
+        pose = DesiredPose(context.get_discrete_state(self._reference_index).get_value())
+        return np.array([pose.x, pose.y, pose.yaw])
 
     def body_parameters(self) -> RigidBodyParameters:
         return self._body
@@ -150,15 +160,18 @@ class ConvexMpc(WitnessFreeLeafSystem):
         """The condensed force QP of one tick: ``min ½ uᵀHu + gᵀu`` over the stance forces.
 
         Args:
-            reference: the "reference" state [x_des, y_des, yaw_des, initialised] before this tick.
+            reference: the "reference" state (a `DesiredPose`) before this tick.
             x, feet (4, 3), contact (N, 4) bool, command (3,), wrench (N, 6): the inputs.
         Returns:
             H, g, the mask of the N·12 force components that are variables, the updated reference.
         """
         cfg = self._config
-        x, reference, x_ref = plan_references(
-            np.asarray(reference, dtype=float), np.array(x, dtype=float), np.asarray(command, dtype=float),
-            cfg.horizon, cfg.period, cfg.body_height, cfg.max_position_error, cfg.max_yaw_error)
+        pose = DesiredPose(np.asarray(reference, dtype=float))
+        x, (x_des, y_des, yaw_des), x_ref = plan_references(
+            pose.x, pose.y, pose.yaw, pose.initialized != 0.0, np.array(x, dtype=float),
+            np.asarray(command, dtype=float), cfg.horizon, cfg.period, cfg.body_height, cfg.max_position_error,
+            cfg.max_yaw_error)
+        reference = _desired_pose(x_des, y_des, yaw_des)
         contact = np.asarray(contact, dtype=np.bool_)
         if cfg.time_varying_lever_arms:
             lever_arms = planned_lever_arms(x, np.asarray(feet, dtype=float), contact, np.asarray(command, dtype=float),
@@ -176,9 +189,11 @@ class ConvexMpc(WitnessFreeLeafSystem):
                                          command: np.ndarray) -> np.ndarray:
         """The reference update of `build_qp` (yaw unwrapped next to the desired one), without the QP."""
         cfg = self._config
-        return advance_reference(np.asarray(reference, dtype=float), np.array(x, dtype=float),
-                                 np.asarray(command, dtype=float), cfg.period, cfg.max_position_error,
-                                 cfg.max_yaw_error)[1]
+        pose = DesiredPose(np.asarray(reference, dtype=float))
+        x_des, y_des, yaw_des = advance_reference(pose.x, pose.y, pose.yaw, pose.initialized != 0.0,
+                                                  np.array(x, dtype=float), np.asarray(command, dtype=float),
+                                                  cfg.period, cfg.max_position_error, cfg.max_yaw_error)[1]
+        return _desired_pose(x_des, y_des, yaw_des)
 
     def _update(self, context, discrete_state):
         start = time.perf_counter()
@@ -194,7 +209,8 @@ class ConvexMpc(WitnessFreeLeafSystem):
 
         command = np.asarray(self._command_port.Eval(context))
         solved = False
-        if reference[_REF_INIT] != 0.0 and self.tick_dropped(tick_index(context.get_time(), self._config.period)):
+        tick = tick_index(context.get_time(), self._config.period)
+        if DesiredPose(reference).initialized != 0.0 and self.tick_dropped(tick):
             dropped = discrete_state.get_mutable_vector(self._dropped_index)
             dropped.SetAtIndex(0, dropped.GetAtIndex(0) + 1)
             plan = held()
@@ -228,53 +244,53 @@ class ConvexMpc(WitnessFreeLeafSystem):
 
 
 @njit(cache=True)
-def advance_reference(reference, x, command, dt, max_position_error, max_yaw_error):
-    """(x with its yaw unwrapped next to the desired one, the "reference" state after this tick).
+def advance_reference(x_des, y_des, yaw_des, initialized, x, command, dt, max_position_error, max_yaw_error):
+    """(x with its yaw unwrapped next to the desired one, the desired (x, y, yaw) after this tick).
 
+    Args:
+        x_des, y_des, yaw_des, initialized: the `DesiredPose` before this tick.
     The desired x, y and yaw are integrated from the command and kept within `max_position_error`
     and `max_yaw_error` of the robot; the first tick starts them at the robot's own. Unwrapping lets
     a turn go past ±pi.
     """
     x = x.copy()
     vx, vy, yaw_rate = command[0], command[1], command[2]
-    if reference[_REF_INIT] == 0.0:
-        return x, np.array([x[3], x[4], x[2], 1.0])
-    x[2] += 2 * np.pi * np.round((reference[_REF_YAW] - x[2]) / (2 * np.pi))
-    yaw = reference[_REF_YAW]
-    c, s = np.cos(yaw), np.sin(yaw)
-    x_des = min(max(reference[_REF_X] + dt * (c * vx - s * vy), x[3] - max_position_error),
-                x[3] + max_position_error)
-    y_des = min(max(reference[_REF_Y] + dt * (s * vx + c * vy), x[4] - max_position_error),
-                x[4] + max_position_error)
-    yaw_des = min(max(yaw + dt * yaw_rate, x[2] - max_yaw_error), x[2] + max_yaw_error)
-    return x, np.array([x_des, y_des, yaw_des, 1.0])
+    if not initialized:
+        return x, (x[3], x[4], x[2])
+    x[2] += 2 * np.pi * np.round((yaw_des - x[2]) / (2 * np.pi))
+    c, s = np.cos(yaw_des), np.sin(yaw_des)
+    new_x = min(max(x_des + dt * (c * vx - s * vy), x[3] - max_position_error), x[3] + max_position_error)
+    new_y = min(max(y_des + dt * (s * vx + c * vy), x[4] - max_position_error), x[4] + max_position_error)
+    new_yaw = min(max(yaw_des + dt * yaw_rate, x[2] - max_yaw_error), x[2] + max_yaw_error)
+    return x, (new_x, new_y, new_yaw)
 
 
 @njit(cache=True)
-def plan_references(reference, x, command, horizon, dt, body_height, max_position_error, max_yaw_error):
+def plan_references(x_des, y_des, yaw_des, initialized, x, command, horizon, dt, body_height, max_position_error,
+                    max_yaw_error):
     """The references of one tick (compiled).
 
     Args:
-        reference: the "reference" state [x_des, y_des, yaw_des, initialised] before this tick.
+        x_des, y_des, yaw_des, initialized: the `DesiredPose` before this tick.
         x (12,), command (3,): the inputs.
     Returns:
-        x with its yaw unwrapped and the reference state after this tick (`advance_reference`),
+        x with its yaw unwrapped and the desired (x, y, yaw) after this tick (`advance_reference`),
         and the (N, 12) desired states x_1 .. x_N: moving with the command from the desired pose
         at the commanded height.
     """
     n = horizon
-    x, new_reference = advance_reference(reference, x, command, dt, max_position_error, max_yaw_error)
-    x_des, y_des, yaw_des = new_reference[_REF_X], new_reference[_REF_Y], new_reference[_REF_YAW]
+    x, pose = advance_reference(x_des, y_des, yaw_des, initialized, x, command, dt, max_position_error,
+                                max_yaw_error)
+    px, py, yaw_now = pose
     vx, vy, yaw_rate = command[0], command[1], command[2]
 
     x_ref = np.zeros((n, STATE_SIZE))
-    px, py = x_des, y_des
     for i in range(n):
-        yaw = yaw_des + yaw_rate * dt * (i + 1)
+        yaw = yaw_now + yaw_rate * dt * (i + 1)
         c, s = np.cos(yaw), np.sin(yaw)
         v_x, v_y = c * vx - s * vy, s * vx + c * vy
         px, py = px + v_x * dt, py + v_y * dt
         x_ref[i, 2], x_ref[i, 3], x_ref[i, 4], x_ref[i, 5] = yaw, px, py, body_height
         x_ref[i, 8], x_ref[i, 9], x_ref[i, 10] = yaw_rate, v_x, v_y
 
-    return x, new_reference, x_ref
+    return x, pose, x_ref

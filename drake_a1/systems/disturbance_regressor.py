@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 from numba import njit
+from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector
 
 from drake_a1.config import RegressorConfig
@@ -19,8 +20,8 @@ from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
 MODES = ("none", "static", "periodic")
 PARAMETERS_PER_AXIS = 4  # offset, amplitude, frequency, phase
-# Layout of the "previous" state: x (12), foot positions (12), valid flag (1).
-_PREVIOUS_SIZE = STATE_SIZE + 3 * len(LEGS) + 1
+# The window's ring buffer: how many samples it holds and the slot the next one goes to.
+Ring = namedview("Ring", ["count", "head"])
 
 
 class DisturbanceRegressor(WitnessFreeLeafSystem):
@@ -88,9 +89,14 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._body_port = self.DeclareVectorInputPort("body_state", STATE_SIZE)
         self._feet_port = self.DeclareVectorInputPort("foot_positions", 3 * legs)
         self._forces_port = self.DeclareVectorInputPort("forces", 3 * legs)
-        self._previous_index = self.DeclareDiscreteState(_PREVIOUS_SIZE)
-        # Ring buffer: times (capacity), samples (capacity × 6), then [count, next slot].
-        self._window_index = self.DeclareDiscreteState(self._capacity * (1 + WRENCH_SIZE) + 2)
+        # What the previous tick measured (for the next residual), and whether it was finite (1.0).
+        self._previous_state_index = self.DeclareDiscreteState(STATE_SIZE)
+        self._previous_feet_index = self.DeclareDiscreteState(3 * legs)
+        self._previous_valid_index = self.DeclareDiscreteState(1)
+        # The window: a ring buffer of sample times and samples (capacity × 6), and its `Ring`.
+        self._window_times_index = self.DeclareDiscreteState(self._capacity)
+        self._window_samples_index = self.DeclareDiscreteState(self._capacity * WRENCH_SIZE)
+        self._ring_index = self.DeclareDiscreteState(len(Ring.get_fields()))
         self._parameters_index = self.DeclareDiscreteState(WRENCH_SIZE * PARAMETERS_PER_AXIS)
         self._residual_index = self.DeclareDiscreteState(WRENCH_SIZE)
         self.DeclarePeriodicDiscreteUpdateEvent(mpc_period, 0.0, self._update)
@@ -128,7 +134,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
 
     def window_samples(self, context) -> tuple[np.ndarray, np.ndarray]:
         """The window's (times (n,), samples (n, 6)) in time order."""
-        return self._unpack_window(context.get_discrete_state(self._window_index).get_value())
+        state = context.get_discrete_state()
+        return self._unpack_window(state.get_value(self._window_times_index),
+                                   state.get_value(self._window_samples_index), state.get_value(self._ring_index))
 
     # The estimate.
     def residual_estimate(self, x_prev: np.ndarray, feet_prev: np.ndarray, forces: np.ndarray,
@@ -144,13 +152,11 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         Q = wrench_input_matrix(float(x_prev[2]), dt, body.mass, body.inertia)
         return _weighted_least_squares(Q, self._weights, residual)
 
-    def _unpack_window(self, window: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        capacity = self._capacity
-        count, head = int(window[-2]), int(window[-1])
-        times = window[:capacity]
-        samples = window[capacity:capacity * (1 + WRENCH_SIZE)].reshape(capacity, WRENCH_SIZE)
-        order = (np.arange(head - count, head)) % capacity
-        return times[order], samples[order]
+    def _unpack_window(self, times: np.ndarray, samples: np.ndarray, ring: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        ring = Ring(ring)
+        count, head = int(ring.count), int(ring.head)
+        order = (np.arange(head - count, head)) % self._capacity
+        return times[order], samples.reshape(self._capacity, WRENCH_SIZE)[order]
 
     def _summarise(self, times: np.ndarray, samples: np.ndarray) -> np.ndarray:
         """(6, 4) parameters of the window."""
@@ -173,25 +179,28 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         x = np.asarray(self._body_port.Eval(context))
         feet = np.asarray(self._feet_port.Eval(context))
         forces = np.asarray(self._forces_port.Eval(context))
-        previous = np.asarray(context.get_discrete_state(self._previous_index).get_value())
         # The discrete state arrives holding the current values: the window is updated in place.
-        window = discrete_state.get_mutable_value(self._window_index)
-        n_x, n_f = STATE_SIZE, 3 * len(LEGS)
-        if previous[-1] > 0.5:
-            sample = self.residual_estimate(previous[:n_x], previous[n_x:n_x + n_f].reshape(-1, 3), forces, x)
+        times = discrete_state.get_mutable_value(self._window_times_index)
+        samples = discrete_state.get_mutable_value(self._window_samples_index)
+        ring = Ring(discrete_state.get_mutable_value(self._ring_index))
+        if discrete_state.get_value(self._previous_valid_index)[0] > 0.5:
+            sample = self.residual_estimate(np.array(discrete_state.get_value(self._previous_state_index)),
+                                            np.array(discrete_state.get_value(self._previous_feet_index)).reshape(-1, 3),
+                                            forces, x)
             if np.all(np.isfinite(sample)):
-                capacity = self._capacity
-                count, head = int(window[-2]), int(window[-1])
+                head = int(ring.head)
                 # The sample is the mean wrench over the interval: time-stamp its middle.
-                window[head] = context.get_time() - 0.5 * self._dt
-                window[capacity + WRENCH_SIZE * head:capacity + WRENCH_SIZE * (head + 1)] = sample
-                window[-2], window[-1] = min(count + 1, capacity), (head + 1) % capacity
+                times[head] = context.get_time() - 0.5 * self._dt
+                samples[WRENCH_SIZE * head:WRENCH_SIZE * (head + 1)] = sample
+                ring.count, ring.head = min(int(ring.count) + 1, self._capacity), (head + 1) % self._capacity
                 discrete_state.get_mutable_vector(self._residual_index).SetFromVector(sample)
         # The forces read now were commanded at the previous tick for the interval that ends now;
         # the ones the MPC commands at this tick are read at the next one.
         valid = 1.0 if np.all(np.isfinite(x)) and np.all(np.isfinite(feet)) else 0.0
-        discrete_state.get_mutable_vector(self._previous_index).SetFromVector(np.concatenate([x, feet, [valid]]))
-        parameters = self._summarise(*self._unpack_window(window))
+        discrete_state.get_mutable_vector(self._previous_state_index).SetFromVector(x)
+        discrete_state.get_mutable_vector(self._previous_feet_index).SetFromVector(feet)
+        discrete_state.get_mutable_vector(self._previous_valid_index).SetAtIndex(0, valid)
+        parameters = self._summarise(*self._unpack_window(times, samples, ring[:]))
         discrete_state.get_mutable_vector(self._parameters_index).SetFromVector(parameters.ravel())
         self._update_times.append(time.perf_counter() - start)
 

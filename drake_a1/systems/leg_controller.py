@@ -82,8 +82,9 @@ class LegController(WitnessFreeLeafSystem):
         self._gains[_STANCE_KD] = config.stance_kd
         self._gains[_GRAVITY] = 1.0 if config.gravity_compensation else 0.0
         self._actuation_index = self.DeclareDiscreteState(plant.num_actuators())
-        # Per leg: where its swing started (W, m; 3) and whether it was swinging (1.0) last tick.
-        self._memory_index = self.DeclareDiscreteState(_MEMORY_PER_LEG * legs)
+        # Per leg: where its swing started (W, m; legs × 3) and whether it was swinging (1.0) last tick.
+        self._liftoff_index = self.DeclareDiscreteState(3 * legs)
+        self._was_swinging_index = self.DeclareDiscreteState(legs)
         self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.5 * config.period, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         self._actuation_port = self.DeclareStateOutputPort("actuation", self._actuation_index)
@@ -121,7 +122,8 @@ class LegController(WitnessFreeLeafSystem):
         R_WB, feet, jacobians, gravity, p_com, v_com = self._kinematics
         leg_kinematics_into(R_WB, feet, jacobians, gravity, p_com, v_com, state, *self._chains)
         # The discrete state arrives holding the current values; both groups are updated in place.
-        swing_state(discrete_state.get_mutable_value(self._memory_index), feet, self._windows_port.Eval(context),
+        swing_state(discrete_state.get_mutable_value(self._liftoff_index),
+                    discrete_state.get_mutable_value(self._was_swinging_index), feet, self._windows_port.Eval(context),
                     context.get_time(), self._liftoff, self._swinging, self._phase)
         # Swing targets for every leg (a stance leg's rows go unused: cheaper than selecting).
         swing_targets(p_com, R_WB, v_com, command, self._liftoff, self._phase, self._swing_duration,
@@ -136,31 +138,29 @@ class LegController(WitnessFreeLeafSystem):
 # Layout of the gains vector handed to `leg_torques` (the last scales the gravity compensation).
 _KP, _KD, _STANCE_KD, _GRAVITY = 0, 3, 6, 7
 _GAINS_SIZE = 8
-# Layout of the memory, per leg: the liftoff point (3), then the swinging flag.
-_MEMORY_PER_LEG = 4
 
 
 @njit(cache=True)
-def swing_state(memory: np.ndarray, feet: np.ndarray, windows: np.ndarray, time: float, liftoff: np.ndarray,
-                swinging: np.ndarray, phase: np.ndarray) -> None:
-    """This tick's swing flags and phases from the gait's windows; updates the memory in place.
+def swing_state(liftoff_memory: np.ndarray, was_swinging: np.ndarray, feet: np.ndarray, windows: np.ndarray,
+                time: float, liftoff: np.ndarray, swinging: np.ndarray, phase: np.ndarray) -> None:
+    """This tick's swing flags and phases from the gait's windows; updates the state in place.
 
     A leg swings when its window has begun (``start <= time``); one that starts its swing now
-    records where its foot is. Writes the (4, 3) liftoff points, the (4,) swinging flags (bool)
-    and the (4,) phases in [0, 1] (0 in stance).
+    records where its foot is (`liftoff_memory`, legs × 3, and `was_swinging`, legs, are the state).
+    Writes the (4, 3) liftoff points, the (4,) swinging flags (bool) and the (4,) phases in [0, 1]
+    (0 in stance).
     """
     legs = feet.shape[0]
     for leg in range(legs):
-        base = _MEMORY_PER_LEG * leg
         begin, end = windows[2 * leg], windows[2 * leg + 1]
         swinging[leg] = begin <= time
         phase[leg] = min(max((time - begin) / (end - begin), 0.0), 1.0) if swinging[leg] else 0.0
-        if swinging[leg] and memory[base + 3] < 0.5:
+        if swinging[leg] and was_swinging[leg] < 0.5:
             for axis in range(3):
-                memory[base + axis] = feet[leg, axis]
-        memory[base + 3] = 1.0 if swinging[leg] else 0.0
+                liftoff_memory[3 * leg + axis] = feet[leg, axis]
+        was_swinging[leg] = 1.0 if swinging[leg] else 0.0
         for axis in range(3):
-            liftoff[leg, axis] = memory[base + axis]
+            liftoff[leg, axis] = liftoff_memory[3 * leg + axis]
 
 
 @njit(cache=True)
