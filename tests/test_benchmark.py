@@ -119,5 +119,11 @@ def test_the_plant_alone_takes_turns_with_the_closed_loop_second_by_second():
     result, plant = interleaved_ratio(scenario)
     assert result.summary.duration == 2.0 and plant.simulated == 2.0
     assert 0.0 < result.summary.wall_time and 0.0 < plant.wall
+    # The plant's turns leave the closed loop's run as it is alone, bit for bit.
+    alone = run_scenario(scenario, progress_interval=0)
+    np.testing.assert_array_equal(result.plant_states, alone.plant_states)
+    # The plant alone does less than the closed loop (the same plant plus the controllers): its
+    # real-time factor is the higher one (measured 0.65 × for the closed loop).
+    assert plant.realtime_factor() > result.summary.realtime_factor
     with pytest.raises(ValueError, match="ratio_runs"):
         run_benchmark(ratio_runs=0)

@@ -83,7 +83,13 @@ def test_protocol_under_a_constant_10N_push_without_compensation():
     report("protocol, 10 N push along x", result)
     assert result.summary.duration == pytest.approx(30.0, abs=0.01)
     assert not result.summary.fell
-    np.testing.assert_allclose(result.disturbance[0], 10.0)
+    # The protocol's bound holds under the push (measured 0.769, as without it: the integrated
+    # desired position pulls the robot back) ...
+    assert result.summary.mse_vx_x1000 <= 2.0
+    # ... because the MPC, knowing nothing of the push, leans on the ground against it: the stance
+    # forces along x average −10 N once settled (measured −9.82 N; 0 if the push did not act).
+    settled = result.times >= 5.0
+    assert np.mean(result.forces[0::3][:, settled].sum(axis=0)) == pytest.approx(-10.0, abs=1.0)
 
 
 def test_protocol_segments_match_the_yaml():

@@ -28,7 +28,9 @@ def test_a_30_newton_sideways_push_is_caught():
     for controller, summary in results.items():
         print(f"\n[sweep scenario 0, {controller}]\n{summary.format()}")
         assert not summary.fell, controller
-    assert results["periodic"].mse_vx_x1000 <= 1.05 * results["baseline"].mse_vx_x1000
+    # Measured 7.177 baseline, 3.208 periodic (0.45 ×); with the compensation disconnected the
+    # periodic controller is the baseline (1.0 ×).
+    assert results["periodic"].mse_vx_x1000 <= 0.6 * results["baseline"].mse_vx_x1000
 
 
 def test_sensor_noise_keeps_the_order_of_the_controllers():
