@@ -279,33 +279,7 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     closed["ratio_to_plant_replaying_the_trot"] = closed["realtime_factor"] / replay_rtf
     closed["ratio_runs"] = ratios
     closed["ratio_median"] = float(np.median(ratios))
-    diagram, handles = build_quadruped_diagram(scenario)
-    body = whole_body_parameters(handles.plant, handles.model_instance)
-    anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
-
-    def mpc_of(c: MpcConfig) -> ConvexMpc:
-        return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
-
-    figures["mpc"] = {}
-    for horizon in (16, 10):
-        progress(f"MPC replay, horizon {horizon} ...")
-        config = MpcConfig(**{**scenario.mpc.__dict__, "horizon": horizon})
-        inputs = recorded_mpc_inputs(result, horizon)
-        osqp_config = MpcConfig(**{**config.__dict__, "solver": "osqp"})
-        with threadpool_limits(limits=1, user_api="blas"):
-            timed = time_paths({"project": project_mpc_path(mpc_of(config)),
-                                "osqp": project_mpc_path(mpc_of(osqp_config)),
-                                "program": mathematical_program_path(mpc_of(config), config)}, inputs)
-        (project_times, project_forces), (osqp_times, _), (program_times, program_forces) = (
-            timed["project"], timed["osqp"], timed["program"])
-        difference = np.abs(project_forces - program_forces)
-        figures["mpc"][f"h{horizon}"] = {
-            "project_daqp": _stats_ms(project_times), "project_osqp_workspace": _stats_ms(osqp_times),
-            "mathematical_program_osqp": _stats_ms(program_times),
-            "speedup_median": float(np.median(program_times) / np.median(project_times)),
-            "max_force_difference_N": float(np.max(difference)),
-            "max_relative_difference": float(np.max(difference) / max(np.max(np.abs(program_forces)), 1e-9)),
-        }
+    figures["mpc"] = {f"h{horizon}": _mpc_figures(result, horizon, progress) for horizon in (16, 10)}
     for workers in table1_workers:
         progress(f"table1 with {workers} worker(s) ...")
         start = time.perf_counter()
@@ -314,6 +288,36 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     if output is not None:
         Path(output).write_text(json.dumps(figures, indent=2))
     return figures
+
+
+def _mpc_figures(result: RunResult, horizon: int, progress) -> dict:
+    """The MPC paths replayed over the recorded run's ticks at `horizon`: their timings and agreement."""
+    progress(f"MPC replay, horizon {horizon} ...")
+    scenario = result.scenario
+    _, handles = build_quadruped_diagram(scenario)
+    body = whole_body_parameters(handles.plant, handles.model_instance)
+    anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
+
+    def mpc_of(c: MpcConfig) -> ConvexMpc:
+        return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
+
+    config = MpcConfig(**{**scenario.mpc.__dict__, "horizon": horizon})
+    inputs = recorded_mpc_inputs(result, horizon)
+    osqp_config = MpcConfig(**{**config.__dict__, "solver": "osqp"})
+    with threadpool_limits(limits=1, user_api="blas"):
+        timed = time_paths({"project": project_mpc_path(mpc_of(config)),
+                            "osqp": project_mpc_path(mpc_of(osqp_config)),
+                            "program": mathematical_program_path(mpc_of(config), config)}, inputs)
+    (project_times, project_forces), (osqp_times, _), (program_times, program_forces) = (
+        timed["project"], timed["osqp"], timed["program"])
+    difference = np.abs(project_forces - program_forces)
+    return {
+        "project_daqp": _stats_ms(project_times), "project_osqp_workspace": _stats_ms(osqp_times),
+        "mathematical_program_osqp": _stats_ms(program_times),
+        "speedup_median": float(np.median(program_times) / np.median(project_times)),
+        "max_force_difference_N": float(np.max(difference)),
+        "max_relative_difference": float(np.max(difference) / max(np.max(np.abs(program_forces)), 1e-9)),
+    }
 
 
 def format_benchmark(figures: dict) -> str:

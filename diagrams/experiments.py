@@ -171,6 +171,9 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
     return table
 
 
+_COLORS = {"baseline": "tab:blue", "static": "tab:orange", "periodic": "tab:green", "oracle": "tab:gray"}
+
+
 def plot_table1(table: Table1, directory: str | Path) -> list[Path]:
     """The paper's figure 4 (commanded vx dashed, each controller's vx) for each disturbed row, and
     the estimated vs the true disturbance along x. Returns the PNG files written."""
@@ -181,51 +184,48 @@ def plot_table1(table: Table1, directory: str | Path) -> list[Path]:
 
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    colors = {"baseline": "tab:blue", "static": "tab:orange", "periodic": "tab:green", "oracle": "tab:gray"}
-    written = []
     rows = [row for row in PAPER_TABLE1 if any(run.row == row for run in table.runs)]
-    fig, axes = plt.subplots(len(rows), 1, figsize=(11, 2.6 * len(rows)), sharex=True, squeeze=False)
-    for ax, row in zip(axes[:, 0], rows):
-        reference = None
-        for controller in ("baseline", "static", "periodic", "oracle"):
-            run = table.get(row, controller)
-            if run is None:
-                continue
-            reference = run
-            ax.plot(run.times, run.vx, color=colors[controller], lw=0.8,
-                    label=f"{controller} ({run.mse:.2f})")
-        if reference is not None:
-            ax.plot(reference.times, reference.vx_command, "r--", lw=1.2, label="command")
-        ax.set_ylabel("vx (m/s)")
-        ax.set_title(row.label + "   (legend: 1000 × MSE)", fontsize=9)
-        ax.legend(loc="upper left", fontsize=7, ncol=5)
-        ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("t (s)")
-    fig.tight_layout()
-    path = directory / "figure4_velocity.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
-
-    fig, axes = plt.subplots(len(rows), 1, figsize=(11, 2.4 * len(rows)), sharex=True, squeeze=False)
-    for ax, row in zip(axes[:, 0], rows):
-        truth = table.get(row, "oracle") or table.get(row, "baseline")
-        if truth is not None:
-            ax.plot(truth.times, truth.applied_fx, "k", lw=1.2, label="applied fx")
-        for controller in ("static", "periodic"):
-            run = table.get(row, controller)
-            if run is not None:
-                ax.plot(run.estimate_times, run.estimated_fx, color=colors[controller], lw=1.0,
-                        label=f"{controller} estimate")
-        ax.set_ylabel("fx (N)")
-        ax.set_title(row.label, fontsize=9)
-        ax.legend(loc="upper left", fontsize=7, ncol=3)
-        ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("t (s)")
-    fig.tight_layout()
-    path = directory / "disturbance_estimate.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    written.append(path)
+    written = []
+    for name, height, draw, ylabel in (("figure4_velocity.png", 2.6, _draw_velocity, "vx (m/s)"),
+                                       ("disturbance_estimate.png", 2.4, _draw_estimate, "fx (N)")):
+        fig, axes = plt.subplots(len(rows), 1, figsize=(11, height * len(rows)), sharex=True, squeeze=False)
+        for ax, row in zip(axes[:, 0], rows):
+            draw(ax, table, row)
+            ax.set_ylabel(ylabel)
+            ax.grid(alpha=0.3)
+        axes[-1, 0].set_xlabel("t (s)")
+        fig.tight_layout()
+        path = directory / name
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
     return written
 
+
+def _draw_velocity(ax, table: Table1, row: PaperRow) -> None:
+    """Each controller's vx and the command, on one row's axes."""
+    reference = None
+    for controller in ("baseline", "static", "periodic", "oracle"):
+        run = table.get(row, controller)
+        if run is None:
+            continue
+        reference = run
+        ax.plot(run.times, run.vx, color=_COLORS[controller], lw=0.8, label=f"{controller} ({run.mse:.2f})")
+    if reference is not None:
+        ax.plot(reference.times, reference.vx_command, "r--", lw=1.2, label="command")
+    ax.set_title(row.label + "   (legend: 1000 × MSE)", fontsize=9)
+    ax.legend(loc="upper left", fontsize=7, ncol=5)
+
+
+def _draw_estimate(ax, table: Table1, row: PaperRow) -> None:
+    """The applied fx and the static and periodic estimates of it, on one row's axes."""
+    truth = table.get(row, "oracle") or table.get(row, "baseline")
+    if truth is not None:
+        ax.plot(truth.times, truth.applied_fx, "k", lw=1.2, label="applied fx")
+    for controller in ("static", "periodic"):
+        run = table.get(row, controller)
+        if run is not None:
+            ax.plot(run.estimate_times, run.estimated_fx, color=_COLORS[controller], lw=1.0,
+                    label=f"{controller} estimate")
+    ax.set_title(row.label, fontsize=9)
+    ax.legend(loc="upper left", fontsize=7, ncol=3)

@@ -18,9 +18,10 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from threadpoolctl import threadpool_limits
 
+from drake_a1._compile_notice import compile_seconds
 from drake_a1.config import Scenario
 from drake_a1.metrics import RunSummary, fall_time, summarize
-from drake_a1.leg_kinematics import LegChains, body_states
+from drake_a1.leg_kinematics import LegChains, body_states_batch
 from diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
 _log = logging.getLogger(__name__)
@@ -90,6 +91,19 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     """
     if html is not None and meshcat is None:
         meshcat = Meshcat()
+    simulator, handles = _start(scenario, meshcat, record=html is not None, **blocks)
+    chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
+    wall_time = _advance(simulator, scenario, handles, chains, stop_on_fall, progress_interval, between_seconds)
+    if handles.visualizer is not None and html is not None:
+        handles.visualizer.StopRecording()
+        handles.visualizer.PublishRecording()
+        Path(html).write_text(meshcat.StaticHtml())
+        _log.info("wrote %s", html)
+    return _collect(scenario, handles, simulator.get_context(), wall_time, chains)
+
+
+def _start(scenario: Scenario, meshcat: Meshcat | None, record: bool, **blocks) -> tuple[Simulator, QuadrupedHandles]:
+    """The scenario's diagram in a Simulator, initialized from the standing pose at t = 0."""
     diagram, handles = build_quadruped_diagram(scenario, meshcat=meshcat, **blocks)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator_config, simulator)
@@ -99,11 +113,18 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     if meshcat is not None:
         # Side view of the start, looking along the direction of travel.
         meshcat.SetCameraPose(camera_in_world=[-0.3, -1.6, 0.7], target_in_world=[0.5, 0.0, 0.25])
-    if handles.visualizer is not None and html is not None:
+    if handles.visualizer is not None and record:
         handles.visualizer.StartRecording(False)
     simulator.Initialize()
+    return simulator, handles
 
-    chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
+
+def _advance(simulator: Simulator, scenario: Scenario, handles: QuadrupedHandles, chains: tuple, stop_on_fall: bool,
+             progress_interval: float, between_seconds: Callable[[], None] | None) -> float:
+    """Simulates to the scenario's end a second at a time (or to a fall); returns the wall time, s
+    (without the time spent in `between_seconds`)."""
+    context = simulator.get_context()
+    compiled_before = compile_seconds()
     wall_start = time.perf_counter()
     outside = 0.0  # wall time spent in between_seconds
     t, chunk = 0.0, min(1.0, scenario.duration)
@@ -123,21 +144,16 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
             between_seconds()
             outside += time.perf_counter() - start
     wall_time = time.perf_counter() - wall_start - outside
-
-    if handles.visualizer is not None and html is not None:
-        handles.visualizer.StopRecording()
-        handles.visualizer.PublishRecording()
-        Path(html).write_text(meshcat.StaticHtml())
-        _log.info("wrote %s", html)
-    return _collect(scenario, handles, context, wall_time, chains)
+    if compile_seconds() > compiled_before:
+        _log.warning("... the kernels compiled in %.1f s of this run's %.1f s (cached now)",
+                     compile_seconds() - compiled_before, wall_time)
+    return wall_time
 
 
 def _fallen(handles: QuadrupedHandles, context, chains: tuple) -> bool:
     """Whether the last logged samples show a fall (height, trunk contact or tilt)."""
     states = handles.state_logger.FindLog(context).data()[:, -50:]
-    trunk = np.empty((12, states.shape[1]))
-    for k, state in enumerate(states.T):
-        trunk[:, k] = body_states(state, *chains)[1]
+    trunk = body_states_batch(states, *chains)[1]
     return fall_time(np.arange(states.shape[1], dtype=float), trunk) is not None
 
 
@@ -160,10 +176,7 @@ def _logged(handles: QuadrupedHandles, context, name: str, size: int, samples: i
 def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: float, chains: tuple) -> RunResult:
     times, states = _logged(handles, context, "state", 0, 0)
     n = len(times)
-    trunk = np.empty((12, n))
-    body = np.empty((12, n))
-    for k, state in enumerate(states.T):
-        body[:, k], trunk[:, k], _ = body_states(state, *chains)
+    body, trunk, _ = body_states_batch(states, *chains)
     command = _logged(handles, context, "command", 3, n)[1]
     actuation_times, actuation = _logged(handles, context, "actuation", handles.plant.num_actuators(), n)
     if len(actuation_times) == 0:

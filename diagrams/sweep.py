@@ -157,6 +157,47 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
             scenario, or an output file that holds another sweep's runs.
     """
     cases = list(scenarios) if isinstance(scenarios, Sequence) else sweep_scenarios(scenarios, seed)
+    base = Scenario() if base is None else base
+    _check_sweep(cases, controllers, duration, base, workers)
+    output = Path(output)
+    rows, jobs = _open_and_plan(output, cases, controllers, duration)
+    total = len(cases) * len(controllers)
+    skipped = total - len(jobs)
+    _log.info("sweep: %d runs (%d scenarios × %d controllers, %g s each) into %s; skipping %d done, %d to run",
+              total, len(cases), len(controllers), duration, output, skipped, len(jobs))
+
+    start = time.perf_counter()
+    own = executor is None and bool(jobs)
+    if own:
+        executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+    try:
+        _run_jobs(executor, jobs, duration, base, rows, total, skipped, progress)
+    finally:
+        rows.close()
+        if own:
+            executor.shutdown(cancel_futures=True)
+    report = SweepReport(output=output, runs=total, skipped=skipped, completed=len(jobs),
+                         wall_time=time.perf_counter() - start)
+    _log.info("sweep: ran %d, skipped %d already done; all %d runs in %s (%.0f s)", report.completed,
+              report.skipped, total, output, report.wall_time)
+    return report
+
+
+def _open_and_plan(output: Path, cases: list[SweepScenario], controllers: Sequence[str], duration: float):
+    """The output opened for appending and the (case, controller) runs not in it yet."""
+    rows = open_rows(output)
+    try:
+        done = _done_runs(output, rows.existing, cases, duration)
+    except ValueError:
+        rows.close()
+        raise
+    return rows, [(case, controller) for case in cases for controller in controllers
+                  if (case.index, controller) not in done]
+
+
+def _check_sweep(cases: list[SweepScenario], controllers: Sequence[str], duration: float, base: Scenario,
+                 workers: int | None) -> None:
+    """ValueError for a sweep that cannot run (checked before any run)."""
     if not cases:
         raise ValueError("scenarios = []: needs at least one scenario")
     if len({case.index for case in cases}) != len(cases):
@@ -170,25 +211,13 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
             raise ValueError(f"controller = {controller!r}: must be one of {', '.join(CONTROLLERS)}")
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration = {duration!r}: must be a finite number > 0")
-    base = Scenario() if base is None else base
     validate_scenario(sweep_run_scenario(cases[0], controllers[0], duration, base))
-    output = Path(output)
-    rows = open_rows(output)
-    try:
-        done = _done_runs(output, rows.existing, cases, duration)
-    except ValueError:
-        rows.close()
-        raise
-    jobs = [(case, controller) for case in cases for controller in controllers if (case.index, controller) not in done]
-    total = len(cases) * len(controllers)
-    skipped = total - len(jobs)
-    _log.info("sweep: %d runs (%d scenarios × %d controllers, %g s each) into %s; skipping %d done, %d to run",
-              total, len(cases), len(controllers), duration, output, skipped, len(jobs))
 
+
+def _run_jobs(executor: Executor, jobs: list, duration: float, base: Scenario, rows, total: int, skipped: int,
+              progress: bool | None) -> None:
+    """Submits the (case, controller) jobs and appends each row to `rows` as it finishes."""
     start = time.perf_counter()
-    own = executor is None and bool(jobs)
-    if own:
-        executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
     base_yaml = yaml_dump_typed(base)  # pydrake's configs do not pickle; YAML round-trips exactly
     futures: list[Future] = []
     try:
@@ -204,15 +233,6 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
         for future in futures:
             future.cancel()
         raise
-    finally:
-        rows.close()
-        if own:
-            executor.shutdown(cancel_futures=True)
-    report = SweepReport(output=output, runs=total, skipped=skipped, completed=len(jobs),
-                         wall_time=time.perf_counter() - start)
-    _log.info("sweep: ran %d, skipped %d already done; all %d runs in %s (%.0f s)", report.completed,
-              report.skipped, total, output, report.wall_time)
-    return report
 
 
 def _done_runs(output: Path, rows: list[dict], cases: list[SweepScenario], duration: float) -> set[tuple[int, str]]:

@@ -247,21 +247,34 @@ def summarize_sweep(source: str | Path | Sequence[dict], strong_amplitude: float
                                        nans=sum(r["nan"] for r in mine), errors=sum(bool(r["error"]) for r in mine),
                                        median_mse_vx_x1000=float(np.median(valid)) if valid else math.nan))
     indices = sorted({row["index"] for row in rows})
-
-    def ratios_to_baseline(controller: str) -> dict[int, float]:
-        pairs = [(by_run.get((i, "baseline")), by_run.get((i, controller))) for i in indices]
-        return {base["index"]: other["mse_vx_x1000"] / base["mse_vx_x1000"] for base, other in pairs
-                if base and other and _valid(base) and _valid(other) and base["mse_vx_x1000"] > 0}
-
     ratios = []
     for controller in controllers:
-        values = list(ratios_to_baseline(controller).values()) if controller != "baseline" else []
+        values = list(_ratios_to_baseline(by_run, indices, controller).values()) if controller != "baseline" else []
         if values:
             ratios.append(RatioStats(controller=controller, scenarios=len(values), minimum=float(np.min(values)),
                                      median=float(np.median(values)), p90=float(np.percentile(values, 90)),
                                      maximum=float(np.max(values))))
+    periodic_ratios = _ratios_to_baseline(by_run, indices, "periodic")
+    strong, better, compared, worse = _periodic_against_baseline(by_run, indices, periodic_ratios, strong_amplitude,
+                                                                 tolerance)
+    largest = max(periodic_ratios, key=periodic_ratios.get) if periodic_ratios else None
+    return SweepSummary(counts=counts, ratios=ratios, strong_amplitude=strong_amplitude, strong_scenarios=strong,
+                        periodic_better_strong=better, tolerance=tolerance, compared_scenarios=compared,
+                        periodic_worse=worse, largest_ratio=periodic_ratios[largest] if largest is not None else math.nan,
+                        largest_ratio_index=largest)
 
-    periodic_ratios = ratios_to_baseline("periodic")
+
+def _ratios_to_baseline(by_run: dict, indices: list[int], controller: str) -> dict[int, float]:
+    """Per scenario where both runs are valid: the controller's MSE over the baseline's."""
+    pairs = [(by_run.get((i, "baseline")), by_run.get((i, controller))) for i in indices]
+    return {base["index"]: other["mse_vx_x1000"] / base["mse_vx_x1000"] for base, other in pairs
+            if base and other and _valid(base) and _valid(other) and base["mse_vx_x1000"] > 0}
+
+
+def _periodic_against_baseline(by_run: dict, indices: list[int], periodic_ratios: dict[int, float],
+                               strong_amplitude: float, tolerance: float) -> tuple[int, int, int, list[int]]:
+    """(scenarios with A ≥ strong_amplitude, of those where periodic beats the baseline, scenarios
+    compared, those where periodic is worse than `tolerance` × the baseline)."""
     strong = better = compared = 0
     worse = []
     for index in indices:
@@ -279,8 +292,4 @@ def summarize_sweep(source: str | Path | Sequence[dict], strong_amplitude: float
         if base["amplitude"] >= strong_amplitude:
             strong += 1
             better += is_better
-    largest = max(periodic_ratios, key=periodic_ratios.get) if periodic_ratios else None
-    return SweepSummary(counts=counts, ratios=ratios, strong_amplitude=strong_amplitude, strong_scenarios=strong,
-                        periodic_better_strong=better, tolerance=tolerance, compared_scenarios=compared,
-                        periodic_worse=worse, largest_ratio=periodic_ratios[largest] if largest is not None else math.nan,
-                        largest_ratio_index=largest)
+    return strong, better, compared, worse

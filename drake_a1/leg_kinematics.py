@@ -160,7 +160,11 @@ def leg_kinematics_into(R_WB, feet, jacobians, gravity_torques, com, com_velocit
     w_WB = state[trunk_velocity_start:trunk_velocity_start + 3]
     v_WB = state[trunk_velocity_start + 3:trunk_velocity_start + 6]
 
-    gravity_torques[:, :] = 0.0
+    # (Element loops rather than slice assignments: numba compiles a slice assignment with its
+    # shape check and formatted error message, ~2 s of the first run's compilation.)
+    for leg in range(legs):
+        for j in range(joints):
+            gravity_torques[leg, j] = 0.0
     # Σ m, Σ m p and Σ m v over the trunk and the links, for the CoM and its velocity.
     total_mass = trunk_mass
     mass_moment = np.empty(3)
@@ -178,8 +182,10 @@ def leg_kinematics_into(R_WB, feet, jacobians, gravity_torques, com, com_velocit
     origins = np.empty((joints, 3))
     axes_W = np.empty((joints, 3))
     for leg in range(legs):
-        R[:, :] = R_WB  # the current link's frame in W
-        p[:] = p_WB
+        for i in range(3):  # the current link's frame in W
+            p[i] = p_WB[i]
+            for k in range(3):
+                R[i, k] = R_WB[i, k]
         for j in range(joints):
             # Joint j's frame F in W, its axis and origin; then its child C through the rotation M.
             _compose(R, joint_rotations[leg, j], R_WF)
@@ -226,7 +232,6 @@ def leg_kinematics_into(R_WB, feet, jacobians, gravity_torques, com, com_velocit
         com_velocity[i] = momentum[i] / total_mass
 
 
-@njit(cache=True)
 def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotations, child_positions, link_masses,
                    link_coms, foot_points, trunk_mass, trunk_com, gravity, position_indices, velocity_indices,
                    trunk_velocity_start):
@@ -242,20 +247,20 @@ def leg_kinematics(state, joint_rotations, joint_positions, axes, child_rotation
         own joints (rows x y z of W). gravity_torques (4, 3): the generalized forces of gravity on
         the leg joints (the plant's `CalcGravityGeneralizedForces` there). com (3,), com_velocity (3,).
 
-    Written with scalar loops into preallocated buffers: small numpy temporaries would cost more
-    than the arithmetic.
+    New arrays around the compiled `leg_kinematics_into` (the leg controller's kernel, so nothing
+    more is compiled for this).
     """
     legs, joints = position_indices.shape
     R_WB, feet = np.empty((3, 3)), np.empty((legs, 3))
     jacobians, gravity_torques = np.empty((legs, 3, joints)), np.empty((legs, joints))
     com, com_velocity = np.empty(3), np.empty(3)
-    leg_kinematics_into(R_WB, feet, jacobians, gravity_torques, com, com_velocity, state, joint_rotations,
-                        joint_positions, axes, child_rotations, child_positions, link_masses, link_coms, foot_points,
-                        trunk_mass, trunk_com, gravity, position_indices, velocity_indices, trunk_velocity_start)
+    leg_kinematics_into(R_WB, feet, jacobians, gravity_torques, com, com_velocity, np.asarray(state, dtype=float),
+                        joint_rotations, joint_positions, axes, child_rotations, child_positions, link_masses,
+                        link_coms, foot_points, trunk_mass, trunk_com, gravity, position_indices, velocity_indices,
+                        trunk_velocity_start)
     return R_WB, feet, jacobians, gravity_torques, com, com_velocity
 
 
-@njit(cache=True)
 def roll_pitch_yaw(R: np.ndarray) -> tuple[float, float, float]:
     """Space-fixed X-Y-Z angles of R = R_z(yaw) R_y(pitch) R_x(roll), pitch in [−pi/2, pi/2] (Drake's
     `RollPitchYaw` convention)."""
@@ -263,26 +268,36 @@ def roll_pitch_yaw(R: np.ndarray) -> tuple[float, float, float]:
     return math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])
 
 
-@njit(cache=True)
-def body_states(state, joint_rotations, joint_positions, axes, child_rotations, child_positions, link_masses,
-                link_coms, foot_points, trunk_mass, trunk_com, gravity, position_indices, velocity_indices,
-                trunk_velocity_start):
+def body_states(state, *chains) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The MPC's view of the robot from the plant state (see `drake_a1.systems.body_state`).
 
     Returns body (12): [rpy, p_WCom, w_WB, v_WCom]; trunk (12): [rpy, p_WB, w_WB, v_WB]; the foot
-    positions (12), foot after foot. The arguments are `leg_kinematics`'s.
+    positions (12), foot after foot. `chains` are `LegChains.arrays()`.
     """
-    R_WB, feet, _, _, com, com_velocity = leg_kinematics(
-        state, joint_rotations, joint_positions, axes, child_rotations, child_positions, link_masses, link_coms,
-        foot_points, trunk_mass, trunk_com, gravity, position_indices, velocity_indices, trunk_velocity_start)
-    roll, pitch, yaw = roll_pitch_yaw(R_WB)
-    body = np.empty(12)
-    trunk = np.empty(12)
-    for out in (body, trunk):
-        out[0], out[1], out[2] = roll, pitch, yaw
-        out[6:9] = state[trunk_velocity_start:trunk_velocity_start + 3]
-    body[3:6] = com
-    body[9:12] = com_velocity
-    trunk[3:6] = state[4:7]
-    trunk[9:12] = state[trunk_velocity_start + 3:trunk_velocity_start + 6]
-    return body, trunk, feet.ravel()
+    body, trunk, feet = body_states_batch(np.asarray(state, dtype=float).reshape(-1, 1), *chains)
+    return body[:, 0], trunk[:, 0], feet[:, 0]
+
+
+def body_states_batch(states: np.ndarray, *chains) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`body_states` of each column of `states` (n_x, n): body (12, n), trunk (12, n), feet (12, n)."""
+    states = np.asarray(states, dtype=float)
+    n = states.shape[1]
+    position_indices, trunk_velocity_start = chains[-3], chains[-1]  # `LegChains`' last three fields
+    legs, joints = position_indices.shape
+    R_WB, feet = np.empty((n, 3, 3)), np.empty((n, legs, 3))
+    jacobians, gravity_torques = np.empty((legs, 3, joints)), np.empty((legs, joints))  # scratch
+    com, com_velocity = np.empty((n, 3)), np.empty((n, 3))
+    columns = np.ascontiguousarray(states.T)
+    # Read-only, as the leg controller's state from its input port is: numba compiles one
+    # specialization per array type (writable or not), and this way both share one.
+    columns.setflags(write=False)
+    for k in range(n):
+        leg_kinematics_into(R_WB[k], feet[k], jacobians, gravity_torques, com[k], com_velocity[k], columns[k], *chains)
+    w = slice(trunk_velocity_start, trunk_velocity_start + 3)
+    v = slice(trunk_velocity_start + 3, trunk_velocity_start + 6)
+    rpy = np.empty((3, n))
+    for k in range(n):
+        rpy[:, k] = roll_pitch_yaw(R_WB[k])
+    body = np.concatenate([rpy, com.T, states[w], com_velocity.T])
+    trunk = np.concatenate([rpy, states[4:7], states[w], states[v]])
+    return body, trunk, feet.reshape(n, legs * 3).T

@@ -75,13 +75,16 @@ def _linear_fit(tau: np.ndarray, y: np.ndarray, omega: float, step: float = 0.0)
     # Cramer's rule on [[n, s1, c1], [s1, ss, sc], [c1, sc, cc]] [c, a, b] = [r0, r1, r2].
     m00, m01, m02 = ss * cc - sc * sc, c1 * sc - s1 * cc, s1 * sc - c1 * ss
     det = n * m00 + s1 * m01 + c1 * m02
+    coefficients = np.zeros(3)
     if abs(det) < 1e-12 * max(n, 1.0) ** 3:
-        coefficients = np.linalg.lstsq(np.array([[n, s1, c1], [s1, ss, sc], [c1, sc, cc]]),
-                                       np.array([r0, r1, r2]), rcond=-1.0)[0]
+        # The sinusoid's columns are (near) collinear with the offset's (a frequency near 0 for the
+        # window): the least-squares fit is the offset alone, with no sinusoid (F statistic 0).
+        coefficients[0] = r0 / n
     else:
         m11, m12, m22 = n * cc - c1 * c1, c1 * s1 - n * sc, n * ss - s1 * s1
-        coefficients = np.array([m00 * r0 + m01 * r1 + m02 * r2, m01 * r0 + m11 * r1 + m12 * r2,
-                                 m02 * r0 + m12 * r1 + m22 * r2]) / det
+        coefficients[0] = (m00 * r0 + m01 * r1 + m02 * r2) / det
+        coefficients[1] = (m01 * r0 + m11 * r1 + m12 * r2) / det
+        coefficients[2] = (m02 * r0 + m12 * r1 + m22 * r2) / det
     rss = max(yy - (coefficients[0] * r0 + coefficients[1] * r1 + coefficients[2] * r2), 0.0)
     return coefficients, rss
 
@@ -143,7 +146,6 @@ def _refine_frequency(tau: np.ndarray, y: np.ndarray, low: float, high: float, x
     return x
 
 
-@njit(cache=True)
 def _median_interval(times: np.ndarray) -> float:
     """The median spacing of the sample times (robust to a gap left by a dropped sample)."""
     return float(np.median(np.diff(times)))
@@ -190,8 +192,12 @@ def _window_statistics(samples: np.ndarray) -> tuple[float, np.ndarray, float, f
         mean += samples[i]
         scale = max(scale, abs(samples[i]))
     mean /= n
-    centred = samples - mean
-    return mean, centred, float(np.dot(centred, centred)), scale
+    centred = np.empty(n)
+    total = 0.0
+    for i in range(n):
+        centred[i] = samples[i] - mean
+        total += centred[i] * centred[i]
+    return mean, centred, total, scale
 
 
 @njit(cache=True)
@@ -214,7 +220,9 @@ def _refined_fit(times: np.ndarray, samples: np.ndarray, rss_offset: float, peak
     result = np.zeros(6)
     # Times are taken from the window's end so that the fit is well conditioned.
     t_ref = times[n - 1]
-    tau = times - t_ref
+    tau = np.empty(n)
+    for i in range(n):
+        tau[i] = times[i] - t_ref
     step = uniform_step(tau)
     # A peak far from significant is not worth refining: refinement within a bin of a zero-padded
     # peak lowers the residual only a little.

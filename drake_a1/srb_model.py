@@ -90,7 +90,6 @@ def discretize(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.ndarray, dt:
                             d=np.einsum("nij,nj->ni", integrator, dc))
 
 
-@njit(cache=True)
 def wrench_input_matrix(yaw: float, dt: float, mass: float, inertia_B: np.ndarray) -> np.ndarray:
     """Q_d (12, 6): how an external wrench [f, tau] on the CoM, held for one step, moves the state.
 
@@ -100,14 +99,11 @@ def wrench_input_matrix(yaw: float, dt: float, mass: float, inertia_B: np.ndarra
     c, s = np.cos(yaw), np.sin(yaw)
     Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     inertia_W_inv = Rz @ np.linalg.inv(inertia_B) @ Rz.T
-    theta_rows = Rz.T @ inertia_W_inv
     Q = np.zeros((STATE_SIZE, 6))
-    for r in range(3):
-        Q[9 + r, r] = dt / mass
-        Q[3 + r, r] = 0.5 * dt * dt / mass
-        for k in range(3):
-            Q[6 + r, 3 + k] = dt * inertia_W_inv[r, k]
-            Q[r, 3 + k] = 0.5 * dt * dt * theta_rows[r, k]
+    Q[VELOCITY, :3] = np.eye(3) * (dt / mass)
+    Q[POSITION, :3] = np.eye(3) * (0.5 * dt * dt / mass)
+    Q[OMEGA, 3:] = dt * inertia_W_inv
+    Q[THETA, 3:] = 0.5 * dt * dt * (Rz.T @ inertia_W_inv)
     return Q
 
 
@@ -167,14 +163,15 @@ def condensed_prediction(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.nd
     return CondensedPrediction(S_x, S_u, c)
 
 
-@njit(cache=True)
 def one_step_prediction(x: np.ndarray, lever_arms: np.ndarray, forces: np.ndarray, dt: float, mass: float,
                         inertia_B: np.ndarray) -> np.ndarray:
     """x_1 from x_0 = `x` under `forces` (12) on all four feet at `lever_arms` (4, 3), with no
-    external wrench: one step of the condensed prediction (compiled, for the regressor)."""
-    S_x, S_u, c = _condensed_prediction(x[2:3].copy(), lever_arms.reshape(1, lever_arms.shape[0], 3),
-                                        np.zeros((1, 6)), np.ones((1, lever_arms.shape[0]), dtype=np.bool_), dt,
-                                        mass, inertia_B)
+    external wrench: one step of the condensed prediction (the MPC's compiled kernel, for the regressor)."""
+    legs = lever_arms.shape[0]
+    S_x, S_u, c = _condensed_prediction(np.ascontiguousarray(x[2:3], dtype=np.float64),
+                                        np.ascontiguousarray(lever_arms, dtype=np.float64).reshape(1, legs, 3),
+                                        np.zeros((1, 6)), np.ones((1, legs), dtype=np.bool_), float(dt), float(mass),
+                                        np.ascontiguousarray(inertia_B, dtype=np.float64))
     return S_x @ x + S_u @ forces + c
 
 
@@ -189,23 +186,62 @@ def _apply_transition(rows: np.ndarray, columns: int, Rz: np.ndarray, dt: float)
 
 
 @njit(cache=True)
+def _inverse_3x3(M: np.ndarray, out: np.ndarray) -> None:
+    """out ← M⁻¹ by cofactors (M: an inertia, symmetric positive definite)."""
+    c00 = M[1, 1] * M[2, 2] - M[1, 2] * M[2, 1]
+    c01 = M[1, 2] * M[2, 0] - M[1, 0] * M[2, 2]
+    c02 = M[1, 0] * M[2, 1] - M[1, 1] * M[2, 0]
+    det = M[0, 0] * c00 + M[0, 1] * c01 + M[0, 2] * c02
+    out[0, 0], out[1, 0], out[2, 0] = c00 / det, c01 / det, c02 / det
+    out[0, 1] = (M[0, 2] * M[2, 1] - M[0, 1] * M[2, 2]) / det
+    out[1, 1] = (M[0, 0] * M[2, 2] - M[0, 2] * M[2, 0]) / det
+    out[2, 1] = (M[0, 1] * M[2, 0] - M[0, 0] * M[2, 1]) / det
+    out[0, 2] = (M[0, 1] * M[1, 2] - M[0, 2] * M[1, 1]) / det
+    out[1, 2] = (M[0, 2] * M[1, 0] - M[0, 0] * M[1, 2]) / det
+    out[2, 2] = (M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]) / det
+
+
+@njit(cache=True)
+def _rotate_inertia(Rz: np.ndarray, inertia_B_inv: np.ndarray, out: np.ndarray) -> None:
+    """out ← R_z I_B⁻¹ R_zᵀ (the inverse inertia in W)."""
+    for r in range(3):
+        for k in range(3):
+            total = 0.0
+            for a in range(3):
+                for b in range(3):
+                    total += Rz[r, a] * inertia_B_inv[a, b] * Rz[k, b]
+            out[r, k] = total
+
+
+# (The kernels below are written with element loops, not array expressions or slice assignments:
+# numba compiles each of those with its shape checks and formatted error messages, seconds of a
+# first run's compilation, and here they would buy nothing.)
+@njit(cache=True)
 def _condensed_prediction(yaws, lever_arms, wrench, contact, dt, mass, inertia_B):
     n, legs = contact.shape
-    inertia_B_inv = np.linalg.inv(inertia_B)
-    n_var = 3 * int(contact.sum())
+    inertia_B_inv = np.empty((3, 3))
+    _inverse_3x3(inertia_B, inertia_B_inv)
+    stance = 0
+    for i in range(n):
+        for leg in range(legs):
+            stance += 1 if contact[i, leg] else 0
+    n_var = 3 * stance
     S_x = np.zeros((n * STATE_SIZE, STATE_SIZE))
     S_u = np.zeros((n * STATE_SIZE, n_var))
     c = np.zeros(n * STATE_SIZE)
-    phi = np.eye(STATE_SIZE)
+    phi = np.zeros((STATE_SIZE, STATE_SIZE))
+    for r in range(STATE_SIZE):
+        phi[r, r] = 1.0
     row_u = np.zeros((STATE_SIZE, n_var))
     row_c = np.zeros((STATE_SIZE, 1))
     Rz = np.zeros((3, 3))
+    inertia_W_inv = np.empty((3, 3))
     half_dt2 = 0.5 * dt * dt
     first = 0
     for i in range(n):
         cy, sy = np.cos(yaws[i]), np.sin(yaws[i])
         Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1], Rz[2, 2] = cy, -sy, sy, cy, 1.0
-        inertia_W_inv = Rz @ inertia_B_inv @ Rz.T
+        _rotate_inertia(Rz, inertia_B_inv, inertia_W_inv)
         _apply_transition(phi, STATE_SIZE, Rz, dt)
         _apply_transition(row_u, first, Rz, dt)
         _apply_transition(row_c, 1, Rz, dt)
@@ -249,9 +285,13 @@ def _condensed_prediction(yaws, lever_arms, wrench, contact, dt, mass, inertia_B
                 theta_dot += Rz[j, r] * (inertia_W_inv[j, 0] * wrench[i, 3] + inertia_W_inv[j, 1] * wrench[i, 4]
                                          + inertia_W_inv[j, 2] * wrench[i, 5])
             row_c[r, 0] += half_dt2 * theta_dot
-        S_x[STATE_SIZE * i:STATE_SIZE * (i + 1)] = phi
-        S_u[STATE_SIZE * i:STATE_SIZE * (i + 1)] = row_u
-        c[STATE_SIZE * i:STATE_SIZE * (i + 1)] = row_c[:, 0]
+        for r in range(STATE_SIZE):
+            row = STATE_SIZE * i + r
+            for k in range(STATE_SIZE):
+                S_x[row, k] = phi[r, k]
+            for k in range(n_var):
+                S_u[row, k] = row_u[r, k]
+            c[row] = row_c[r, 0]
     return S_x, S_u, c
 
 
@@ -293,10 +333,16 @@ def _condensed_cost(S_x, S_u, c, yaws, contact, dt, x0, x_ref, weights, force_we
     # Column offsets of each step's stance forces.
     start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
-        start[i + 1] = start[i] + 3 * int(contact[i].sum())
+        stance = 0
+        for leg in range(contact.shape[1]):
+            stance += 1 if contact[i, leg] else 0
+        start[i + 1] = start[i] + 3 * stance
     H = np.zeros((n_var, n_var))
     g = np.zeros(n_var)
-    P = np.diag(weights)
+    P = np.zeros((STATE_SIZE, STATE_SIZE))
+    for r in range(STATE_SIZE):
+        P[r, r] = weights[r]
+    P_T = np.empty((STATE_SIZE, STATE_SIZE))
     lam = np.zeros((STATE_SIZE, 1))
     Rz = np.zeros((3, 3))
     for l in range(n - 1, -1, -1):
@@ -305,10 +351,13 @@ def _condensed_cost(S_x, S_u, c, yaws, contact, dt, x0, x_ref, weights, force_we
             cy, sy = np.cos(yaws[l + 1]), np.sin(yaws[l + 1])
             Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1], Rz[2, 2] = cy, -sy, sy, cy, 1.0
             _transpose_transition(P, Rz, dt)
-            P_T = P.T.copy()
-            _transpose_transition(P_T, Rz, dt)
-            P = P_T.T.copy()
             for r in range(STATE_SIZE):
+                for k in range(STATE_SIZE):
+                    P_T[r, k] = P[k, r]
+            _transpose_transition(P_T, Rz, dt)
+            for r in range(STATE_SIZE):
+                for k in range(STATE_SIZE):
+                    P[r, k] = P_T[k, r]
                 P[r, r] += weights[r]
             _transpose_transition(lam, Rz, dt)
         for r in range(STATE_SIZE):

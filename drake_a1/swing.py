@@ -24,6 +24,37 @@ def _clip_shift(value: float) -> float:
 
 
 @njit(cache=True)
+def _raibert_terms(p_z: float, yaw: float, v_x: float, v_y: float, command: np.ndarray,
+                   gain: float) -> tuple[float, float, float, float]:
+    """The parts of `raibert_footholds` shared by all feet: the commanded velocity in W now and the
+    feedback shifts (x, y)."""
+    vx, vy, yaw_rate = command[0], command[1], command[2]
+    c, s = math.cos(yaw), math.sin(yaw)
+    vx_now, vy_now = c * vx - s * vy, s * vx + c * vy
+    # Centripetal correction of a turn: 0.5 sqrt(h/g) (v × w).
+    centripetal = 0.5 * math.sqrt(max(p_z, 0.05) / GRAVITY) * yaw_rate
+    feedback_x = gain * (v_x - vx_now) + centripetal * v_y
+    feedback_y = gain * (v_y - vy_now) - centripetal * v_x
+    return vx_now, vy_now, feedback_x, feedback_y
+
+
+@njit(cache=True)
+def _raibert_foothold(p_x: float, p_y: float, yaw: float, yaw_rate: float, v_x: float, v_y: float, vx_now: float,
+                      vy_now: float, feedback_x: float, feedback_y: float, t: float, stance_duration: float,
+                      anchor_x: float, anchor_y: float) -> tuple[float, float]:
+    """The (x, y) foothold of one foot touching down after `t` s (see `raibert_footholds`)."""
+    # Heading at touchdown and at mid-stance.
+    yaw_touchdown = yaw + yaw_rate * t
+    yaw_mid = yaw_touchdown + 0.5 * yaw_rate * stance_duration
+    c_mid, s_mid = math.cos(yaw_mid), math.sin(yaw_mid)
+    hip_x = c_mid * anchor_x - s_mid * anchor_y
+    hip_y = s_mid * anchor_x + c_mid * anchor_y
+    shift_x = 0.5 * stance_duration * v_x + feedback_x
+    shift_y = 0.5 * stance_duration * v_y + feedback_y
+    return p_x + vx_now * t + hip_x + _clip_shift(shift_x), p_y + vy_now * t + hip_y + _clip_shift(shift_y)
+
+
+@njit(cache=True)
 def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.ndarray,
                       time_to_touchdown: np.ndarray, stance_duration: float, gain: float,
                       anchors_B: np.ndarray, foot_height: float) -> np.ndarray:
@@ -43,29 +74,23 @@ def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.
         anchors_B: (n, 3) nominal foot positions in the trunk frame (only x, y are used).
         foot_height: height of the foot centre on the ground, m.
     """
-    vx, vy, yaw_rate = command[0], command[1], command[2]
-    c, s = math.cos(yaw), math.sin(yaw)
-    vx_now, vy_now = c * vx - s * vy, s * vx + c * vy
-    # Centripetal correction of a turn: 0.5 sqrt(h/g) (v × w).
-    centripetal = 0.5 * math.sqrt(max(p_W[2], 0.05) / GRAVITY) * yaw_rate
-    feedback_x = gain * (v_W[0] - vx_now) + centripetal * v_W[1]
-    feedback_y = gain * (v_W[1] - vy_now) - centripetal * v_W[0]
     n = time_to_touchdown.shape[0]
     footholds = np.empty((n, 3))
-    for i in range(n):
-        t = time_to_touchdown[i]
-        # Heading at touchdown and at mid-stance.
-        yaw_touchdown = yaw + yaw_rate * t
-        yaw_mid = yaw_touchdown + 0.5 * yaw_rate * stance_duration
-        c_mid, s_mid = math.cos(yaw_mid), math.sin(yaw_mid)
-        hip_x = c_mid * anchors_B[i, 0] - s_mid * anchors_B[i, 1]
-        hip_y = s_mid * anchors_B[i, 0] + c_mid * anchors_B[i, 1]
-        shift_x = 0.5 * stance_duration * v_W[0] + feedback_x
-        shift_y = 0.5 * stance_duration * v_W[1] + feedback_y
-        footholds[i, 0] = p_W[0] + vx_now * t + hip_x + _clip_shift(shift_x)
-        footholds[i, 1] = p_W[1] + vy_now * t + hip_y + _clip_shift(shift_y)
-        footholds[i, 2] = foot_height
+    _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, stance_duration, gain, anchors_B, foot_height,
+                            footholds)
     return footholds
+
+
+@njit(cache=True)
+def _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, stance_duration, gain, anchors_B, foot_height,
+                            footholds) -> None:
+    """`raibert_footholds` written into `footholds` (n, 3)."""
+    vx_now, vy_now, feedback_x, feedback_y = _raibert_terms(p_W[2], yaw, v_W[0], v_W[1], command, gain)
+    for i in range(time_to_touchdown.shape[0]):
+        footholds[i, 0], footholds[i, 1] = _raibert_foothold(
+            p_W[0], p_W[1], yaw, command[2], v_W[0], v_W[1], vx_now, vy_now, feedback_x, feedback_y,
+            time_to_touchdown[i], stance_duration, anchors_B[i, 0], anchors_B[i, 1])
+        footholds[i, 2] = foot_height
 
 
 @njit(cache=True)
@@ -80,7 +105,14 @@ def swing_reference(p0: np.ndarray, pf: np.ndarray, phase: np.ndarray, duration:
     n = p0.shape[0]
     position = np.empty((n, 3))
     velocity = np.empty((n, 3))
-    for i in range(n):
+    _swing_reference_into(p0, pf, phase, duration, apex_height, position, velocity)
+    return position, velocity
+
+
+@njit(cache=True)
+def _swing_reference_into(p0, pf, phase, duration, apex_height, position, velocity) -> None:
+    """`swing_reference` written into `position` and `velocity` (n, 3)."""
+    for i in range(p0.shape[0]):
         s = min(max(phase[i], 0.0), 1.0)
         # The blend 3s² − 2s³ and its time derivative, for the whole swing (x, y) ...
         blend, rate = s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / duration
@@ -96,7 +128,6 @@ def swing_reference(p0: np.ndarray, pf: np.ndarray, phase: np.ndarray, duration:
             half, start, end = 2.0 * s - 1.0, apex, pf[i, 2]
         position[i, 2] = start + (end - start) * half * half * (3.0 - 2.0 * half)
         velocity[i, 2] = (end - start) * 12.0 * half * (1.0 - half) / duration
-    return position, velocity
 
 
 @njit(cache=True)
@@ -116,21 +147,28 @@ def planned_lever_arms(x: np.ndarray, feet: np.ndarray, contact: np.ndarray, com
     n, legs = contact.shape
     vx, vy, yaw_rate = command[0], command[1], command[2]
     lever_arms = np.empty((n, legs, 3))
-    com = x[3:6].copy()
-    planned = feet.copy()
+    com_x, com_y, com_z = x[3], x[4], x[5]
+    planned = np.empty((legs, 3))
+    for leg in range(legs):
+        for axis in range(3):
+            planned[leg, axis] = feet[leg, axis]
+    vx_now, vy_now, feedback_x, feedback_y = _raibert_terms(x[5], x[2], x[9], x[10], command, gain)
     for i in range(n):
         if i > 0:
             yaw = x[2] + yaw_rate * dt * (i - 1)
             c, s = math.cos(yaw), math.sin(yaw)
-            com[0] += (c * vx - s * vy) * dt
-            com[1] += (s * vx + c * vy) * dt
+            com_x += (c * vx - s * vy) * dt
+            com_y += (s * vx + c * vy) * dt
             for leg in range(legs):
                 if contact[i, leg] and not contact[i - 1, leg]:
-                    planned[leg] = raibert_footholds(x[3:6], x[2], x[9:12], command, np.array([i * dt]),
-                                                     stance_duration, gain, anchors_B[leg:leg + 1], foot_height)[0]
+                    planned[leg, 0], planned[leg, 1] = _raibert_foothold(
+                        x[3], x[4], x[2], yaw_rate, x[9], x[10], vx_now, vy_now, feedback_x, feedback_y, i * dt,
+                        stance_duration, anchors_B[leg, 0], anchors_B[leg, 1])
+                    planned[leg, 2] = foot_height
         for leg in range(legs):
-            for axis in range(3):
-                lever_arms[i, leg, axis] = planned[leg, axis] - com[axis]
+            lever_arms[i, leg, 0] = planned[leg, 0] - com_x
+            lever_arms[i, leg, 1] = planned[leg, 1] - com_y
+            lever_arms[i, leg, 2] = planned[leg, 2] - com_z
     return lever_arms
 
 
@@ -146,8 +184,11 @@ def swing_targets(p_W: np.ndarray, R_WB: np.ndarray, v_W: np.ndarray, command: n
     ``(1 − phase) swing_duration`` (`swing_reference`); the heading is R_WB's yaw.
     """
     yaw = math.atan2(R_WB[1, 0], R_WB[0, 0])
-    footholds = raibert_footholds(p_W, yaw, v_W, command, (1.0 - phase) * swing_duration, stance_duration, gain,
-                                  anchors_B, foot_height)
-    p, v = swing_reference(liftoff, footholds, phase, swing_duration, apex_height)
-    position[:, :] = p
-    velocity[:, :] = v
+    n = phase.shape[0]
+    time_to_touchdown = np.empty(n)
+    for i in range(n):
+        time_to_touchdown[i] = (1.0 - phase[i]) * swing_duration
+    footholds = np.empty((n, 3))
+    _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, stance_duration, gain, anchors_B, foot_height,
+                            footholds)
+    _swing_reference_into(liftoff, footholds, phase, swing_duration, apex_height, position, velocity)

@@ -253,11 +253,14 @@ def advance_reference(x_des, y_des, yaw_des, initialized, x, command, dt, max_po
     and `max_yaw_error` of the robot; the first tick starts them at the robot's own. Unwrapping lets
     a turn go past ±pi.
     """
-    x = x.copy()
+    unwrapped = np.empty(x.shape[0])  # (a loop, not x.copy(): quicker for numba to compile)
+    for i in range(x.shape[0]):
+        unwrapped[i] = x[i]
+    x = unwrapped
     vx, vy, yaw_rate = command[0], command[1], command[2]
     if not initialized:
         return x, (x[3], x[4], x[2])
-    x[2] += 2 * np.pi * np.round((yaw_des - x[2]) / (2 * np.pi))
+    x[2] += 2 * np.pi * round((yaw_des - x[2]) / (2 * np.pi))
     c, s = np.cos(yaw_des), np.sin(yaw_des)
     new_x = min(max(x_des + dt * (c * vx - s * vy), x[3] - max_position_error), x[3] + max_position_error)
     new_y = min(max(y_des + dt * (s * vx + c * vy), x[4] - max_position_error), x[4] + max_position_error)

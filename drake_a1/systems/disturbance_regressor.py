@@ -7,7 +7,6 @@ import math
 import time
 
 import numpy as np
-from numba import njit
 from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector
 
@@ -212,26 +211,19 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
                                                context.get_time(), self._horizon, self._dt, self._output_mask))
 
 
-@njit(cache=True)
 def _predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: float, mask: np.ndarray) -> np.ndarray:
     """(horizon · 6,) the fitted ``offset + amplitude sin(2 pi f t + phase)`` of each axis at the
     middles of the horizon's steps from `time`, times `mask`, row-major by step; 0 where not finite."""
-    wrench = np.empty(horizon * WRENCH_SIZE)
-    for i in range(horizon):
-        t = time + (i + 0.5) * dt
-        for axis in range(WRENCH_SIZE):
-            base = PARAMETERS_PER_AXIS * axis
-            offset, amplitude, frequency, phase = (parameters[base], parameters[base + 1], parameters[base + 2],
-                                                   parameters[base + 3])
-            value = (offset + amplitude * math.sin(2 * math.pi * (t * frequency) + phase)) * mask[axis]
-            wrench[WRENCH_SIZE * i + axis] = value if math.isfinite(value) else 0.0
-    return wrench
+    offset, amplitude, frequency, phase = np.asarray(parameters).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS).T
+    t = (time + (np.arange(horizon) + 0.5) * dt)[:, None]
+    with np.errstate(invalid="ignore", over="ignore"):
+        wrench = (offset + amplitude * np.sin(2 * np.pi * (t * frequency) + phase)) * mask
+    return np.where(np.isfinite(wrench), wrench, 0.0).ravel()
 
 
-@njit(cache=True)
 def _weighted_least_squares(Q: np.ndarray, weights: np.ndarray, residual: np.ndarray) -> np.ndarray:
     """argmin over w of Σ_r weights_r (Q w − residual)_r² (least norm if the weights leave it free)."""
     if not (np.all(np.isfinite(Q)) and np.all(np.isfinite(residual))):
         return np.full(Q.shape[1], np.nan)  # the caller drops a non-finite sample
     weighted = Q.T * weights
-    return np.linalg.lstsq(weighted @ Q, weighted @ residual, rcond=-1.0)[0]
+    return np.linalg.lstsq(weighted @ Q, weighted @ residual, rcond=-1)[0]
