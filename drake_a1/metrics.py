@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_a1.model import TRUNK_HALF_EXTENTS
+from drake_a1.model import model_geometry
 
 # A trunk below this height (m), touching the ground, or tilted past FALL_TILT counts as a fall.
 FALL_HEIGHT = 0.15
@@ -29,7 +29,7 @@ def lowest_trunk_corner(trunk_state: np.ndarray) -> np.ndarray:
 
     Below zero the trunk touches the ground (the box is exact geometry against a flat ground)."""
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-    corners_B = signs * TRUNK_HALF_EXTENTS  # (8, 3)
+    corners_B = signs * model_geometry().trunk_half_extents  # (8, 3)
     roll, pitch = trunk_state[0], trunk_state[1]
     # The bottom row of R_WB = R_z(yaw) R_y(pitch) R_x(roll) (Drake's RollPitchYaw): the world z of
     # each trunk axis, whatever the yaw.

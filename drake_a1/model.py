@@ -6,8 +6,10 @@ with primitive geometry; it resolves as ``package://drake_a1/models/a1.urdf``.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 from pydrake.geometry import Box, CollisionFilterDeclaration, GeometrySet, ProximityProperties
@@ -22,16 +24,38 @@ LEGS = ("FR", "FL", "RR", "RL")
 LEG_JOINTS = ("hip", "thigh", "calf")
 A1_URL = "package://drake_a1/models/a1.urdf"
 PACKAGE_DIR = Path(__file__).resolve().parent
-# Radius of the collision sphere of each foot in the model file, m.
-FOOT_RADIUS = 0.02
 # The nominal standing pose, joint angles in rad (the same for every leg).
 NOMINAL_JOINT_ANGLES = {"hip": 0.0, "thigh": 0.8, "calf": -1.6}
 TRUNK_BODY = "trunk"
-# Half sizes of the trunk's collision box, m (used to detect a trunk touching the ground).
-TRUNK_HALF_EXTENTS = np.array([0.267, 0.194, 0.114]) / 2
 # The ground box, m.
 GROUND_SIZE = 200.0
 GROUND_THICKNESS = 1.0
+
+
+@dataclass(frozen=True)
+class ModelGeometry:
+    """The collision geometry the controllers and metrics need, as the model file has it."""
+
+    foot_radius: float  # the feet's collision spheres, m
+    trunk_half_extents: np.ndarray  # (3,) half sizes of the trunk's collision box, m (a trunk touching the ground)
+
+
+@functools.cache
+def model_geometry() -> ModelGeometry:
+    """The model file's foot radius and trunk box: read from it, so that they are defined once."""
+    root = ElementTree.parse(PACKAGE_DIR / "models" / "a1.urdf").getroot()
+
+    def collision(link: str, shape: str) -> ElementTree.Element:
+        found = root.find(f"./link[@name='{link}']/collision/geometry/{shape}")
+        if found is None:
+            raise ValueError(f"a1.urdf: link {link} has no collision {shape}")
+        return found
+
+    radii = {float(collision(f"{leg}_foot", "sphere").get("radius")) for leg in LEGS}
+    if len(radii) != 1:
+        raise ValueError(f"a1.urdf: the feet's collision spheres differ ({sorted(radii)} m)")
+    box = np.array([float(v) for v in collision(TRUNK_BODY, "box").get("size").split()])
+    return ModelGeometry(foot_radius=radii.pop(), trunk_half_extents=box / 2)
 
 
 def add_package(package_map: PackageMap) -> None:
@@ -118,7 +142,7 @@ def nominal_positions(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
         q[indices.position_indices[:, j]] = NOMINAL_JOINT_ANGLES[name]
     plant.SetPositions(context, q)
     foot_z = [frame.CalcPoseInWorld(context).translation()[2] for frame in indices.foot_frames]
-    q[6] = FOOT_RADIUS - min(foot_z)
+    q[6] = model_geometry().foot_radius - min(foot_z)
     return q
 
 

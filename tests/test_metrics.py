@@ -2,7 +2,7 @@ import numpy as np
 from pydrake.math import RollPitchYaw, RigidTransform
 
 from drake_a1.metrics import fall_time, lowest_trunk_corner
-from drake_a1.model import TRUNK_HALF_EXTENTS
+from drake_a1.model import model_geometry
 
 
 def test_lowest_trunk_corner_is_the_lowest_box_corner_in_the_world():
@@ -10,7 +10,7 @@ def test_lowest_trunk_corner_is_the_lowest_box_corner_in_the_world():
     trunk = np.zeros((12, 40))
     trunk[:3] = rng.uniform(-np.pi, np.pi, (3, 40))
     trunk[3:6] = rng.uniform(-1.0, 1.0, (3, 40))
-    corners = [np.array([sx, sy, sz]) * TRUNK_HALF_EXTENTS for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    corners = [np.array([sx, sy, sz]) * model_geometry().trunk_half_extents for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
     expected = [min((RigidTransform(RollPitchYaw(s[:3]), s[3:6]) @ c)[2] for c in corners) for s in trunk.T]
     np.testing.assert_allclose(lowest_trunk_corner(trunk), expected, rtol=0, atol=1e-12)
 

@@ -7,7 +7,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 import drake_a1.systems.body_state as body_state_module
 from drake_a1.leg_kinematics import LegChains
-from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices, add_a1, add_ground, nominal_positions
+from drake_a1.model import LEGS, model_geometry, A1Indices, add_a1, add_ground, nominal_positions
 from drake_a1.systems.body_state import BodyState
 
 
@@ -33,7 +33,7 @@ def test_nominal_pose_puts_the_feet_on_the_ground(a1):
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, nominal_positions(plant, model_instance))
     for frame in A1Indices.from_plant(plant, model_instance).foot_frames:
-        assert frame.CalcPoseInWorld(context).translation()[2] == pytest.approx(FOOT_RADIUS)
+        assert frame.CalcPoseInWorld(context).translation()[2] == pytest.approx(model_geometry().foot_radius)
     assert 0.28 < plant.GetPositions(context)[6] < 0.31
 
 

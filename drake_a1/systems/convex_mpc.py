@@ -11,7 +11,7 @@ from pydrake.common.containers import namedview
 
 from drake_a1.config import MpcConfig, LegControlConfig
 from drake_a1.force_qp import ForceQp, ForceQpSettings
-from drake_a1.model import FOOT_RADIUS, LEGS, RigidBodyParameters
+from drake_a1.model import LEGS, RigidBodyParameters, model_geometry
 from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, condensed_cost, condensed_prediction
 from drake_a1.swing import planned_lever_arms
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
@@ -80,6 +80,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
         self._config = config
         self._body = body
         self._anchors = np.asarray(foot_anchors_B)
+        self._foot_radius = model_geometry().foot_radius
         self._stance_duration = stance_duration
         self._raibert_gain = (leg_config or LegControlConfig()).raibert_gain
         n, legs = config.horizon, len(LEGS)
@@ -176,7 +177,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
         if cfg.time_varying_lever_arms:
             lever_arms = planned_lever_arms(x, np.asarray(feet, dtype=float), contact, np.asarray(command, dtype=float),
                                             cfg.period, self._stance_duration, self._raibert_gain, self._anchors,
-                                            FOOT_RADIUS)
+                                            self._foot_radius)
         else:
             lever_arms = np.broadcast_to(feet - x[3:6], (cfg.horizon, len(LEGS), 3)).copy()
         prediction = condensed_prediction(x_ref[:, 2], lever_arms, wrench, contact, cfg.period, self._body.mass,

@@ -13,7 +13,7 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from drake_a1.config import LegControlConfig
 from drake_a1.validation import check_leg_control
 from drake_a1.leg_kinematics import LegChains, leg_kinematics_into
-from drake_a1.model import FOOT_RADIUS, LEGS, A1Indices
+from drake_a1.model import LEGS, A1Indices, model_geometry
 from drake_a1.swing import swing_targets
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
@@ -65,6 +65,7 @@ class LegController(WitnessFreeLeafSystem):
         check_leg_control(config)
         self._config = config
         self._anchors = np.asarray(foot_anchors_B, dtype=float)
+        self._foot_radius = model_geometry().foot_radius
         self._swing_duration = swing_duration
         self._stance_duration = stance_duration
         legs = len(LEGS)
@@ -127,7 +128,7 @@ class LegController(WitnessFreeLeafSystem):
                     context.get_time(), self._liftoff, self._swinging, self._phase)
         # Swing targets for every leg (a stance leg's rows go unused: cheaper than selecting).
         swing_targets(p_com, R_WB, v_com, command, self._liftoff, self._phase, self._swing_duration,
-                      self._stance_duration, cfg.raibert_gain, self._anchors, FOOT_RADIUS, cfg.swing_height,
+                      self._stance_duration, cfg.raibert_gain, self._anchors, self._foot_radius, cfg.swing_height,
                       self._p_des, self._v_des)
         leg_torques(state, R_WB, feet, jacobians, gravity, self._joint_rates, self._swinging, self._p_des,
                     self._v_des, self._forces_port.Eval(context), command, self._gains, self._actuation_indices,
