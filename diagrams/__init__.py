@@ -1,5 +1,8 @@
 """Functions that wire drake_a1's systems into complete Diagrams (drake_a1 never imports this)."""
 
-from diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
+from diagrams.quadruped import (QuadrupedHandles, build_quadruped_diagram, convex_mpc, disturbance_regressor,
+                                leg_controller, set_standing_state)
+from diagrams.station import SIGNALS, QuadrupedStation, add_quadruped_station, periodic_force_source
 
-__all__ = ["QuadrupedHandles", "build_quadruped_diagram", "set_standing_state"]
+__all__ = ["QuadrupedHandles", "QuadrupedStation", "SIGNALS", "add_quadruped_station", "build_quadruped_diagram",
+           "convex_mpc", "disturbance_regressor", "leg_controller", "periodic_force_source", "set_standing_state"]

@@ -114,9 +114,11 @@ class QuadrupedHandles:
 # leg-control tick lands a rounding error before or after the plant step it shares, so only a
 # sample at every step tells which torque each step applied, and replays the run exactly), "legs"
 # at the leg-control rate (the state and what is read against it), "mpc" at the MPC rate (the
-# estimator's outputs, which change at its ticks).
-LOGGED_SIGNALS = {"state": "legs", "command": "legs", "forces": "legs", "wrench": "legs", "actuation": "plant",
-                  "parameters": "mpc", "residual": "mpc"}
+# estimator's outputs, which change at its ticks). The command is not logged (the station's
+# `VelocityCommand.value_at` is the same signal), nor the wrench of a source that offers it as a
+# function of time (`wrench_at`): each logger is one more system the Simulator visits at every step.
+LOGGED_SIGNALS = {"state": "legs", "forces": "legs", "wrench": "legs", "actuation": "plant", "parameters": "mpc",
+                  "residual": "mpc"}
 
 
 def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
@@ -140,7 +142,9 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, 
     builder = DiagramBuilder()
     station = add_quadruped_station(builder, scenario, disturbance_source)
     blocks = add_controllers(builder, scenario, station, mpc, leg_controller, estimator)
-    handles = QuadrupedHandles(station=station, **blocks, loggers=add_loggers(builder, scenario, station.signals),
+    logged = {name: port for name, port in station.signals.items()
+              if not (name == "wrench" and hasattr(station.disturbance_source, "wrench_at"))}
+    handles = QuadrupedHandles(station=station, **blocks, loggers=add_loggers(builder, scenario, logged),
                                visualizer=add_visualizer(builder, station, meshcat))
     if prebuild is not None:
         prebuild(builder, handles)

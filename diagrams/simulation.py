@@ -177,7 +177,7 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     times, states = _logged(handles, context, "state", 0, 0)
     n = len(times)
     body, trunk, _ = body_states_batch(states, *chains)
-    command = _logged(handles, context, "command", 3, n)[1]
+    command = handles.command.value_at(times).T
     actuation_times, actuation = _logged(handles, context, "actuation", handles.plant.num_actuators(), n)
     if len(actuation_times) == 0:
         actuation_times = times
@@ -195,11 +195,20 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     return RunResult(scenario=scenario, times=times, command=command, trunk_state=trunk, body_state=body,
                      forces=_logged(handles, context, "forces", 12, n)[1],
                      actuation=actuation, actuation_times=actuation_times,
-                     contact=contact, disturbance=_logged(handles, context, "wrench", 6, n)[1],
+                     contact=contact, disturbance=_disturbance(handles, context, times),
                      regressor_times=regressor_times, parameters=parameters,
                      residual=_logged(handles, context, "residual", 0, 0)[1], plant_states=states, summary=summary,
                      mpc_update_times=_or_empty(solve_times), regressor_update_times=_or_empty(estimator_times),
                      leg_controller_update_times=_or_empty(diagnostic(handles.leg_controller, "update_times")))
+
+
+def _disturbance(handles: QuadrupedHandles, context, times: np.ndarray) -> np.ndarray:
+    """(6, n) the applied wrench at `times`: from the source's `wrench_at` when it offers one, else
+    its logged `wrench` output (NaN without either)."""
+    source = handles.disturbance_source
+    if hasattr(source, "wrench_at"):
+        return source.wrench_at(times).T
+    return _logged(handles, context, "wrench", 6, len(times))[1]
 
 
 def _or_empty(values) -> np.ndarray:

@@ -23,6 +23,7 @@ from numba import njit
 from scipy import sparse
 
 from drake_a1.config import SOLVERS
+from drake_a1.validation import check_one_of
 
 # DAQP's stand-in for an infinite bound.
 _DAQP_INF = 1e30
@@ -60,8 +61,7 @@ class ForceQp:
     """min ½ uᵀHu + gᵀu subject to the friction pyramid on each stance foot."""
 
     def __init__(self, settings: ForceQpSettings, solver: str = "daqp"):
-        if solver not in SOLVERS:
-            raise ValueError(f"mpc.solver = {solver!r} is not one of {SOLVERS}")
+        check_one_of("mpc.solver", solver, SOLVERS)
         self._settings = settings
         self._solver = solver
         self._workspaces: dict[int, tuple[osqp.OSQP, tuple[np.ndarray, np.ndarray]]] = {}

@@ -18,6 +18,7 @@ the opposite sign: ``xi = −[f, tau]``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,15 +97,111 @@ def wrench_input_matrix(yaw: float, dt: float, mass: float, inertia_B: np.ndarra
     The units the paper leaves out are here: the v rows are ``dt/m`` and the w rows ``dt I_W^-1``
     (with the exact ``dt²/2`` terms in the p and theta rows: ``(I dt + A_c dt²/2)`` applied to the
     continuous input matrix, as in `discretize`)."""
-    c, s = np.cos(yaw), np.sin(yaw)
-    Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    inertia_W_inv = Rz @ np.linalg.inv(inertia_B) @ Rz.T
-    Q = np.zeros((STATE_SIZE, 6))
-    Q[VELOCITY, :3] = np.eye(3) * (dt / mass)
-    Q[POSITION, :3] = np.eye(3) * (0.5 * dt * dt / mass)
-    Q[OMEGA, 3:] = dt * inertia_W_inv
-    Q[THETA, 3:] = 0.5 * dt * dt * (Rz.T @ inertia_W_inv)
+    inertia_B_inv = np.empty((3, 3))
+    _inverse_3x3(np.ascontiguousarray(inertia_B, dtype=np.float64), inertia_B_inv)
+    Q = np.empty((STATE_SIZE, 6))
+    _wrench_input_matrix_into(float(yaw), float(dt), float(mass), inertia_B_inv, Q)
     return Q
+
+
+@njit(cache=True)
+def _wrench_input_matrix_into(yaw, dt, mass, inertia_B_inv, Q) -> None:
+    """`wrench_input_matrix` written into Q (12, 6), from the inverse body inertia."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    Rz = np.zeros((3, 3))
+    Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1], Rz[2, 2] = c, -s, s, c, 1.0
+    inertia_W_inv = np.empty((3, 3))
+    _rotate_inertia(Rz, inertia_B_inv, inertia_W_inv)
+    for r in range(STATE_SIZE):
+        for k in range(6):
+            Q[r, k] = 0.0
+    for r in range(3):
+        Q[9 + r, r] = dt / mass
+        Q[3 + r, r] = 0.5 * dt * dt / mass
+        for k in range(3):
+            Q[6 + r, 3 + k] = dt * inertia_W_inv[r, k]
+            theta = 0.0  # (R_zᵀ I_W⁻¹)[r, k]
+            for j in range(3):
+                theta += Rz[j, r] * inertia_W_inv[j, k]
+            Q[r, 3 + k] = 0.5 * dt * dt * theta
+
+
+@njit(cache=True)
+def residual_wrench(x_prev, lever_arms, forces, x_now, dt, mass, inertia_B, weights) -> np.ndarray:
+    """w* (6,) of paper eq. 10 (compiled, for the regressor): the weighted least-squares wrench
+    ``argmin_w Σ_r weights_r (x_now − x_pred − Q_d w)_r²`` that explains the one-step residual of the
+    model from `x_prev` under `forces` (12) on all feet at `lever_arms` (4, 3) (the yaw unwrapped).
+
+    Where the weights leave the wrench underdetermined, the components without a pivot in the
+    normal equations are 0: with weights that leave whole blocks of rows out (the default leaves
+    theta and p out) that is the least-norm answer, as forces and torques drive disjoint rows.
+    NaN if a state is not finite.
+    """
+    legs = lever_arms.shape[0]
+    result = np.empty(6)
+    for i in range(STATE_SIZE):
+        if not (math.isfinite(x_prev[i]) and math.isfinite(x_now[i])):
+            for k in range(6):
+                result[k] = np.nan
+            return result
+    yaws = np.empty(1)
+    yaws[0] = x_prev[2]
+    arms = np.empty((1, legs, 3))
+    for leg in range(legs):
+        for axis in range(3):
+            arms[0, leg, axis] = lever_arms[leg, axis]
+    S_x, S_u, c = _condensed_prediction(yaws, arms, np.zeros((1, 6)), np.ones((1, legs), dtype=np.bool_), dt, mass,
+                                        inertia_B)
+    residual = np.empty(STATE_SIZE)
+    for r in range(STATE_SIZE):
+        predicted = c[r]
+        for k in range(STATE_SIZE):
+            predicted += S_x[r, k] * x_prev[k]
+        for k in range(S_u.shape[1]):
+            predicted += S_u[r, k] * forces[k]
+        now = x_now[r]
+        if r == 2:  # unwrap yaw
+            turn = x_now[2] - x_prev[2]
+            now = x_prev[2] + math.atan2(math.sin(turn), math.cos(turn))
+        residual[r] = now - predicted
+    inertia_B_inv = np.empty((3, 3))
+    _inverse_3x3(inertia_B, inertia_B_inv)
+    Q = np.empty((STATE_SIZE, 6))
+    _wrench_input_matrix_into(x_prev[2], dt, mass, inertia_B_inv, Q)
+    # Normal equations (Qᵀ S Q) w = Qᵀ S residual, by Gaussian elimination with partial pivoting.
+    A = np.zeros((6, 7))
+    for i in range(6):
+        for j in range(6):
+            total = 0.0
+            for r in range(STATE_SIZE):
+                total += Q[r, i] * weights[r] * Q[r, j]
+            A[i, j] = total
+        total = 0.0
+        for r in range(STATE_SIZE):
+            total += Q[r, i] * weights[r] * residual[r]
+        A[i, 6] = total
+    scale = 0.0
+    for i in range(6):
+        scale = max(scale, abs(A[i, i]))
+    free = np.zeros(6, dtype=np.bool_)
+    for col in range(6):
+        pivot = col
+        for row in range(col + 1, 6):
+            if abs(A[row, col]) > abs(A[pivot, col]):
+                pivot = row
+        if abs(A[pivot, col]) <= 1e-12 * scale:
+            free[col] = True
+            continue
+        for k in range(7):
+            A[col, k], A[pivot, k] = A[pivot, k], A[col, k]
+        for row in range(6):
+            if row != col:
+                factor = A[row, col] / A[col, col]
+                for k in range(col, 7):
+                    A[row, k] -= factor * A[col, k]
+    for i in range(6):
+        result[i] = 0.0 if free[i] else A[i, 6] / A[i, i]
+    return result
 
 
 @dataclass(frozen=True)

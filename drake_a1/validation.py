@@ -55,7 +55,8 @@ def _vector(field: str, values, size: int, check) -> None:
         check(f"{field}[{i}]", value)
 
 
-def _one_of(field: str, value, allowed: tuple) -> None:
+def check_one_of(field: str, value, allowed: tuple) -> None:
+    """ValueError unless `value` is one of `allowed` (the rule of every string choice of a config)."""
     if value not in allowed:
         _fail(field, value, f"must be one of {', '.join(allowed)}")
 
@@ -69,7 +70,7 @@ def check_whole_multiple(field: str, value: float, unit_field: str, unit: float)
 
 
 def check_gait(gait: GaitConfig, field: str = "gait") -> None:
-    _one_of(f"{field}.kind", gait.kind, GAIT_KINDS)
+    check_one_of(f"{field}.kind", gait.kind, GAIT_KINDS)
     _positive(f"{field}.period", gait.period)
     if not (_is_number(gait.duty) and 0.0 < gait.duty < 1.0):
         _fail(f"{field}.duty", gait.duty, "must be in (0, 1)")
@@ -101,7 +102,7 @@ def check_mpc(mpc: MpcConfig, field: str = "mpc") -> None:
         _fail(f"{field}.fz_max", mpc.fz_max, f"must be above {field}.fz_min = {mpc.fz_min}")
     _positive(f"{field}.max_position_error", mpc.max_position_error)
     _positive(f"{field}.max_yaw_error", mpc.max_yaw_error)
-    _one_of(f"{field}.solver", mpc.solver, SOLVERS)
+    check_one_of(f"{field}.solver", mpc.solver, SOLVERS)
     _positive(f"{field}.solver_tolerance", mpc.solver_tolerance)
     _whole_at_least(f"{field}.solver_max_iterations", mpc.solver_max_iterations, 1)
     if not (_is_number(mpc.drop_probability) and 0.0 <= mpc.drop_probability < 1.0):
@@ -140,7 +141,7 @@ def check_disturbance(disturbance: DisturbanceConfig, field: str = "disturbance"
     _vector(f"{field}.point", disturbance.point, 3, _finite)
     for i, term in enumerate(disturbance.terms):
         where = f"{field}.terms[{i}]"
-        _one_of(f"{where}.kind", term.kind, TERM_KINDS)
+        check_one_of(f"{where}.kind", term.kind, TERM_KINDS)
         _finite(f"{where}.offset", term.offset)
         _finite(f"{where}.amplitude", term.amplitude)
         _non_negative(f"{where}.frequency", term.frequency)
@@ -166,7 +167,7 @@ def validate_scenario(scenario: Scenario) -> None:
             and 0 <= scenario.random_seed < SEED_LIMIT):
         _fail("random_seed", scenario.random_seed, "must be a whole number in [0, 2³²)")
     _positive("ground_friction", scenario.ground_friction)
-    _one_of("controller", scenario.controller, CONTROLLERS)
+    check_one_of("controller", scenario.controller, CONTROLLERS)
     _positive("plant_config.time_step", scenario.plant_config.time_step)
     check_gait(scenario.gait)
     check_command(scenario.command)

@@ -3,7 +3,6 @@ and a periodic part and predicted over the MPC horizon (paper eqs. 9–10)."""
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -13,7 +12,7 @@ from pydrake.systems.framework import BasicVector
 from drake_a1.config import RegressorConfig
 from drake_a1.model import LEGS, RigidBodyParameters
 from drake_a1.periodic_fit import fit_sinusoids
-from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, one_step_prediction, wrench_input_matrix
+from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, residual_wrench
 from drake_a1.validation import check_regressor
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
@@ -80,6 +79,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._capacity = max(1, int(round(config.window / mpc_period)))
         self._min_fit_samples = int(round(config.min_fit_duration / mpc_period))
         self._weights = np.asarray(config.residual_weights, dtype=float)
+        self._inertia = np.ascontiguousarray(body.inertia, dtype=float)
         self._fit_axes = range(WRENCH_SIZE if config.compensate_torque else 3)
         self._output_mask = np.array([1.0] * 3 + [1.0 if config.compensate_torque else 0.0] * 3)
         self._update_times: list[float] = []
@@ -140,16 +140,12 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     # The estimate.
     def residual_estimate(self, x_prev: np.ndarray, feet_prev: np.ndarray, forces: np.ndarray,
                           x_now: np.ndarray) -> np.ndarray:
-        """w* (6,) of paper eq. 10 for one interval (wrench on the robot, W)."""
-        body, dt = self._body, self._dt
-        predicted = one_step_prediction(x_prev, np.ascontiguousarray(feet_prev - x_prev[3:6]), forces, dt, body.mass,
-                                        body.inertia)
-        x_now = x_now.copy()
-        turn = x_now[2] - x_prev[2]
-        x_now[2] = x_prev[2] + math.atan2(math.sin(turn), math.cos(turn))  # unwrap yaw
-        residual = x_now - predicted
-        Q = wrench_input_matrix(float(x_prev[2]), dt, body.mass, body.inertia)
-        return _weighted_least_squares(Q, self._weights, residual)
+        """w* (6,) of paper eq. 10 for one interval (wrench on the robot, W; `drake_a1.srb_model.residual_wrench`)."""
+        body = self._body
+        return residual_wrench(np.ascontiguousarray(x_prev, dtype=float),
+                               np.ascontiguousarray(feet_prev - x_prev[3:6], dtype=float),
+                               np.ascontiguousarray(forces, dtype=float), np.ascontiguousarray(x_now, dtype=float),
+                               self._dt, body.mass, self._inertia, self._weights)
 
     def _unpack_window(self, times: np.ndarray, samples: np.ndarray, ring: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         ring = Ring(ring)
@@ -219,11 +215,3 @@ def _predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: flo
     with np.errstate(invalid="ignore", over="ignore"):
         wrench = (offset + amplitude * np.sin(2 * np.pi * (t * frequency) + phase)) * mask
     return np.where(np.isfinite(wrench), wrench, 0.0).ravel()
-
-
-def _weighted_least_squares(Q: np.ndarray, weights: np.ndarray, residual: np.ndarray) -> np.ndarray:
-    """argmin over w of Σ_r weights_r (Q w − residual)_r² (least norm if the weights leave it free)."""
-    if not (np.all(np.isfinite(Q)) and np.all(np.isfinite(residual))):
-        return np.full(Q.shape[1], np.nan)  # the caller drops a non-finite sample
-    weighted = Q.T * weights
-    return np.linalg.lstsq(weighted @ Q, weighted @ residual, rcond=-1)[0]
