@@ -253,9 +253,11 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     row = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))
     scenario = protocol_scenario(row, "periodic")
 
-    progress("warming up (1 s) ...")
-    # A first short run loads the compiled kernels (numba's cache) so that the timed one does not.
-    run_scenario(replace(scenario, duration=1.0), progress_interval=0)
+    # A first short run loads (or compiles) the kernels so that the timed one does not: 2 s, past
+    # the periodic fit's start at 1.5 s (a 1 s warm-up left the fit's kernels to the timed run).
+    warm_up = 2.0
+    progress(f"warming up ({warm_up:g} s) ...")
+    run_scenario(replace(scenario, duration=warm_up), progress_interval=0)
     progress("closed loop: the protocol with the periodic controller (30 s), taking turns second by second "
              "with the plant alone, torques held (30 s) ...")
     result, plant = interleaved_ratio(scenario)
