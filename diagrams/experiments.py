@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from drake_a1.config import CONTROLLERS, ForceTerm, Scenario, protocol_segments
+from drake_a1.config import ForceTerm, Scenario, protocol_segments
 from diagrams.simulation import run_scenario
 
 _log = logging.getLogger(__name__)
@@ -48,6 +48,10 @@ PAPER_TABLE1 = (
     PaperRow(0.33, -10.0, 15.0, 6.035, 2.728, 6.694),
     PaperRow(0.5, -10.0, 15.0, 15.351, 4.264, 15.468),
 )
+
+
+# The paper's Table 1 columns (the default of `run_table1`).
+TABLE1_CONTROLLERS = ("baseline", "static", "periodic", "oracle")
 
 
 def protocol_scenario(row: PaperRow, controller: str, base: Scenario | None = None) -> Scenario:
@@ -142,7 +146,7 @@ class Table1:
 
 
 def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PAPER_TABLE1,
-               controllers=CONTROLLERS, npz_dir: str | Path | None = None, executor: Executor | None = None,
+               controllers=TABLE1_CONTROLLERS, npz_dir: str | Path | None = None, executor: Executor | None = None,
                progress=None) -> Table1:
     """Runs every row × controller, in parallel; `progress(text)` is called as each run finishes."""
     workers = workers or os.cpu_count() or 1

@@ -53,9 +53,10 @@ def leg_controller(scenario: Scenario, station: QuadrupedStation) -> LegControll
 
 
 def disturbance_regressor(scenario: Scenario, station: QuadrupedStation) -> DisturbanceRegressor:
-    """The default estimator: the paper's regressor, compensating for ``static`` and ``periodic`` (for
-    the other controllers it still estimates, for the logs, and its ``disturbance`` is zero)."""
-    mode = scenario.controller if scenario.controller in ("static", "periodic") else "none"
+    """The default estimator: the paper's regressor, compensating for ``static``, ``periodic`` and
+    ``observer`` (for the other controllers it still estimates, for the logs, and its
+    ``disturbance`` is zero)."""
+    mode = scenario.controller if scenario.controller in ("static", "periodic", "observer") else "none"
     return DisturbanceRegressor(scenario.regressor, mode, station.body, scenario.mpc.period, scenario.mpc.horizon)
 
 

@@ -17,7 +17,7 @@ from pydrake.systems.analysis import SimulatorConfig
 GAIT_KINDS = ("trot", "stand")
 SOLVERS = ("daqp", "osqp")
 TERM_KINDS = ("force", "torque")
-CONTROLLERS = ("baseline", "static", "periodic", "oracle")
+CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer")
 
 
 @dataclass
@@ -143,6 +143,12 @@ class RegressorConfig:
     min_f_statistic: float = 25.0
     # Feed the estimated torques to the MPC too (False: forces only, torques still estimated).
     compensate_torque: bool = False
+    # Controller "observer": time constant of the first-order low-pass of the residual samples, s
+    # (its estimate is held constant over the horizon). Chosen by measurement among 0.2, 0.1, 0.05,
+    # 0.026, 0.013, 0.005 and ~0 s on the protocol with (0.33 Hz, −10 N, 15 N), (0.5, −10, 15),
+    # (1.2, −5, 15), (0.33, −10, 0) and the first with sensor noise: 0.005 s has the least worst-case
+    # and geometric-mean excess over the best time constant of each case (README).
+    observer_time_constant: float = 0.005
 
 
 @dataclass
@@ -206,7 +212,8 @@ class Scenario:
     leg_control: LegControlConfig = field(default_factory=LegControlConfig)
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     # What the MPC's disturbance input gets: "baseline" (nothing), "static" (the regressor's window
-    # mean), "periodic" (the regressor's offset + sinusoid fit), "oracle" (the true applied wrench).
+    # mean), "periodic" (the regressor's offset + sinusoid fit), "oracle" (the true applied wrench),
+    # "observer" (the regressor's residual through a first-order low-pass, held over the horizon).
     controller: str = "baseline"
     regressor: RegressorConfig = field(default_factory=RegressorConfig)
     # Noise on the measured body state (off by default).

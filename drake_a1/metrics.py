@@ -63,6 +63,9 @@ class RunSummary:
     max_abs_pitch_deg: float = float("nan")
     fell: bool = False
     fell_at: float | None = None  # s
+    # 1000 × mean of (vx − vx*)² + (vy − vy*)² over [METRIC_START, duration]: the error of a push
+    # in any horizontal direction.
+    mse_planar_x1000: float = float("nan")
     mpc_solve_ms_median: float = float("nan")
     mpc_solve_ms_p99: float = float("nan")
     regressor_update_ms_median: float = float("nan")
@@ -87,7 +90,8 @@ class RunSummary:
         invalid = "" if self.mse_valid else "  [INVALID: the robot fell]"
         return (f"1000 x MSE vx [{METRIC_START:g}, {self.duration:g}] s: {self.mse_vx_x1000:.3f}  "
                 f"(per segment: {segments}){invalid}\n"
-                f"1000 x MSE vy: {self.mse_vy_x1000:.3f}   1000 x MSE yaw rate: {self.mse_yaw_rate_x1000:.3f}\n"
+                f"1000 x MSE vy: {self.mse_vy_x1000:.3f}   1000 x MSE yaw rate: {self.mse_yaw_rate_x1000:.3f}   "
+                f"planar (vx, vy): {self.mse_planar_x1000:.3f}\n"
                 f"mean CoM height: {self.mean_com_height:.4f} m   CoM drift in x-y: {self.horizontal_drift:.4f} m\n"
                 f"max |roll| {self.max_abs_roll_deg:.2f} deg   max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"
                 f"MPC update: median {_or_na(self.mpc_solve_ms_median, 'ms')}, "
@@ -125,7 +129,7 @@ def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, b
     solve_ms = 1e3 * np.asarray(solve_times)
     return RunSummary(
         duration=duration, wall_time=wall_time, mse_vx_x1000=mse[0], mse_vy_x1000=mse[1],
-        mse_yaw_rate_x1000=mse[2], segment_mse_vx_x1000=segments,
+        mse_yaw_rate_x1000=mse[2], segment_mse_vx_x1000=segments, mse_planar_x1000=mse[0] + mse[1],
         mean_com_height=float(np.mean(body_state[5, mask])) if np.any(mask) else float("nan"),
         horizontal_drift=float(np.max(np.linalg.norm(body_state[3:5] - body_state[3:5, :1], axis=0))),
         max_abs_roll_deg=float(np.degrees(np.max(np.abs(trunk_state[0, mask])))) if np.any(mask) else float("nan"),

@@ -130,6 +130,7 @@ def check_regressor(regressor: RegressorConfig, field: str = "regressor") -> Non
         _fail(f"{field}.max_frequency", regressor.max_frequency,
               f"must be above {field}.min_frequency = {regressor.min_frequency}")
     _non_negative(f"{field}.min_f_statistic", regressor.min_f_statistic)
+    _positive(f"{field}.observer_time_constant", regressor.observer_time_constant)
 
 
 def check_sensor_noise(noise: SensorNoiseConfig, field: str = "sensor_noise") -> None:

@@ -124,3 +124,22 @@ def test_bad_config_is_rejected(body, changes, match):
         DisturbanceRegressor(RegressorConfig(**changes), "periodic", body, DT, H)
     with pytest.raises(ValueError, match="mode"):
         DisturbanceRegressor(RegressorConfig(), "sinusoidal", body, DT, H)
+
+
+def test_observer_is_a_first_order_low_pass_of_the_residual_held_over_the_horizon(body):
+    config = RegressorConfig(observer_time_constant=0.05)
+    regressor = DisturbanceRegressor(config, "observer", body, DT, H)
+    context, residuals = drive(regressor, body, 2.0)
+    # The recursion e_k = e_{k−1} + a (w*_k − e_{k−1}), a = dt / (tau + dt), from 0 at the first sample.
+    gain = DT / (0.05 + DT)
+    expected = np.zeros(6)
+    for sample in residuals[1:]:
+        expected = expected + gain * (sample - expected)
+    parameters = np.array(regressor.get_parameters_output_port().Eval(context)).reshape(6, 4)
+    np.testing.assert_allclose(parameters[:, 0], expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(parameters[:, 1:], 0.0)  # no sinusoid
+    # Held over the horizon, forces only (compensate_torque is off): every step the same estimate.
+    horizon = np.array(regressor.get_disturbance_output_port().Eval(context)).reshape(H, 6)
+    np.testing.assert_allclose(horizon, np.tile(np.concatenate([expected[:3], np.zeros(3)]), (H, 1)), atol=1e-12)
+    # It lags the wrench it follows by about tau, but is close to it: within 1.5 N of the truth here.
+    assert abs(expected[0] - wrench_at(2.0 - 0.5 * DT - 0.05)[0]) < 1.5

@@ -1,3 +1,4 @@
+import pytest
 import numpy as np
 from pydrake.math import RollPitchYaw, RigidTransform
 
@@ -24,3 +25,20 @@ def test_fall_time_is_the_first_fallen_sample():
     assert fall_time(times, trunk) is None
     trunk[1, 1] = np.radians(70.0)  # pitched past the tilt limit
     assert fall_time(times, trunk) == times[1]
+
+
+def test_the_planar_error_is_the_mean_of_both_squared_velocity_errors():
+    from drake_a1.metrics import summarize
+
+    times = np.arange(0.0, 3.0, 0.002)
+    command = np.zeros((3, len(times)))
+    command[0] = 0.3
+    trunk = np.zeros((12, len(times)))
+    trunk[5] = 0.3  # standing height, no fall
+    trunk[9] = 0.3 + 0.02 * np.sin(times)
+    trunk[10] = 0.05 * np.cos(3 * times)
+    summary = summarize(times, command, trunk, trunk, [(0.0, 3.0)], 1.0, np.zeros(0))
+    late = times >= 1.0 - 1e-9
+    expected = 1000 * np.mean((command[0, late] - trunk[9, late]) ** 2 + (command[1, late] - trunk[10, late]) ** 2)
+    assert summary.mse_planar_x1000 == pytest.approx(expected, rel=1e-12)
+    assert summary.mse_planar_x1000 > summary.mse_vx_x1000 > 0.0

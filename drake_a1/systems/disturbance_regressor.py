@@ -16,7 +16,7 @@ from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, residual_wrench
 from drake_a1.validation import check_regressor
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
-MODES = ("none", "static", "periodic")
+MODES = ("none", "static", "periodic", "observer")
 PARAMETERS_PER_AXIS = 4  # offset, amplitude, frequency, phase
 # The window's ring buffer: how many samples it holds and the slot the next one goes to.
 Ring = namedview("Ring", ["count", "head"])
@@ -96,6 +96,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._window_times_index = self.DeclareDiscreteState(self._capacity)
         self._window_samples_index = self.DeclareDiscreteState(self._capacity * WRENCH_SIZE)
         self._ring_index = self.DeclareDiscreteState(len(Ring.get_fields()))
+        # The observer's low-passed estimate (6; zero before the first sample).
+        self._observer_index = self.DeclareDiscreteState(WRENCH_SIZE)
+        self._observer_gain = mpc_period / (config.observer_time_constant + mpc_period)
         self._parameters_index = self.DeclareDiscreteState(WRENCH_SIZE * PARAMETERS_PER_AXIS)
         self._residual_index = self.DeclareDiscreteState(WRENCH_SIZE)
         self.DeclarePeriodicDiscreteUpdateEvent(mpc_period, 0.0, self._update)
@@ -189,13 +192,21 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
                 samples[WRENCH_SIZE * head:WRENCH_SIZE * (head + 1)] = sample
                 ring.count, ring.head = min(int(ring.count) + 1, self._capacity), (head + 1) % self._capacity
                 discrete_state.get_mutable_vector(self._residual_index).SetFromVector(sample)
+                # The observer: a first-order low-pass of the samples (time constant
+                # observer_time_constant, discretised at the MPC period).
+                estimate = discrete_state.get_mutable_value(self._observer_index)
+                estimate += self._observer_gain * (sample - estimate)
         # The forces read now were commanded at the previous tick for the interval that ends now;
         # the ones the MPC commands at this tick are read at the next one.
         valid = 1.0 if np.all(np.isfinite(x)) and np.all(np.isfinite(feet)) else 0.0
         discrete_state.get_mutable_vector(self._previous_state_index).SetFromVector(x)
         discrete_state.get_mutable_vector(self._previous_feet_index).SetFromVector(feet)
         discrete_state.get_mutable_vector(self._previous_valid_index).SetAtIndex(0, valid)
-        parameters = self._summarise(*self._unpack_window(times, samples, ring[:]))
+        if self._mode == "observer":
+            parameters = np.zeros((WRENCH_SIZE, PARAMETERS_PER_AXIS))
+            parameters[:, 0] = discrete_state.get_value(self._observer_index)
+        else:
+            parameters = self._summarise(*self._unpack_window(times, samples, ring[:]))
         discrete_state.get_mutable_vector(self._parameters_index).SetFromVector(parameters.ravel())
         self._update_times.append(time.perf_counter() - start)
 
