@@ -121,6 +121,39 @@ def table1_from_args(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
+    from drake_a1.config import CONTROLLERS
+    from diagrams.cases import SUITES
+
+    parser.add_argument("suite", choices=SUITES, help="the suite of scenarios")
+    parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    parser.add_argument("--out", type=Path, default=None, help="directory for cases.md and cases.json (default: ./SUITE)")
+    parser.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=None,
+                        help=f"controllers to run (default: all: {' '.join(CONTROLLERS)})")
+    parser.add_argument("--duration", type=float, default=None, help="override each case's 30 s, for a quick look")
+
+
+def cases_from_args(args: argparse.Namespace) -> int:
+    """Runs a suite with every controller, prints the table and writes SUITE/cases.md and cases.json."""
+    from drake_a1.config import CONTROLLERS
+    from diagrams.cases import cases_markdown, run_cases, write_cases
+
+    if args.workers is not None and args.workers < 1:
+        print(f"error: --workers {args.workers} must be ≥ 1", file=sys.stderr)
+        return 2
+    try:
+        records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
+                            duration=args.duration, progress=lambda line: print(line, flush=True))
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    print()
+    print(cases_markdown(records))
+    for path in write_cases(records, args.out or Path(args.suite)):
+        print(f"wrote {path}")
+    return 0
+
+
 def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", type=Path, default=Path("benchmark.json"), help="write the figures here")
     parser.add_argument("--table1", type=int, nargs="*", default=[], metavar="WORKERS",
@@ -209,6 +242,10 @@ def main(argv: list[str] | None = None) -> int:
     table1 = commands.add_parser("table1", help="reproduce the paper's Table 1 (24 runs of 30 s, in parallel)")
     add_table1_arguments(table1)
     table1.set_defaults(handler=table1_from_args)
+    cases = commands.add_parser("cases", help="run a named suite of disturbances with every controller, every "
+                                              "direction's error (frequency, noise, lateral, none)")
+    add_cases_arguments(cases)
+    cases.set_defaults(handler=cases_from_args)
     bench = commands.add_parser("bench", help="time the MPC, regressor, leg controller and closed loop")
     add_bench_arguments(bench)
     bench.set_defaults(handler=bench_from_args)

@@ -1,0 +1,151 @@
+"""`drake-a1 cases SUITE`: named suites of disturbance scenarios, each run with every controller.
+
+Every run reports the tracking error in every direction (vx, vy, yaw rate and the planar error
+``(vx − vx*)² + (vy − vy*)²``), so that a controller tuned for pushes along x cannot hide what it
+does sideways. The suites (issue 13):
+
+- ``frequency``: 15 N along x at 0.2, 0.33, 0.5, 0.8, 1.2 and 2.0 Hz, offset −5 N, the protocol;
+- ``noise``: Table 1's (0.33 Hz, −10 N, 15 N) and (0.5, −10, 15) with sensor noise
+  (σv 0.02 m/s, σrpy 0.5°, σω 0.02 rad/s);
+- ``lateral``: along world y, −8 N + 10 N at 0.6 Hz, trotting at 0.5 m/s for 30 s; and at 45° in
+  the plane, 6 N + 14 N at 0.3 Hz, the protocol;
+- ``none``: no disturbance, the protocol; and Table 1's A = 0 row (−10 N, constant).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
+from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, protocol_segments
+from drake_a1.validation import validate_scenario
+
+_log = logging.getLogger(__name__)
+
+SUITES = ("frequency", "noise", "lateral", "none")
+# The record of one run, in this order (`cases.json` holds a list of them).
+RECORD_KEYS = ("case", "controller", "mse_vx_x1000", "mse_vy_x1000", "mse_yaw_rate_x1000", "mse_planar_x1000",
+               "fell")
+_DIAGONAL = [math.sqrt(0.5), math.sqrt(0.5), 0.0]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One scenario of a suite (its controller is set per run)."""
+
+    name: str
+    scenario: Scenario
+
+
+def _protocol(terms: list[ForceTerm]) -> Scenario:
+    scenario = Scenario(duration=30.0)
+    scenario.command.segments = protocol_segments()
+    scenario.disturbance.terms = terms
+    return scenario
+
+
+def _noisy(scenario: Scenario) -> Scenario:
+    scenario.sensor_noise.velocity_std = 0.02
+    scenario.sensor_noise.rpy_std = math.radians(0.5)
+    scenario.sensor_noise.angular_velocity_std = 0.02
+    return scenario
+
+
+def suite_cases(suite: str) -> list[Case]:
+    """The cases of `suite` (one of SUITES); ValueError for another name."""
+    if suite == "frequency":
+        return [Case(f"x {f:g} Hz, -5 N + 15 N", _protocol([ForceTerm(offset=-5.0, amplitude=15.0, frequency=f)]))
+                for f in (0.2, 0.33, 0.5, 0.8, 1.2, 2.0)]
+    if suite == "noise":
+        return [Case(f"x {f:g} Hz, -10 N + 15 N, sensor noise",
+                     _noisy(_protocol([ForceTerm(offset=-10.0, amplitude=15.0, frequency=f)]))) for f in (0.33, 0.5)]
+    if suite == "lateral":
+        sideways = Scenario(duration=30.0)
+        sideways.command.segments = [CommandSegment(duration=30.0, vx=0.5)]
+        sideways.disturbance.terms = [ForceTerm(offset=-8.0, amplitude=10.0, frequency=0.6, direction=[0.0, 1.0, 0.0])]
+        diagonal = _protocol([ForceTerm(offset=6.0, amplitude=14.0, frequency=0.3, direction=_DIAGONAL)])
+        return [Case("y 0.6 Hz, -8 N + 10 N, 0.5 m/s", sideways), Case("45° 0.3 Hz, 6 N + 14 N", diagonal)]
+    if suite == "none":
+        return [Case("no disturbance", _protocol([])),
+                Case("x constant -10 N", _protocol([ForceTerm(offset=-10.0, frequency=0.33)]))]
+    raise ValueError(f"suite = {suite!r}: must be one of {', '.join(SUITES)}")
+
+
+def _run_case(name: str, scenario_yaml: str, controller: str) -> dict:
+    from diagrams.simulation import run_scenario
+
+    scenario = yaml_load_typed(schema=Scenario, data=scenario_yaml)
+    scenario.controller = controller
+    summary = run_scenario(scenario, progress_interval=0).summary
+    return {"case": name, "controller": controller, "mse_vx_x1000": summary.mse_vx_x1000,
+            "mse_vy_x1000": summary.mse_vy_x1000, "mse_yaw_rate_x1000": summary.mse_yaw_rate_x1000,
+            "mse_planar_x1000": summary.mse_planar_x1000, "fell": summary.fell}
+
+
+def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, executor: Executor | None = None,
+              duration: float | None = None, progress=None) -> list[dict]:
+    """Runs every case of `suite` with every controller, in parallel; returns the records
+    (RECORD_KEYS), case by case in the suite's order, controllers in the given order.
+
+    `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s)."""
+    cases = suite_cases(suite)
+    for controller in controllers:
+        if controller not in CONTROLLERS:
+            raise ValueError(f"controller = {controller!r}: must be one of {', '.join(CONTROLLERS)}")
+    for case in cases:
+        if duration is not None:
+            case.scenario.duration = duration
+        validate_scenario(case.scenario)
+    jobs = [(case.name, yaml_dump_typed(case.scenario), controller) for case in cases for controller in controllers]
+    own = executor is None
+    executor = executor or ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+    start, records = time.perf_counter(), []
+    try:
+        futures = [executor.submit(_run_case, *job) for job in jobs]
+        for done, future in enumerate(as_completed(futures), 1):
+            record = future.result()
+            records.append(record)
+            (progress or _log.info)(f"[{done}/{len(jobs)}] {record['case']:<36} {record['controller']:<9} planar "
+                                    f"{record['mse_planar_x1000']:.3f}{'  FELL' if record['fell'] else ''}  "
+                                    f"({time.perf_counter() - start:.0f} s elapsed)")
+    finally:
+        if own:
+            executor.shutdown()
+    order = {(name, controller): i for i, (name, _, controller) in enumerate(jobs)}
+    return sorted(records, key=lambda r: order[(r["case"], r["controller"])])
+
+
+def cases_markdown(records: list[dict]) -> str:
+    """A table a case per row, a controller per column: 1000 × MSE of vx / planar (and "fell")."""
+    controllers = list(dict.fromkeys(r["controller"] for r in records))
+    names = list(dict.fromkeys(r["case"] for r in records))
+    by_key = {(r["case"], r["controller"]): r for r in records}
+    lines = ["| case | " + " | ".join(controllers) + " |", "| --- |" + " --- |" * len(controllers)]
+    for name in names:
+        cells = []
+        for controller in controllers:
+            r = by_key.get((name, controller))
+            cells.append("—" if r is None else ("fell" if r["fell"] else
+                                                f"{r['mse_vx_x1000']:.3f} / {r['mse_planar_x1000']:.3f}"))
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += ["", "1000 × MSE of vx / of the planar error (vx − vx*)² + (vy − vy*)² over [1, T] s; "
+                  "cases.json has vy and the yaw rate too."]
+    return "\n".join(lines)
+
+
+def write_cases(records: list[dict], directory: str | Path) -> list[Path]:
+    """Writes `cases.md` and `cases.json` into `directory`; returns their paths."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    markdown, data = directory / "cases.md", directory / "cases.json"
+    markdown.write_text(cases_markdown(records) + "\n")
+    data.write_text(json.dumps([{key: record[key] for key in RECORD_KEYS} for record in records], indent=2) + "\n")
+    return [markdown, data]

@@ -1,0 +1,54 @@
+"""`drake-a1 cases`: the suites' scenarios, the records, the files."""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from diagrams.cases import RECORD_KEYS, SUITES, cases_markdown, run_cases, suite_cases, write_cases
+
+
+def test_the_suites_hold_the_cases_the_issue_names():
+    frequency = suite_cases("frequency")
+    assert [case.scenario.disturbance.terms[0].frequency for case in frequency] == [0.2, 0.33, 0.5, 0.8, 1.2, 2.0]
+    assert all(case.scenario.duration == 30.0 and case.scenario.disturbance.terms[0].offset == -5.0
+               for case in frequency)
+    noise = suite_cases("noise")
+    assert all(case.scenario.sensor_noise.enabled and case.scenario.sensor_noise.angular_velocity_std == 0.02
+               for case in noise)
+    sideways, diagonal = suite_cases("lateral")
+    assert sideways.scenario.disturbance.terms[0].direction == [0.0, 1.0, 0.0]
+    assert sideways.scenario.command.segments[0].vx == 0.5
+    np.testing.assert_allclose(diagonal.scenario.disturbance.terms[0].direction, [math.sqrt(0.5)] * 2 + [0.0])
+    none, constant = suite_cases("none")
+    assert none.scenario.disturbance.terms == [] and constant.scenario.disturbance.terms[0].amplitude == 0.0
+    with pytest.raises(ValueError, match="suite = 'x'"):
+        suite_cases("x")
+    assert set(SUITES) == {"frequency", "noise", "lateral", "none"}
+
+
+def test_a_short_suite_records_every_direction_and_writes_its_files(tmp_path):
+    records = run_cases("lateral", controllers=("baseline", "observer"), workers=2, duration=2.0,
+                        progress=lambda line: None)
+    assert [(r["case"][:1], r["controller"]) for r in records] == [
+        ("y", "baseline"), ("y", "observer"), ("4", "baseline"), ("4", "observer")]
+    for record in records:
+        assert tuple(record) == RECORD_KEYS
+        # The planar error is the sum of the two velocity errors over the same samples.
+        assert record["mse_planar_x1000"] == pytest.approx(record["mse_vx_x1000"] + record["mse_vy_x1000"])
+    # A push along y shows in vy, not in vx: the planar figure is what a push sideways is judged by.
+    sideways = records[0]
+    assert sideways["mse_vy_x1000"] > sideways["mse_vx_x1000"]
+    markdown, data = write_cases(records, tmp_path / "lateral")
+    assert json.loads(data.read_text()) == [dict(r) for r in records]
+    assert markdown.read_text() == cases_markdown(records) + "\n"
+    assert cases_markdown(records).startswith("| case | baseline | observer |")
+
+
+def test_the_command_rejects_a_bad_suite_in_one_line():
+    output = subprocess.run([sys.executable, "-m", "diagrams.cli", "cases", "sideways"], capture_output=True,
+                            text=True)
+    assert output.returncode == 2 and "invalid choice: 'sideways'" in output.stderr
