@@ -144,11 +144,12 @@ class RegressorConfig:
     # Feed the estimated torques to the MPC too (False: forces only, torques still estimated).
     compensate_torque: bool = False
     # Controller "observer": time constant of the first-order low-pass of the residual samples, s
-    # (its estimate is held constant over the horizon). Chosen by measurement among 0.2, 0.1, 0.05,
-    # 0.026, 0.013, 0.005 and ~0 s on the protocol with (0.33 Hz, −10 N, 15 N), (0.5, −10, 15),
-    # (1.2, −5, 15), (0.33, −10, 0) and the first with sensor noise: 0.005 s has the least worst-case
-    # and geometric-mean excess over the best time constant of each case (README).
-    observer_time_constant: float = 0.005
+    # (its estimate is held constant over the horizon). Chosen by measurement on the planar error
+    # (vx and vy) among 0.005, 0.013, 0.026, 0.05 and 0.1 s over seven cases of `drake-a1 cases`
+    # (README): one MPC period, 0.026 s, has the least worst-case and geometric-mean excess over
+    # the best time constant of each case. (On vx alone 0.005 s would have won, at the price of
+    # the lateral error: 2.5 × the best with sensor noise.)
+    observer_time_constant: float = 0.026
 
 
 @dataclass

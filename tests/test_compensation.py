@@ -55,7 +55,7 @@ def test_each_controller_on_a_short_disturbed_scenario():
         else:
             assert amplitude_fx == 0.0  # only the periodic mode fits sinusoids
     # Once the fit may start: 1000 × MSE of vx over [2, 4] s, measured 8.82 baseline, 9.21 static,
-    # 2.30 periodic, 2.20 oracle, 1.45 observer. Compensation that did not reach the MPC would leave
+    # 2.30 periodic, 2.20 oracle, 2.40 observer. Compensation that did not reach the MPC would leave
     # every controller at the baseline's figure.
     mse = {c: 1000 * np.mean((r.command[0, r.times >= 2.0] - r.trunk_state[9, r.times >= 2.0]) ** 2)
            for c, r in results.items()}
