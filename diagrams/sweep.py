@@ -70,7 +70,7 @@ AMPLITUDE_RANGE = (0.0, 25.0)  # N
 FREQUENCY_RANGE = (0.2, 2.0)  # Hz
 OFFSET_RANGE = (-15.0, 15.0)  # N
 SPEEDS = (0.0, 0.3, 0.7)  # m/s, forward
-SWEEP_CONTROLLERS = ("baseline", "static", "periodic")
+SWEEP_CONTROLLERS = ("baseline", "static", "periodic", "observer")
 DEFAULT_DURATION = 15.0  # s
 
 @dataclass(frozen=True)
@@ -252,6 +252,7 @@ def _done_runs(output: Path, rows: list[dict], cases: list[SweepScenario], durat
 
 # The figures of a run that raised: nothing measured.
 _FAILED_RUN = {"mse_vx_x1000": math.nan, "mse_vy_x1000": math.nan, "mse_yaw_rate_x1000": math.nan,
+               "mse_planar_x1000": math.nan,
                "fell": False, "fell_at": None, "nan": False, "mpc_failures": 0, "wall_time": math.nan,
                "realtime_factor": math.nan}
 
@@ -273,7 +274,8 @@ def _run_case(case: SweepScenario, controller: str, duration: float, base_yaml: 
     finite = all(np.all(np.isfinite(states)) for states in (result.plant_states, result.trunk_state,
                                                              result.body_state))
     return row | {"mse_vx_x1000": summary.mse_vx_x1000, "mse_vy_x1000": summary.mse_vy_x1000,
-                  "mse_yaw_rate_x1000": summary.mse_yaw_rate_x1000, "fell": summary.fell,
+                  "mse_yaw_rate_x1000": summary.mse_yaw_rate_x1000, "mse_planar_x1000": summary.mse_planar_x1000,
+                  "fell": summary.fell,
                   "fell_at": summary.fell_at, "nan": not finite, "mpc_failures": int(summary.mpc_failures),
                   "wall_time": summary.wall_time, "realtime_factor": summary.realtime_factor, "error": ""}
 
@@ -284,7 +286,8 @@ def _describe(row: dict) -> str:
     elif row["fell"]:
         outcome = f"fell at {row['fell_at']:.2f} s"
     else:
-        outcome = f"1000xMSE vx {row['mse_vx_x1000']:.3f}" + ("  NaN state" if row["nan"] else "")
+        outcome = (f"1000xMSE vx {row['mse_vx_x1000']:.3f}, planar {row['mse_planar_x1000']:.3f}"
+                   + ("  NaN state" if row["nan"] else ""))
     return (f"scenario {row['index']} (A {row['amplitude']:.1f} N, f {row['frequency']:.2f} Hz, "
             f"d_s {row['offset']:.1f} N, {row['direction_deg']:.0f} deg, {row['speed']:g} m/s) "
             f"{row['controller']}: {outcome}")

@@ -20,11 +20,15 @@ from drake_a1.config import CONTROLLERS
 
 OUTPUT_FORMATS = (".csv", ".parquet")
 
+# The figure the summary compares controllers by: the sweep's forces point in random horizontal
+# directions, so the planar error (vx − vx*)² + (vy − vy*)², not vx alone.
+SWEEP_METRIC = "mse_planar_x1000"
 # Columns of a sweep file and the type of each: "optional" is a float that may be missing.
 COLUMNS = {
     "index": "int", "controller": "str", "seed": "int", "amplitude": "float", "frequency": "float",
     "offset": "float", "phase": "float", "direction_deg": "float", "speed": "float", "duration": "float",
-    "mse_vx_x1000": "float", "mse_vy_x1000": "float", "mse_yaw_rate_x1000": "float", "fell": "bool",
+    "mse_vx_x1000": "float", "mse_vy_x1000": "float", "mse_yaw_rate_x1000": "float", "mse_planar_x1000": "float",
+    "fell": "bool",
     "fell_at": "optional", "nan": "bool", "mpc_failures": "int", "wall_time": "float",
     "realtime_factor": "float", "error": "str",
 }
@@ -156,13 +160,13 @@ class ControllerCounts:
     falls: int
     nans: int  # runs with a non-finite logged state
     errors: int  # runs that raised
-    median_mse_vx_x1000: float  # over the valid runs (no fall, NaN or error)
+    median_mse_x1000: float  # of SWEEP_METRIC, over the valid runs (no fall, NaN or error)
 
 
 @dataclass(frozen=True)
 class RatioStats:
-    """Distribution over scenarios of a controller's 1000 × MSE vx divided by the baseline's, over
-    the scenarios where both runs are valid."""
+    """Distribution over scenarios of a controller's 1000 × MSE (SWEEP_METRIC) divided by the
+    baseline's, over the scenarios where both runs are valid."""
 
     controller: str
     scenarios: int
@@ -204,10 +208,10 @@ class SweepSummary:
         return self.compared_scenarios > 0 and not self.periodic_worse
 
     def markdown(self) -> str:
-        lines = ["| controller | runs | falls | NaN | errors | median 1000 × MSE vx |",
+        lines = ["| controller | runs | falls | NaN | errors | median 1000 × MSE planar |",
                  "| --- | --- | --- | --- | --- | --- |"]
         lines += [f"| {c.controller} | {c.runs} | {c.falls} | {c.nans} | {c.errors} | "
-                  + (f"{c.median_mse_vx_x1000:.3f} |" if math.isfinite(c.median_mse_vx_x1000) else "— |")
+                  + (f"{c.median_mse_x1000:.3f} |" if math.isfinite(c.median_mse_x1000) else "— |")
                   for c in self.counts]
         if self.ratios:
             lines += ["", "| per scenario | scenarios | min | median | p90 | max |",
@@ -229,7 +233,7 @@ class SweepSummary:
 
 
 def _valid(row: dict) -> bool:
-    return not (row["fell"] or row["nan"] or row["error"]) and math.isfinite(row["mse_vx_x1000"])
+    return not (row["fell"] or row["nan"] or row["error"]) and math.isfinite(row[SWEEP_METRIC])
 
 
 def summarize_sweep(source: str | Path | Sequence[dict], strong_amplitude: float = 5.0,
@@ -242,10 +246,10 @@ def summarize_sweep(source: str | Path | Sequence[dict], strong_amplitude: float
     counts = []
     for controller in controllers:
         mine = [row for row in rows if row["controller"] == controller]
-        valid = [row["mse_vx_x1000"] for row in mine if _valid(row)]
+        valid = [row[SWEEP_METRIC] for row in mine if _valid(row)]
         counts.append(ControllerCounts(controller=controller, runs=len(mine), falls=sum(r["fell"] for r in mine),
                                        nans=sum(r["nan"] for r in mine), errors=sum(bool(r["error"]) for r in mine),
-                                       median_mse_vx_x1000=float(np.median(valid)) if valid else math.nan))
+                                       median_mse_x1000=float(np.median(valid)) if valid else math.nan))
     indices = sorted({row["index"] for row in rows})
     ratios = []
     for controller in controllers:
@@ -267,8 +271,8 @@ def summarize_sweep(source: str | Path | Sequence[dict], strong_amplitude: float
 def _ratios_to_baseline(by_run: dict, indices: list[int], controller: str) -> dict[int, float]:
     """Per scenario where both runs are valid: the controller's MSE over the baseline's."""
     pairs = [(by_run.get((i, "baseline")), by_run.get((i, controller))) for i in indices]
-    return {base["index"]: other["mse_vx_x1000"] / base["mse_vx_x1000"] for base, other in pairs
-            if base and other and _valid(base) and _valid(other) and base["mse_vx_x1000"] > 0}
+    return {base["index"]: other[SWEEP_METRIC] / base[SWEEP_METRIC] for base, other in pairs
+            if base and other and _valid(base) and _valid(other) and base[SWEEP_METRIC] > 0}
 
 
 def _periodic_against_baseline(by_run: dict, indices: list[int], periodic_ratios: dict[int, float],

@@ -18,6 +18,7 @@ import pytest
 import diagrams.simulation
 import diagrams.sweep
 from diagrams.cli import main
+from diagrams.sweep_results import SWEEP_METRIC
 from diagrams.sweep import (AMPLITUDE_RANGE, COLUMNS, FREQUENCY_RANGE, OFFSET_RANGE, SPEEDS, dask_executor,
                             read_sweep, run_sweep, summarize_sweep, sweep_run_scenario, sweep_scenario, sweep_scenarios)
 from drake_a1.config import Scenario
@@ -49,6 +50,7 @@ def fake_run(calls):
                 "frequency": case.frequency, "offset": case.offset, "phase": case.phase,
                 "direction_deg": math.degrees(case.direction_angle), "speed": case.speed, "duration": duration,
                 "mse_vx_x1000": 1.0 + case.index, "mse_vy_x1000": 0.5, "mse_yaw_rate_x1000": 0.25,
+                "mse_planar_x1000": 1.5 + case.index,
                 "fell": False, "fell_at": None, "nan": False, "mpc_failures": 0, "wall_time": 0.1,
                 "realtime_factor": 10.0, "error": ""}
 
@@ -177,7 +179,7 @@ def hand_made_rows():
                                                  "amplitude": amplitude, "fell": figure == "fell",
                                                  "fell_at": 1.5 if figure == "fell" else None, "nan": figure == "nan",
                                                  "mpc_failures": 0, "error": ""}
-            row["mse_vx_x1000"] = figure if isinstance(figure, float) else (50.0 if figure == "fell" else math.nan)
+            row[SWEEP_METRIC] = figure if isinstance(figure, float) else (50.0 if figure == "fell" else math.nan)
             rows.append(row)
     return rows
 
@@ -186,7 +188,7 @@ def test_summary_of_a_hand_made_file(tmp_path):
     path = tmp_path / "sweep.csv"
     write_rows(path, hand_made_rows())
     summary = summarize_sweep(path)
-    counts = {c.controller: (c.runs, c.falls, c.nans, c.errors, c.median_mse_vx_x1000) for c in summary.counts}
+    counts = {c.controller: (c.runs, c.falls, c.nans, c.errors, c.median_mse_x1000) for c in summary.counts}
     assert counts == {"baseline": (5, 1, 0, 0, 2.0), "static": (5, 0, 0, 0, 2.0), "periodic": (5, 0, 1, 0, 1.5)}
     ratios = {r.controller: r for r in summary.ratios}
     periodic = ratios["periodic"]
