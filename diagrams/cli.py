@@ -188,7 +188,7 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="the sweep's seed (default: 0)")
     parser.add_argument("--duration", type=float, default=None, help="simulated time of each run, s (default: 15)")
     parser.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=None,
-                        help="controllers each scenario is run with (default: baseline static periodic)")
+                        help="controllers each scenario is run with (default: baseline static periodic observer)")
     parser.add_argument("--scenario", type=Path, default=None,
                         help="base scenario YAML: everything but the disturbance terms, command, controller, "
                              "duration and random_seed")
