@@ -49,7 +49,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     2. The sample enters a window of the last ``window`` s (a ring buffer in discrete state).
        Non-finite samples are dropped.
     3. The window is summarised per axis: ``static`` its mean; ``periodic`` an offset-plus-sinusoid
-       fit (see `drake_a1.periodic_fit`), kept only where significant, otherwise the mean.
+       fit (see `drake_a1.periodic_fit`), kept only where significant, otherwise the mean;
+       ``observer`` no window at all: each sample through a first-order low-pass of time constant
+       ``observer_time_constant`` (``e += a (w* − e)``, ``a = dt / (tau + dt)``), its offset.
 
     Outputs, computed from the fitted parameters in state and the current time:
 
