@@ -23,6 +23,7 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, protocol_segments
@@ -79,23 +80,43 @@ def suite_cases(suite: str) -> list[Case]:
     raise ValueError(f"suite = {suite!r}: must be one of {', '.join(SUITES)}")
 
 
-def _run_case(name: str, scenario_yaml: str, controller: str) -> dict:
+def _direction(scenario: Scenario) -> np.ndarray:
+    """The unit direction of the case's first force term (x without one): what the plots project on."""
+    terms = [term for term in scenario.disturbance.terms if term.kind == "force"]
+    direction = np.asarray(terms[0].direction if terms else [1.0, 0.0, 0.0], dtype=float)
+    return direction / np.linalg.norm(direction)
+
+
+def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool = False) -> dict:
     from diagrams.simulation import run_scenario
 
     scenario = yaml_load_typed(schema=Scenario, data=scenario_yaml)
     scenario.controller = controller
-    summary = run_scenario(scenario, progress_interval=0).summary
-    return {"case": name, "controller": controller, "mse_vx_x1000": summary.mse_vx_x1000,
-            "mse_vy_x1000": summary.mse_vy_x1000, "mse_yaw_rate_x1000": summary.mse_yaw_rate_x1000,
-            "mse_planar_x1000": summary.mse_planar_x1000, "fell": summary.fell}
+    result = run_scenario(scenario, progress_interval=0)
+    summary = result.summary
+    record = {"case": name, "controller": controller, "mse_vx_x1000": summary.mse_vx_x1000,
+              "mse_vy_x1000": summary.mse_vy_x1000, "mse_yaw_rate_x1000": summary.mse_yaw_rate_x1000,
+              "mse_planar_x1000": summary.mse_planar_x1000, "fell": summary.fell}
+    if keep_series:
+        # Along the case's direction, every 20 ms: the applied force, and the estimator's estimate
+        # (offset + sinusoid of each force axis, at its ticks).
+        direction, step = _direction(scenario), max(1, int(round(0.02 / scenario.leg_control.period)))
+        p = result.parameters.reshape(6, 4, -1)[:3] if result.parameters.size else np.zeros((3, 4, 0))
+        t = result.regressor_times
+        estimate = (p[:, 0] + p[:, 1] * np.sin(2 * np.pi * p[:, 2] * t + p[:, 3])).T @ direction
+        record["series"] = {"times": result.times[::step], "applied": (result.disturbance[:3].T @ direction)[::step],
+                            "estimate_times": t, "estimate": estimate}
+    return record
 
 
 def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, executor: Executor | None = None,
-              duration: float | None = None, progress=None) -> list[dict]:
+              duration: float | None = None, progress=None, keep_series: bool = False) -> list[dict]:
     """Runs every case of `suite` with every controller, in parallel; returns the records
     (RECORD_KEYS), case by case in the suite's order, controllers in the given order.
 
-    `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s)."""
+    `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s).
+    `keep_series` adds to each record a "series" of the applied force and the estimate (for
+    `plot_cases`)."""
     cases = suite_cases(suite)
     for controller in controllers:
         if controller not in CONTROLLERS:
@@ -104,7 +125,8 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
         if duration is not None:
             case.scenario.duration = duration
         validate_scenario(case.scenario)
-    jobs = [(case.name, yaml_dump_typed(case.scenario), controller) for case in cases for controller in controllers]
+    jobs = [(case.name, yaml_dump_typed(case.scenario), controller, keep_series) for case in cases
+            for controller in controllers]
     own = executor is None
     executor = executor or ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
     start, records = time.perf_counter(), []
@@ -119,7 +141,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     finally:
         if own:
             executor.shutdown()
-    order = {(name, controller): i for i, (name, _, controller) in enumerate(jobs)}
+    order = {(name, controller): i for i, (name, _, controller, _) in enumerate(jobs)}
     return sorted(records, key=lambda r: order[(r["case"], r["controller"])])
 
 
@@ -149,3 +171,39 @@ def write_cases(records: list[dict], directory: str | Path) -> list[Path]:
     markdown.write_text(cases_markdown(records) + "\n")
     data.write_text(json.dumps([{key: record[key] for key in RECORD_KEYS} for record in records], indent=2) + "\n")
     return [markdown, data]
+
+
+_ESTIMATORS = {"static": "tab:orange", "periodic": "tab:green", "observer": "tab:purple"}
+
+
+def plot_cases(records: list[dict], directory: str | Path) -> Path:
+    """`estimates.png` in `directory`: per case, the applied force along its direction and each
+    estimator's estimate of it (records from `run_cases(..., keep_series=True)`)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(dict.fromkeys(r["case"] for r in records))
+    fig, axes = plt.subplots(len(names), 1, figsize=(11, 2.4 * len(names)), sharex=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        mine = {r["controller"]: r for r in records if r["case"] == name and "series" in r}
+        if mine:
+            series = next(iter(mine.values()))["series"]
+            ax.plot(series["times"], series["applied"], "k", lw=1.2, label="applied")
+        for controller, color in _ESTIMATORS.items():
+            if controller in mine:
+                series = mine[controller]["series"]
+                ax.plot(series["estimate_times"], series["estimate"], color=color, lw=0.9, label=f"{controller} estimate")
+        ax.set_title(name, fontsize=9)
+        ax.set_ylabel("force (N)")
+        ax.legend(loc="upper left", fontsize=7, ncol=4)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("t (s)")
+    fig.tight_layout()
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / "estimates.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -131,6 +131,8 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=None,
                         help=f"controllers to run (default: all: {' '.join(CONTROLLERS)})")
     parser.add_argument("--duration", type=float, default=None, help="override each case's 30 s, for a quick look")
+    parser.add_argument("--plot", action="store_true",
+                        help="also write estimates.png: each case's applied force and the estimates of it")
 
 
 def cases_from_args(args: argparse.Namespace) -> int:
@@ -143,7 +145,8 @@ def cases_from_args(args: argparse.Namespace) -> int:
         return 2
     try:
         records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
-                            duration=args.duration, progress=lambda line: print(line, flush=True))
+                            duration=args.duration, progress=lambda line: print(line, flush=True),
+                            keep_series=args.plot)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
@@ -151,6 +154,10 @@ def cases_from_args(args: argparse.Namespace) -> int:
     print(cases_markdown(records))
     for path in write_cases(records, args.out or Path(args.suite)):
         print(f"wrote {path}")
+    if args.plot:
+        from diagrams.cases import plot_cases
+
+        print(f"wrote {plot_cases(records, args.out or Path(args.suite))}")
     return 0
 
 

@@ -52,3 +52,16 @@ def test_the_command_rejects_a_bad_suite_in_one_line():
     output = subprocess.run([sys.executable, "-m", "diagrams.cli", "cases", "sideways"], capture_output=True,
                             text=True)
     assert output.returncode == 2 and "invalid choice: 'sideways'" in output.stderr
+
+
+def test_the_plot_shows_the_applied_force_and_the_estimates(tmp_path):
+    from diagrams.cases import plot_cases
+
+    records = run_cases("none", controllers=("baseline", "observer"), workers=2, duration=2.0,
+                        progress=lambda line: None, keep_series=True)
+    constant = next(r for r in records if r["case"] == "x constant -10 N" and r["controller"] == "observer")
+    series = constant["series"]
+    np.testing.assert_allclose(series["applied"], -10.0)  # the constant push along its direction
+    assert abs(series["estimate"][-1] - (-10.0)) < 3.0  # the observer has found it by 2 s
+    path = plot_cases(records, tmp_path)
+    assert path.name == "estimates.png" and path.stat().st_size > 10_000
