@@ -25,7 +25,7 @@ from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.leg_kinematics import LegChains, body_states
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
 from diagrams.quadruped import build_quadruped_diagram
-from diagrams.station import add_a1_plant, periodic_force_source
+from diagrams.station import add_a1_plant, connect_plant_inputs, output_names, periodic_force_source
 from diagrams.simulation import RunResult, run_scenario
 
 _log = logging.getLogger(__name__)
@@ -208,10 +208,8 @@ def torque_replay(result: RunResult) -> tuple[float, float]:
     builder = DiagramBuilder()
     plant, _, model_instance = add_a1_plant(builder, scenario)
     disturbance = builder.AddSystem(periodic_force_source(scenario, plant, model_instance))
-    for name, plant_input in (("applied_generalized_force", plant.get_applied_generalized_force_input_port()),
-                              ("applied_spatial_force", plant.get_applied_spatial_force_input_port())):
-        if disturbance.HasOutputPort(name):
-            builder.Connect(disturbance.GetOutputPort(name), plant_input)
+    connect_plant_inputs(builder, plant, model_instance,
+                         {name: disturbance.GetOutputPort(name) for name in output_names(disturbance)})
     # One sample per plant step, at the step's own time: a zero-order hold through them.
     source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(result.actuation_times,
                                                                                   result.actuation)))

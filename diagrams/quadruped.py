@@ -175,7 +175,7 @@ def add_controllers(builder: DiagramBuilder, scenario: Scenario, station: Quadru
     for block in blocks.values():
         if block is not None:
             connect_inputs(builder, block, signals)
-    connect_plant_inputs(builder, station)
+    connect_plant_inputs(builder, station.plant, station.model_instance, signals)
     return blocks
 
 

@@ -203,10 +203,10 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
 
 
 def _disturbance(handles: QuadrupedHandles, context, times: np.ndarray) -> np.ndarray:
-    """(6, n) the applied wrench at `times`: from the source's `wrench_at` when it offers one, else
-    its logged `wrench` output (NaN without either)."""
+    """(6, n) the applied wrench at `times`: its log where the diagram logs it, else the source's
+    `wrench_at` (the builder logs the wrench only of a source without one), else NaN."""
     source = handles.disturbance_source
-    if hasattr(source, "wrench_at"):
+    if "wrench" not in handles.loggers and hasattr(source, "wrench_at"):
         return source.wrench_at(times).T
     return _logged(handles, context, "wrench", 6, len(times))[1]
 

@@ -159,12 +159,13 @@ def connect_inputs(builder: DiagramBuilder, system: System, signals: dict[str, O
         builder.Connect(source, sink)
 
 
-def connect_plant_inputs(builder: DiagramBuilder, station: QuadrupedStation) -> None:
-    """Connects the signals meant for the plant (torques, the disturbance) to its inputs."""
-    plant = station.plant
-    inputs = {"actuation": plant.get_actuation_input_port(station.model_instance),
+def connect_plant_inputs(builder: DiagramBuilder, plant: MultibodyPlant, model_instance: ModelInstanceIndex,
+                         signals: dict[str, OutputPort]) -> None:
+    """Connects those of `signals` meant for the plant (PLANT_INPUTS: the torques, the disturbance)
+    to its inputs."""
+    inputs = {"actuation": plant.get_actuation_input_port(model_instance),
               "applied_generalized_force": plant.get_applied_generalized_force_input_port(),
               "applied_spatial_force": plant.get_applied_spatial_force_input_port()}
     for name in PLANT_INPUTS:
-        if name in station.signals:
-            builder.Connect(station.signals[name], inputs[name])
+        if name in signals:
+            builder.Connect(signals[name], inputs[name])
