@@ -23,7 +23,7 @@ from drake_a1.model import A1Indices, nominal_foot_positions_in_trunk, nominal_p
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.leg_kinematics import LegChains, body_states
-from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
+from diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
 from diagrams.quadruped import build_quadruped_diagram
 from diagrams.station import add_a1_plant, connect_plant_inputs, output_names, periodic_force_source
 from diagrams.simulation import RunResult, run_scenario
@@ -351,5 +351,5 @@ def format_benchmark(figures: dict) -> str:
                  f"{replay['max_state_difference']:.0e} |")
     for key, value in figures.items():
         if key.startswith("table1_wall_s_"):
-            lines.append(f"| `drake-a1 table1`, {key.split('_')[3]} worker(s) | {value:.0f} s | | 24 runs of 30 s |")
+            lines.append(f"| `drake-a1 table1`, {key.split('_')[3]} worker(s) | {value:.0f} s | | {len(PAPER_TABLE1) * len(TABLE1_CONTROLLERS)} runs of 30 s |")
     return "\n".join(lines)

@@ -110,11 +110,13 @@ def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool 
 
 
 def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, executor: Executor | None = None,
-              duration: float | None = None, progress=None, keep_series: bool = False) -> list[dict]:
+              duration: float | None = None, progress=None, keep_series: bool = False,
+              preset: str | None = None) -> list[dict]:
     """Runs every case of `suite` with every controller, in parallel; returns the records
     (RECORD_KEYS), case by case in the suite's order, controllers in the given order.
 
-    `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s).
+    `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s), `preset`
+    its MPC weight set (`drake_a1.config.WEIGHT_PRESETS`).
     `keep_series` adds to each record a "series" of the applied force and the estimate (for
     `plot_cases`)."""
     cases = suite_cases(suite)
@@ -124,6 +126,8 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     for case in cases:
         if duration is not None:
             case.scenario.duration = duration
+        if preset is not None:
+            case.scenario.mpc.preset = preset
         validate_scenario(case.scenario)
     jobs = [(case.name, yaml_dump_typed(case.scenario), controller, keep_series) for case in cases
             for controller in controllers]
@@ -173,7 +177,7 @@ def write_cases(records: list[dict], directory: str | Path) -> list[Path]:
     return [markdown, data]
 
 
-_ESTIMATORS = {"static": "tab:orange", "periodic": "tab:green", "observer": "tab:purple"}
+_ESTIMATORS = {"static": "tab:orange", "periodic": "tab:green", "observer": "tab:purple", "adaptive": "tab:red"}
 
 
 def plot_cases(records: list[dict], directory: str | Path) -> Path:

@@ -94,13 +94,13 @@ def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def table1_from_args(args: argparse.Namespace) -> int:
-    """Runs the paper's Table 1 (6 rows × 4 controllers) and prints and writes the table."""
-    from diagrams.experiments import plot_table1, run_table1
+    """Runs the paper's Table 1 (6 rows × 6 controllers) and prints and writes the table."""
+    from diagrams.experiments import plot_table1, run_table1, table1_base
 
     base = None
     if args.scenario_text:
         try:
-            base = load_scenario(scenario_text=args.scenario_text)
+            base = load_scenario(scenario_text=args.scenario_text, defaults=table1_base())
         except ValueError as error:
             print(f"error: {error}", file=sys.stderr)
             return 2
@@ -122,7 +122,7 @@ def table1_from_args(args: argparse.Namespace) -> int:
 
 
 def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
-    from drake_a1.config import CONTROLLERS
+    from drake_a1.config import CONTROLLERS, WEIGHT_PRESETS
     from diagrams.cases import SUITES
 
     parser.add_argument("suite", choices=SUITES, help="the suite of scenarios")
@@ -131,6 +131,8 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=None,
                         help=f"controllers to run (default: all: {' '.join(CONTROLLERS)})")
     parser.add_argument("--duration", type=float, default=None, help="override each case's 30 s, for a quick look")
+    parser.add_argument("--preset", choices=WEIGHT_PRESETS, default=None,
+                        help="the MPC's weight set for every case (default: the Scenario's, paper)")
     parser.add_argument("--plot", action="store_true",
                         help="also write estimates.png: each case's applied force and the estimates of it")
 
@@ -146,7 +148,7 @@ def cases_from_args(args: argparse.Namespace) -> int:
     try:
         records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
                             duration=args.duration, progress=lambda line: print(line, flush=True),
-                            keep_series=args.plot)
+                            keep_series=args.plot, preset=args.preset)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
@@ -195,7 +197,8 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="the sweep's seed (default: 0)")
     parser.add_argument("--duration", type=float, default=None, help="simulated time of each run, s (default: 15)")
     parser.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=None,
-                        help="controllers each scenario is run with (default: baseline static periodic observer)")
+                        help="controllers each scenario is run with "
+                             "(default: baseline static periodic observer adaptive)")
     parser.add_argument("--scenario", type=Path, default=None,
                         help="base scenario YAML: everything but the disturbance terms, command, controller, "
                              "duration and random_seed")
@@ -246,7 +249,8 @@ def main(argv: list[str] | None = None) -> int:
     run = commands.add_parser("run", help="simulate one scenario YAML and print its figures")
     add_run_arguments(run)
     run.set_defaults(handler=run_from_args)
-    table1 = commands.add_parser("table1", help="reproduce the paper's Table 1 (24 runs of 30 s, in parallel)")
+    table1 = commands.add_parser("table1", help="reproduce the paper's Table 1 (36 runs of 30 s, in parallel; "
+                                    "the paper's MPC weights)")
     add_table1_arguments(table1)
     table1.set_defaults(handler=table1_from_args)
     cases = commands.add_parser("cases", help="run a named suite of disturbances with every controller, every "

@@ -50,20 +50,28 @@ PAPER_TABLE1 = (
 )
 
 
-# The paper's Table 1 columns (the default of `run_table1`).
-TABLE1_CONTROLLERS = ("baseline", "static", "periodic", "oracle")
+# The columns of Table 1 (the default of `run_table1`): the paper's four, then the plain
+# disturbance observer a practitioner would use and the project's own estimator.
+TABLE1_CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "adaptive")
+# The order of the measured columns in `Table1.markdown`.
+_TABLE1_COLUMNS = ("static", "periodic", "baseline", "oracle", "observer", "adaptive")
+
+
+def table1_base() -> Scenario:
+    """The base of Table 1: the protocol's 30 s and command, and the paper's MPC weights
+    (``mpc.preset: paper``), the set its figures were measured with."""
+    scenario = Scenario(duration=30.0)
+    scenario.command.segments = protocol_segments()
+    scenario.mpc.preset = "paper"
+    return scenario
 
 
 def protocol_scenario(row: PaperRow, controller: str, base: Scenario | None = None) -> Scenario:
     """The protocol (30 s at 0 / 0.3 / 0.7 m/s) under ``d_s + A sin(2 pi f t)`` along world x.
 
-    `base` (default: the default Scenario with the protocol's command) supplies everything else.
+    `base` (default: `table1_base()`, with the paper's weights) supplies everything else.
     """
-    if base is None:
-        scenario = Scenario(duration=30.0)
-        scenario.command.segments = protocol_segments()
-    else:
-        scenario = copy.deepcopy(base)
+    scenario = table1_base() if base is None else copy.deepcopy(base)
     scenario.disturbance.terms = [ForceTerm(kind="force", offset=row.offset, amplitude=row.amplitude,
                                             frequency=row.frequency, phase=0.0, direction=[1.0, 0.0, 0.0])]
     scenario.controller = controller
@@ -124,13 +132,13 @@ class Table1:
     def markdown(self) -> str:
         """The measured table beside the paper's, with the ratios baseline / periodic."""
         lines = [
-            "| f (Hz) | d_s (N) | A (N) | static | periodic | baseline | oracle | baseline/periodic "
+            "| f (Hz) | d_s (N) | A (N) | " + " | ".join(_TABLE1_COLUMNS) + " | baseline/periodic "
             "| paper: static | periodic | baseline | baseline/periodic |",
-            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+            "| --- | --- | --- |" + " --- |" * (len(_TABLE1_COLUMNS) + 5),
         ]
         for row in PAPER_TABLE1:
             cells = []
-            for controller in ("static", "periodic", "baseline", "oracle"):
+            for controller in _TABLE1_COLUMNS:
                 run = self.get(row, controller)
                 cells.append("—" if run is None else (f"fell {run.fell_at:.1f}s" if run.fell else f"{run.mse:.3f}"))
             periodic, baseline = self.get(row, "periodic"), self.get(row, "baseline")
@@ -175,7 +183,8 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
     return table
 
 
-_COLORS = {"baseline": "tab:blue", "static": "tab:orange", "periodic": "tab:green", "oracle": "tab:gray"}
+_COLORS = {"baseline": "tab:blue", "static": "tab:orange", "periodic": "tab:green", "oracle": "tab:gray",
+           "observer": "tab:purple", "adaptive": "tab:red"}
 
 
 def plot_table1(table: Table1, directory: str | Path) -> list[Path]:
@@ -209,27 +218,27 @@ def plot_table1(table: Table1, directory: str | Path) -> list[Path]:
 def _draw_velocity(ax, table: Table1, row: PaperRow) -> None:
     """Each controller's vx and the command, on one row's axes."""
     reference = None
-    for controller in ("baseline", "static", "periodic", "oracle"):
+    for controller in TABLE1_CONTROLLERS:
         run = table.get(row, controller)
         if run is None:
             continue
         reference = run
         ax.plot(run.times, run.vx, color=_COLORS[controller], lw=0.8, label=f"{controller} ({run.mse:.2f})")
     if reference is not None:
-        ax.plot(reference.times, reference.vx_command, "r--", lw=1.2, label="command")
+        ax.plot(reference.times, reference.vx_command, "k--", lw=1.2, label="command")
     ax.set_title(row.label + "   (legend: 1000 × MSE)", fontsize=9)
-    ax.legend(loc="upper left", fontsize=7, ncol=5)
+    ax.legend(loc="upper left", fontsize=7, ncol=7)
 
 
 def _draw_estimate(ax, table: Table1, row: PaperRow) -> None:
-    """The applied fx and the static and periodic estimates of it, on one row's axes."""
+    """The applied fx and the estimates of it, on one row's axes."""
     truth = table.get(row, "oracle") or table.get(row, "baseline")
     if truth is not None:
         ax.plot(truth.times, truth.applied_fx, "k", lw=1.2, label="applied fx")
-    for controller in ("static", "periodic"):
+    for controller in ("static", "periodic", "observer", "adaptive"):
         run = table.get(row, controller)
         if run is not None:
             ax.plot(run.estimate_times, run.estimated_fx, color=_COLORS[controller], lw=1.0,
                     label=f"{controller} estimate")
     ax.set_title(row.label, fontsize=9)
-    ax.legend(loc="upper left", fontsize=7, ncol=3)
+    ax.legend(loc="upper left", fontsize=7, ncol=5)

@@ -56,7 +56,7 @@ def disturbance_regressor(scenario: Scenario, station: QuadrupedStation) -> Dist
     """The default estimator: the paper's regressor, compensating for ``static``, ``periodic`` and
     ``observer`` (for the other controllers it still estimates, for the logs, and its
     ``disturbance`` is zero)."""
-    mode = scenario.controller if scenario.controller in ("static", "periodic", "observer") else "none"
+    mode = scenario.controller if scenario.controller in ("static", "periodic", "observer", "adaptive") else "none"
     return DisturbanceRegressor(scenario.regressor, mode, station.body, scenario.mpc.period, scenario.mpc.horizon)
 
 

@@ -70,7 +70,7 @@ AMPLITUDE_RANGE = (0.0, 25.0)  # N
 FREQUENCY_RANGE = (0.2, 2.0)  # Hz
 OFFSET_RANGE = (-15.0, 15.0)  # N
 SPEEDS = (0.0, 0.3, 0.7)  # m/s, forward
-SWEEP_CONTROLLERS = ("baseline", "static", "periodic", "observer")
+SWEEP_CONTROLLERS = ("baseline", "static", "periodic", "observer", "adaptive")
 DEFAULT_DURATION = 15.0  # s
 
 @dataclass(frozen=True)

@@ -196,6 +196,11 @@ class SweepSummary:
     periodic_worse: list[int]  # indices of the scenarios where periodic is worse than tolerance allows
     largest_ratio: float  # periodic / baseline over valid pairs (NaN if none)
     largest_ratio_index: int | None
+    # The project's estimator against the better of the two simple ones, per scenario: compared
+    # where it ran and observer or periodic is valid; within where it is valid and its MSE is at
+    # most `tolerance` × the lower of theirs.
+    adaptive_compared: int = 0
+    adaptive_within: int = 0
 
     @property
     def periodic_better_fraction(self) -> float:
@@ -229,6 +234,9 @@ class SweepSummary:
                      f"; largest ratio {self.largest_ratio:.3f} (scenario {self.largest_ratio_index})")
             lines.append(f"Periodic ≤ {self.tolerance:g} × baseline in every compared scenario "
                          f"({self.compared_scenarios}): {verdict}{worst}.")
+        if self.adaptive_compared:
+            lines.append(f"Adaptive ≤ {self.tolerance:g} × min(observer, periodic) in {self.adaptive_within} of "
+                         f"{self.adaptive_compared} scenarios ({100 * self.adaptive_within / self.adaptive_compared:.0f} %).")
         return "\n".join(lines)
 
 
@@ -262,10 +270,27 @@ def summarize_sweep(source: str | Path | Sequence[dict], strong_amplitude: float
     strong, better, compared, worse = _periodic_against_baseline(by_run, indices, periodic_ratios, strong_amplitude,
                                                                  tolerance)
     largest = max(periodic_ratios, key=periodic_ratios.get) if periodic_ratios else None
+    adaptive_compared, adaptive_within = _against_best(by_run, indices, "adaptive", ("observer", "periodic"), tolerance)
     return SweepSummary(counts=counts, ratios=ratios, strong_amplitude=strong_amplitude, strong_scenarios=strong,
                         periodic_better_strong=better, tolerance=tolerance, compared_scenarios=compared,
                         periodic_worse=worse, largest_ratio=periodic_ratios[largest] if largest is not None else math.nan,
-                        largest_ratio_index=largest)
+                        largest_ratio_index=largest, adaptive_compared=adaptive_compared,
+                        adaptive_within=adaptive_within)
+
+
+def _against_best(by_run: dict, indices: list[int], controller: str, others: tuple[str, ...],
+                  tolerance: float) -> tuple[int, int]:
+    """(scenarios where `controller` ran and one of `others` is valid, of those the ones where it is
+    valid and ≤ `tolerance` × the lowest valid MSE of `others`)."""
+    compared = within = 0
+    for index in indices:
+        mine = by_run.get((index, controller))
+        best = [by_run[index, o][SWEEP_METRIC] for o in others if (index, o) in by_run and _valid(by_run[index, o])]
+        if mine is None or not best:
+            continue
+        compared += 1
+        within += _valid(mine) and mine[SWEEP_METRIC] <= tolerance * min(best)
+    return compared, within
 
 
 def _ratios_to_baseline(by_run: dict, indices: list[int], controller: str) -> dict[int, float]:

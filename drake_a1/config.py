@@ -6,6 +6,7 @@ rejects unknown keys; `load_scenario` also applies a text override such as
 """
 
 
+import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,7 +18,20 @@ from pydrake.systems.analysis import SimulatorConfig
 GAIT_KINDS = ("trot", "stand")
 SOLVERS = ("daqp", "osqp")
 TERM_KINDS = ("force", "torque")
-CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer")
+CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "adaptive")
+
+# The MPC's named state-weight sets (roll pitch yaw x y z wx wy wz vx vy vz; see `MpcConfig`).
+WEIGHT_PRESETS = {
+    # The paper code's reference set, tuned for pushes and commands along x; the default.
+    "paper": (0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1),
+    # For pushes in every horizontal direction (README "Every direction"): x and y alike
+    # (position 20, velocity 2.0; the paper's y 2 and vy 0.2 let a sideways push roll the trot up
+    # to 20°, the oracle at 16.7 × 1e-3 planar MSE), roll and pitch 1.0 (with 0.25 a sensor-noise
+    # case felled the baseline and the observer). Not the default: standing, its roll weight makes
+    # the trunk rock by up to 3.9° (the stand's bound is 2°; roll 0.25 holds it to 0.1° but then
+    # sensor noise fells the trot at the 0.3 → 0.7 m/s step). Chosen among ten sets.
+    "all_directions": (1.0, 1.0, 10.0, 20.0, 20.0, 50.0, 0.0, 0.0, 0.3, 2.0, 2.0, 0.1),
+}
 
 
 @dataclass
@@ -73,11 +87,13 @@ class MpcConfig:
     period: float = 0.026
     # Commanded height of the whole-robot centre of mass above the ground, m.
     body_height: float = 0.28
+    # The named set of state weights used when `state_weights` is empty (`WEIGHT_PRESETS`):
+    # "paper" (the paper code's reference set, tuned for x; `drake-a1 table1` always uses it) or
+    # "all_directions" (for lateral pushes too; see its caveat there).
+    preset: str = "paper"
     # Weights on the state error, in the order roll pitch yaw x y z wx wy wz vx vy vz
-    # (units 1/rad², 1/m², 1/(rad/s)², 1/(m/s)²). Default: the paper code's reference set.
-    state_weights: list[float] = field(
-        default_factory=lambda: [0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1]
-    )
+    # (units 1/rad², 1/m², 1/(rad/s)², 1/(m/s)²). Empty: the preset's (`resolved_state_weights`).
+    state_weights: list[float] = field(default_factory=list)
     # Weight on every ground-reaction force component, 1/N². Reference: 4e-5.
     force_weight: float = 4e-5
     # Friction coefficient of the pyramid in the QP (lower than the ground's 0.8 on purpose).
@@ -101,6 +117,14 @@ class MpcConfig:
     # shifted one step, is used, as after a failed solve). Drawn from the scenario's random_seed
     # and the tick index. 0 = off.
     drop_probability: float = 0.0
+
+    def resolved_state_weights(self) -> list[float]:
+        """`state_weights` if given, else those of `preset` (ValueError for an unknown preset)."""
+        if self.state_weights:
+            return list(self.state_weights)
+        if self.preset not in WEIGHT_PRESETS:
+            raise ValueError(f"mpc.preset = {self.preset!r}: must be one of {', '.join(WEIGHT_PRESETS)}")
+        return list(WEIGHT_PRESETS[self.preset])
 
 
 @dataclass
@@ -150,6 +174,16 @@ class RegressorConfig:
     # the best time constant of each case. (On vx alone 0.005 s would have won, at the price of
     # the lateral error: 2.5 × the best with sensor noise.)
     observer_time_constant: float = 0.026
+    # Controller "adaptive" (the periodic fit plus a Kalman filter on what it does not explain;
+    # see `DisturbanceRegressor`): the rate at which the unexplained wrench is assumed to wander,
+    # N/√s (per axis; N·m/√s for the torques), and the time constant of the running average of the
+    # filter's innovation variance, from which its gain is set, s. The drift was chosen among 5, 10,
+    # 20 and 40 N/√s over the twelve cases of `drake-a1 cases` (with the weights one step before
+    # the default's, pitch 0.25): 10 is the one within 1.05 × the better of the observer and the
+    # periodic fit on every case (5 is not undisturbed, 20 not at 2 Hz nor on the y push, 40 fell
+    # with sensor noise); with the all_directions weights it holds that bar on all twelve (README).
+    adaptive_drift: float = 10.0
+    adaptive_noise_time_constant: float = 2.0
 
 
 @dataclass
@@ -214,7 +248,8 @@ class Scenario:
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     # What the MPC's disturbance input gets: "baseline" (nothing), "static" (the regressor's window
     # mean), "periodic" (the regressor's offset + sinusoid fit), "oracle" (the true applied wrench),
-    # "observer" (the regressor's residual through a first-order low-pass, held over the horizon).
+    # "observer" (the regressor's residual through a first-order low-pass, held over the horizon),
+    # "adaptive" (the periodic fit plus a noise-aware observer of what it does not explain).
     controller: str = "baseline"
     regressor: RegressorConfig = field(default_factory=RegressorConfig)
     # Noise on the measured body state (off by default).
@@ -233,14 +268,16 @@ class Scenario:
     )
 
 
-def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | None" = None) -> Scenario:
-    """Loads a Scenario from a YAML file and/or a YAML text override (applied last).
+def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | None" = None,
+                  defaults: "Scenario | None" = None) -> Scenario:
+    """Loads a Scenario from a YAML file and/or a YAML text override (applied last), on top of
+    `defaults` (default: `Scenario()`; not modified).
 
     Unknown keys raise a ValueError naming them, values of the wrong type one naming the value
     (pydrake's parser does not say which key held it); the values themselves
     are checked by `drake_a1.validation.validate_scenario` when a diagram is built.
     """
-    scenario = Scenario()
+    scenario = Scenario() if defaults is None else copy.deepcopy(defaults)
     try:
         if filename is not None:
             scenario = yaml_load_typed(schema=Scenario, filename=str(filename), defaults=scenario)

@@ -14,8 +14,8 @@ import math
 import numpy as np
 
 from drake_a1.clock import whole_ticks
-from drake_a1.config import (CONTROLLERS, GAIT_KINDS, SOLVERS, TERM_KINDS, CommandConfig, DisturbanceConfig,
-                             GaitConfig, LegControlConfig, MpcConfig, RegressorConfig, Scenario, SensorNoiseConfig)
+from drake_a1.config import (CONTROLLERS, GAIT_KINDS, SOLVERS, TERM_KINDS, WEIGHT_PRESETS, CommandConfig,
+                             DisturbanceConfig, GaitConfig, LegControlConfig, MpcConfig, RegressorConfig, Scenario, SensorNoiseConfig)
 from drake_a1.srb_model import STATE_SIZE
 from drake_a1.tick_random import SEED_LIMIT
 
@@ -93,7 +93,9 @@ def check_mpc(mpc: MpcConfig, field: str = "mpc") -> None:
     _whole_at_least(f"{field}.horizon", mpc.horizon, 1)
     _positive(f"{field}.period", mpc.period)
     _positive(f"{field}.body_height", mpc.body_height)
-    _vector(f"{field}.state_weights", mpc.state_weights, STATE_SIZE, _non_negative)
+    check_one_of(f"{field}.preset", mpc.preset, tuple(WEIGHT_PRESETS))
+    if len(mpc.state_weights) != 0:
+        _vector(f"{field}.state_weights", mpc.state_weights, STATE_SIZE, _non_negative)
     _positive(f"{field}.force_weight", mpc.force_weight)
     _positive(f"{field}.friction", mpc.friction)
     _non_negative(f"{field}.fz_min", mpc.fz_min)
@@ -131,6 +133,8 @@ def check_regressor(regressor: RegressorConfig, field: str = "regressor") -> Non
               f"must be above {field}.min_frequency = {regressor.min_frequency}")
     _non_negative(f"{field}.min_f_statistic", regressor.min_f_statistic)
     _positive(f"{field}.observer_time_constant", regressor.observer_time_constant)
+    _positive(f"{field}.adaptive_drift", regressor.adaptive_drift)
+    _positive(f"{field}.adaptive_noise_time_constant", regressor.adaptive_noise_time_constant)
 
 
 def check_sensor_noise(noise: SensorNoiseConfig, field: str = "sensor_noise") -> None:

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from drake_a1.config import CONTROLLERS, ForceTerm, Scenario, protocol_segments
+from diagrams.cases import suite_cases
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario
 from diagrams.simulation import run_scenario
 
@@ -50,10 +51,10 @@ def test_each_controller_on_a_short_disturbed_scenario():
         assert not result.summary.fell, controller
         assert np.all(np.isfinite(result.trunk_state)) and np.all(np.isfinite(result.parameters))
         amplitude_fx = result.parameters[1, -1]
-        if controller == "periodic":
+        if controller in ("periodic", "adaptive"):
             assert amplitude_fx > 5.0  # a 10 N sinusoid at 1 Hz is found within 4 s
         else:
-            assert amplitude_fx == 0.0  # only the periodic mode fits sinusoids
+            assert amplitude_fx == 0.0  # only the periodic and adaptive modes fit sinusoids
     # Once the fit may start: 1000 × MSE of vx over [2, 4] s, measured 8.82 baseline, 9.21 static,
     # 2.30 periodic, 2.20 oracle, 2.40 observer. Compensation that did not reach the MPC would leave
     # every controller at the baseline's figure.
@@ -63,3 +64,36 @@ def test_each_controller_on_a_short_disturbed_scenario():
     assert mse["periodic"] < 0.5 * mse["baseline"] and mse["oracle"] < 0.5 * mse["baseline"]
     assert mse["observer"] < 0.5 * mse["baseline"]
     assert mse["static"] > 0.8 * mse["baseline"]  # a window mean does not follow a 1 Hz sinusoid
+
+
+def run_case(suite, name, controllers, metric, preset="paper"):
+    case = next(c for c in suite_cases(suite) if c.name == name)
+    case.scenario.mpc.preset = preset
+    figures = {}
+    for controller in controllers:
+        case.scenario.controller = controller
+        summary = run_scenario(case.scenario, progress_interval=0).summary
+        assert not summary.fell, controller
+        figures[controller] = getattr(summary, metric)
+    print(f"\n{name}: 1000 x {metric}: {figures}")
+    return figures
+
+
+@pytest.mark.parametrize("suite, name", [("frequency", "x 1.2 Hz, -5 N + 15 N"), ("none", "no disturbance")])
+def test_adaptive_is_at_least_as_good_as_the_better_simple_estimator(suite, name):
+    # Where each simple estimator is weak: at 1.2 Hz the observer lags; with nothing to fit the
+    # periodic model misses the trot's own mismatch, which the observer absorbs. The bar is issue
+    # 13's: ≤ 1.05 × the better of the two (30 s, default settings, the paper's weights).
+    mse = run_case(suite, name, ("periodic", "observer", "adaptive"), "mse_vx_x1000")
+    assert mse["adaptive"] <= 1.05 * min(mse["periodic"], mse["observer"])
+
+
+def test_the_lateral_push_is_rejected_with_the_all_directions_weights():
+    # Issue 13: with the weight set tuned for every direction the oracle's planar error
+    # on the y push is ≤ 3 (16.7 with the paper's set), the adaptive estimator within 1.3 × it and
+    # within 1.05 × the better of the observer and the periodic fit.
+    planar = run_case("lateral", "y 0.6 Hz, -8 N + 10 N, 0.5 m/s", ("oracle", "periodic", "observer", "adaptive"),
+                      "mse_planar_x1000", preset="all_directions")
+    assert planar["oracle"] <= 3.0
+    assert planar["adaptive"] <= 1.3 * planar["oracle"]
+    assert planar["adaptive"] <= 1.05 * min(planar["periodic"], planar["observer"])

@@ -17,8 +17,10 @@ def wrench_at(t):
     return np.array([-10.0 + 15.0 * np.sin(2 * np.pi * 0.33 * t + 0.7), 4.0, 0.0, 0.0, 0.5, 0.0])
 
 
-def drive(regressor, body, duration, mode_forces=None):
-    """Steps the regressor through `duration` s of SRB motion driven by known forces and wrench."""
+def drive(regressor, body, duration, wrench=wrench_at, force_noise=0.0, trace=None):
+    """Steps the regressor through `duration` s of SRB motion driven by known forces and `wrench(t)`;
+    the forces it is told carry Gaussian noise of `force_noise` N (a noisy residual). Appends each
+    tick's parameters (6, 4) to `trace` if given."""
     context = regressor.CreateDefaultContext()
     state = regressor.AllocateDiscreteVariables()
     rng = np.random.default_rng(0)
@@ -31,14 +33,17 @@ def drive(regressor, body, duration, mode_forces=None):
         context.SetTime(t)
         regressor.get_body_state_input_port().FixValue(context, x)
         regressor.get_foot_positions_input_port().FixValue(context, (FEET + x[3:6] - [0, 0, 0.28]).ravel())
-        regressor.get_forces_input_port().FixValue(context, forces)  # commanded over [t - dt, t]
+        told = forces + (rng.normal(0, force_noise, 12) if force_noise else 0.0)
+        regressor.get_forces_input_port().FixValue(context, told)  # commanded over [t - dt, t]
         regressor.CalcForcedDiscreteVariableUpdate(context, state)
         context.SetDiscreteState(state)
         residuals.append(np.array(regressor.get_residual_output_port().Eval(context)))
+        if trace is not None:
+            trace.append(np.array(regressor.get_parameters_output_port().Eval(context)).reshape(6, 4))
         # The next interval: new forces, the true wrench in the middle of the step, exact SRB model.
         forces = np.tile([0.0, 0.0, body.mass * 9.81 / 4], 4) + rng.normal(0, 3.0, 12)
         lever = FEET + x[3:6] - [0, 0, 0.28] - x[3:6]
-        model = discretize(np.array([x[2]]), lever[None], wrench_at(t + 0.5 * DT)[None], DT, body.mass,
+        model = discretize(np.array([x[2]]), lever[None], wrench(t + 0.5 * DT)[None], DT, body.mass,
                            body.inertia)
         x = model.A[0] @ x + model.B[0] @ forces + model.d[0]
     return context, np.array(residuals)
@@ -143,3 +148,56 @@ def test_observer_is_a_first_order_low_pass_of_the_residual_held_over_the_horizo
     np.testing.assert_allclose(horizon, np.tile(np.concatenate([expected[:3], np.zeros(3)]), (H, 1)), atol=1e-12)
     # It lags the wrench it follows by about tau, but is close to it: within 1.5 N of the truth here.
     assert abs(expected[0] - wrench_at(2.0 - 0.5 * DT - 0.05)[0]) < 1.5
+
+
+def test_adaptive_is_the_periodic_fit_when_the_fit_explains_the_residual(body):
+    fit = DisturbanceRegressor(RegressorConfig(), "periodic", body, DT, H)
+    adaptive = DisturbanceRegressor(RegressorConfig(), "adaptive", body, DT, H)
+    (fit_context, _), (context, _) = drive(fit, body, 12.0), drive(adaptive, body, 12.0)
+    parameters = adaptive.get_parameters_output_port().Eval(context).reshape(6, 4)
+    np.testing.assert_allclose(parameters[:, 1:], fit.get_parameters_output_port().Eval(fit_context).reshape(6, 4)[:, 1:])
+    # Nothing left unexplained on this exact model: the observer's part of the offset is ~0.
+    np.testing.assert_allclose(parameters[:, 0], fit.get_parameters_output_port().Eval(fit_context).reshape(6, 4)[:, 0],
+                               atol=0.05)
+    prediction = adaptive.get_disturbance_output_port().Eval(context).reshape(H, 6)
+    times = context.get_time() + (np.arange(H) + 0.5) * DT
+    np.testing.assert_allclose(prediction[:, 0], [wrench_at(t)[0] for t in times], atol=0.3)
+
+
+def stepped(t):
+    """`wrench_at` with 8 N more along y from t = 11 s: a change the 10 s window has not caught."""
+    return wrench_at(t) + (np.array([0.0, 8.0, 0.0, 0.0, 0.0, 0.0]) if t >= 11.0 else 0.0)
+
+
+def test_adaptive_follows_what_the_fit_misses_within_a_few_ticks(body):
+    for mode, expected in (("periodic", 4.0 + 8.0 * 0.3 / 10.0), ("adaptive", 12.0)):
+        regressor = DisturbanceRegressor(RegressorConfig(), mode, body, DT, H)
+        context, _ = drive(regressor, body, 11.3, wrench=stepped)
+        fy = regressor.get_parameters_output_port().Eval(context).reshape(6, 4)[1, 0]
+        # 0.3 s after the step: the window mean has moved by 3 % of it, the adaptive estimate all of it.
+        assert fy == pytest.approx(expected, abs=0.5), mode
+
+
+def test_adaptive_gain_falls_with_the_measured_noise(body):
+    # White noise of σ on the residual: a filter of fixed gain a (the observer) passes a spread
+    # σ √(a / (2 − a)) ∝ σ; the adaptive one sets its gain ≈ √(drift² dt) / σ from the measured
+    # innovation variance, so its spread grows more slowly (∝ √σ).
+    config = RegressorConfig()
+
+    def expected(gain, sigma):
+        return sigma * np.sqrt(gain / (2.0 - gain))
+
+    spread = {}
+    for mode in ("observer", "adaptive"):
+        for noise in (3.0, 12.0):
+            trace = []
+            drive(DisturbanceRegressor(config, mode, body, DT, H), body, 8.0, force_noise=noise, trace=trace)
+            spread[mode, noise] = np.std([p[1, 0] for p in trace[-150:]])  # fy: a constant 4 N
+    sigma = {noise: 2.0 * noise for noise in (3.0, 12.0)}  # fy's noise: the sum of 4 feet's
+    a = DT / (config.observer_time_constant + DT)
+    for noise in (3.0, 12.0):
+        assert spread["observer", noise] == pytest.approx(expected(a, sigma[noise]), rel=0.25)
+    # Four times the noise: four times the observer's spread, at most ~√4 times the adaptive's
+    # (less: its innovation variance also holds its own estimation error).
+    assert spread["adaptive", 12.0] / spread["adaptive", 3.0] < 2.2
+    assert spread["adaptive", 12.0] < 0.5 * spread["observer", 12.0]

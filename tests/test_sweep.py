@@ -211,6 +211,22 @@ def test_summary_of_a_hand_made_file(tmp_path):
     assert summarize_sweep(kept).periodic_within_tolerance
 
 
+def test_summary_counts_adaptive_against_the_better_of_observer_and_periodic():
+    # Per scenario (observer, periodic, adaptive): within 5 % of the lower, not, only one valid, fell.
+    table = {0: (2.0, 1.0, 1.04), 1: (2.0, 1.0, 1.06), 2: ("nan", 3.0, 2.9), 3: (1.0, 1.0, "fell"),
+             4: ("nan", "fell", 1.0)}
+    rows = []
+    for index, figures in table.items():
+        for controller, figure in zip(("observer", "periodic", "adaptive"), figures):
+            rows.append(dict.fromkeys(COLUMNS, 0.0) | {
+                "index": index, "controller": controller, "amplitude": 10.0, "fell": figure == "fell",
+                "nan": figure == "nan", "error": "",
+                SWEEP_METRIC: figure if isinstance(figure, float) else math.nan})
+    summary = summarize_sweep(rows)
+    assert (summary.adaptive_compared, summary.adaptive_within) == (4, 2)  # 0 and 2; 4 has nothing to beat
+    assert "Adaptive ≤ 1.05 × min(observer, periodic) in 2 of 4 scenarios (50 %)." in summary.markdown()
+
+
 def test_bad_inputs_are_one_line_errors(tmp_path, capsys, monkeypatch):
     output = tmp_path / "sweep.csv"
     for kwargs, message in [({"scenarios": 0}, r"scenario count = 0: must be a whole number ≥ 1"),

@@ -31,7 +31,8 @@ CASES = [
     ("{regressor: {window: 0}}", "regressor.window"),
     ("{regressor: {window: .nan}}", "regressor.window"),
     ("{regressor: {max_frequency: 0.05}}", "regressor.max_frequency"),
-    ("{controller: adaptive}", "controller"),
+    ("{controller: adaptiv}", "controller"),
+    ("{mpc: {preset: omni}}", "mpc.preset"),
     ("{disturbance: {terms: [{frequency: -0.33}]}}", r"disturbance.terms\[0\].frequency"),
     ("{disturbance: {terms: [{frequency: .nan}]}}", r"disturbance.terms\[0\].frequency"),
     ("{disturbance: {terms: [{direction: [0, 0, 0]}]}}", r"disturbance.terms\[0\].direction"),
@@ -118,3 +119,17 @@ def test_the_same_scenario_twice_gives_identical_logs():
     first, second = run_scenario(scenario, progress_interval=0), run_scenario(scenario, progress_interval=0)
     for name in ("plant_states", "forces", "parameters", "residual"):
         np.testing.assert_array_equal(getattr(first, name), getattr(second, name), err_msg=name)
+
+
+def test_weight_presets_resolve_and_explicit_weights_win():
+    from drake_a1.config import WEIGHT_PRESETS
+    from diagrams.experiments import PAPER_TABLE1, protocol_scenario
+
+    assert load_scenario().mpc.resolved_state_weights() == list(WEIGHT_PRESETS["paper"])
+    lateral = load_scenario(scenario_text="{mpc: {preset: all_directions}}").mpc
+    assert lateral.resolved_state_weights() == list(WEIGHT_PRESETS["all_directions"])
+    assert WEIGHT_PRESETS["all_directions"] != WEIGHT_PRESETS["paper"]
+    mine = load_scenario(scenario_text="{mpc: {preset: all_directions, state_weights: [1,1,1,1,1,1,1,1,1,1,1,1]}}")
+    assert mine.mpc.resolved_state_weights() == [1.0] * 12
+    # Table 1 is measured with the paper's set whatever the Scenario's default.
+    assert protocol_scenario(PAPER_TABLE1[0], "baseline").mpc.preset == "paper"

@@ -84,7 +84,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
         self._stance_duration = stance_duration
         self._raibert_gain = (leg_config or LegControlConfig()).raibert_gain
         n, legs = config.horizon, len(LEGS)
-        self._state_weights = np.asarray(config.state_weights, dtype=float)
+        self._state_weights = np.asarray(config.resolved_state_weights(), dtype=float)
         self._qp = ForceQp(ForceQpSettings(config.friction, config.fz_min, config.fz_max,
                                            config.solver_tolerance, config.solver_max_iterations),
                            solver=config.solver)

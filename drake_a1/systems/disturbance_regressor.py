@@ -16,7 +16,7 @@ from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, residual_wrench
 from drake_a1.validation import check_regressor
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
-MODES = ("none", "static", "periodic", "observer")
+MODES = ("none", "static", "periodic", "observer", "adaptive")
 PARAMETERS_PER_AXIS = 4  # offset, amplitude, frequency, phase
 # The window's ring buffer: how many samples it holds and the slot the next one goes to.
 Ring = namedview("Ring", ["count", "head"])
@@ -51,7 +51,18 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     3. The window is summarised per axis: ``static`` its mean; ``periodic`` an offset-plus-sinusoid
        fit (see `drake_a1.periodic_fit`), kept only where significant, otherwise the mean;
        ``observer`` no window at all: each sample through a first-order low-pass of time constant
-       ``observer_time_constant`` (``e += a (w* − e)``, ``a = dt / (tau + dt)``), its offset.
+       ``observer_time_constant`` (``e += a (w* − e)``, ``a = dt / (tau + dt)``), its offset;
+       ``adaptive`` the periodic fit plus an observer of what the fit does not explain (below).
+
+    The adaptive mode. The fit predicts the slow, periodic part; the rest of ``w*`` (the trot's own
+    model mismatch, a change the 10 s window has not caught up with, the fit's error) is tracked per
+    axis by a scalar Kalman filter that models it as a random walk of rate ``adaptive_drift``
+    (N/√s) seen through white noise. The noise is not assumed: its gain is set from the measured
+    variance ``S`` of the filter's innovation ``ν = w* − fit(t) − e`` (an exponential average of
+    ``ν²`` over ``adaptive_noise_time_constant``), as ``K = min(1, sqrt(q / S))`` with
+    ``q = drift² dt`` — the steady-state gain of that filter. A quiet axis is followed within a
+    tick or two, a noisy one (sensor noise, the lateral sway of the trot) slowly. ``e`` is added
+    to the fit's offset in ``parameters`` and held over the horizon.
 
     Outputs, computed from the fitted parameters in state and the current time:
 
@@ -98,8 +109,12 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._window_times_index = self.DeclareDiscreteState(self._capacity)
         self._window_samples_index = self.DeclareDiscreteState(self._capacity * WRENCH_SIZE)
         self._ring_index = self.DeclareDiscreteState(len(Ring.get_fields()))
-        # The observer's low-passed estimate (6; zero before the first sample).
+        # The observer's low-passed estimate (6; zero before the first sample); in the adaptive
+        # mode the estimate of what the fit does not explain, and (below) its innovation variance.
         self._observer_index = self.DeclareDiscreteState(WRENCH_SIZE)
+        self._innovation_variance_index = self.DeclareDiscreteState(WRENCH_SIZE)
+        self._drift_variance = config.adaptive_drift ** 2 * mpc_period
+        self._variance_gain = mpc_period / (config.adaptive_noise_time_constant + mpc_period)
         self._observer_gain = mpc_period / (config.observer_time_constant + mpc_period)
         self._parameters_index = self.DeclareDiscreteState(WRENCH_SIZE * PARAMETERS_PER_AXIS)
         self._residual_index = self.DeclareDiscreteState(WRENCH_SIZE)
@@ -164,7 +179,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         if len(samples) == 0:
             return parameters
         parameters[:, 0] = samples.mean(axis=0)
-        if self._mode != "periodic" or len(samples) < self._min_fit_samples:
+        if self._mode not in ("periodic", "adaptive") or len(samples) < self._min_fit_samples:
             return parameters
         cfg = self._config
         fits = fit_sinusoids(times, samples[:, self._fit_axes], cfg.min_frequency, cfg.max_frequency,
@@ -194,10 +209,13 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
                 samples[WRENCH_SIZE * head:WRENCH_SIZE * (head + 1)] = sample
                 ring.count, ring.head = min(int(ring.count) + 1, self._capacity), (head + 1) % self._capacity
                 discrete_state.get_mutable_vector(self._residual_index).SetFromVector(sample)
-                # The observer: a first-order low-pass of the samples (time constant
-                # observer_time_constant, discretised at the MPC period).
-                estimate = discrete_state.get_mutable_value(self._observer_index)
-                estimate += self._observer_gain * (sample - estimate)
+                if self._mode == "adaptive":
+                    self._track_unexplained(discrete_state, times[head], sample)
+                else:
+                    # The observer: a first-order low-pass of the samples (time constant
+                    # observer_time_constant, discretised at the MPC period).
+                    estimate = discrete_state.get_mutable_value(self._observer_index)
+                    estimate += self._observer_gain * (sample - estimate)
         # The forces read now were commanded at the previous tick for the interval that ends now;
         # the ones the MPC commands at this tick are read at the next one.
         valid = 1.0 if np.all(np.isfinite(x)) and np.all(np.isfinite(feet)) else 0.0
@@ -209,8 +227,23 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
             parameters[:, 0] = discrete_state.get_value(self._observer_index)
         else:
             parameters = self._summarise(*self._unpack_window(times, samples, ring[:]))
+            if self._mode == "adaptive":
+                parameters[:, 0] += discrete_state.get_value(self._observer_index)
         discrete_state.get_mutable_vector(self._parameters_index).SetFromVector(parameters.ravel())
         self._update_times.append(time.perf_counter() - start)
+
+    def _track_unexplained(self, discrete_state, sample_time: float, sample: np.ndarray) -> None:
+        """The adaptive mode's Kalman step on ``w* − fit(t)`` (see the class docstring)."""
+        estimate = discrete_state.get_mutable_value(self._observer_index)
+        variance = discrete_state.get_mutable_value(self._innovation_variance_index)
+        fit = discrete_state.get_value(self._parameters_index).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS).copy()
+        fit[:, 0] -= estimate  # the parameters hold fit + e
+        offset, amplitude, frequency, phase = fit.T
+        innovation = sample - (offset + amplitude * np.sin(2 * np.pi * frequency * sample_time + phase)) - estimate
+        first = variance <= 0.0
+        variance += np.where(first, innovation ** 2, self._variance_gain * (innovation ** 2 - variance))
+        gain = np.minimum(1.0, np.sqrt(self._drift_variance / np.maximum(variance, 1e-12)))
+        estimate += gain * innovation
 
     def _calc_disturbance(self, context, output: BasicVector):
         if self._mode == "none":
