@@ -30,7 +30,7 @@ from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 from drake_a1.config import Scenario
 from drake_a1.model import nominal_positions
 from drake_a1.systems.convex_mpc import ConvexMpc
-from drake_a1.systems.disturbance_regressor import DisturbanceRegressor
+from drake_a1.systems.disturbance_regressor import MODES as REGRESSOR_MODES, DisturbanceRegressor
 from drake_a1.systems.force_arrow import ForceArrow
 from drake_a1.systems.leg_controller import LegController
 from drake_a1.validation import validate_scenario
@@ -53,10 +53,10 @@ def leg_controller(scenario: Scenario, station: QuadrupedStation) -> LegControll
 
 
 def disturbance_regressor(scenario: Scenario, station: QuadrupedStation) -> DisturbanceRegressor:
-    """The default estimator: the paper's regressor, compensating for ``static``, ``periodic`` and
-    ``observer`` (for the other controllers it still estimates, for the logs, and its
-    ``disturbance`` is zero)."""
-    mode = scenario.controller if scenario.controller in ("static", "periodic", "observer", "adaptive") else "none"
+    """The default estimator: the paper's regressor, compensating for the controllers that are its
+    modes (``static``, ``periodic``, ``observer``, ``adaptive``; for the others it still estimates,
+    for the logs, and its ``disturbance`` is zero)."""
+    mode = scenario.controller if scenario.controller in REGRESSOR_MODES else "none"
     return DisturbanceRegressor(scenario.regressor, mode, station.body, scenario.mpc.period, scenario.mpc.horizon)
 
 

@@ -119,12 +119,10 @@ class MpcConfig:
     drop_probability: float = 0.0
 
     def resolved_state_weights(self) -> list[float]:
-        """`state_weights` if given, else those of `preset` (ValueError for an unknown preset)."""
+        """`state_weights` if given, else those of `preset`."""
         if self.state_weights:
             return list(self.state_weights)
-        if self.preset not in WEIGHT_PRESETS:
-            raise ValueError(f"mpc.preset = {self.preset!r}: must be one of {', '.join(WEIGHT_PRESETS)}")
-        return list(WEIGHT_PRESETS[self.preset])
+        return list(WEIGHT_PRESETS[self.preset])  # the preset is checked by validation.check_mpc
 
 
 @dataclass
@@ -179,7 +177,7 @@ class RegressorConfig:
     # N/√s (per axis; N·m/√s for the torques), and the time constant of the running average of the
     # filter's innovation variance, from which its gain is set, s. The drift was chosen among 5, 10,
     # 20 and 40 N/√s over the twelve cases of `drake-a1 cases` (with the weights one step before
-    # the default's, pitch 0.25): 10 is the one within 1.05 × the better of the observer and the
+    # all_directions, pitch 0.25): 10 is the one within 1.05 × the better of the observer and the
     # periodic fit on every case (5 is not undisturbed, 20 not at 2 Hz nor on the y push, 40 fell
     # with sensor noise); with the all_directions weights it holds that bar on all twelve (README).
     adaptive_drift: float = 10.0

@@ -236,10 +236,10 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         """The adaptive mode's Kalman step on ``w* − fit(t)`` (see the class docstring)."""
         estimate = discrete_state.get_mutable_value(self._observer_index)
         variance = discrete_state.get_mutable_value(self._innovation_variance_index)
-        fit = discrete_state.get_value(self._parameters_index).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS).copy()
-        fit[:, 0] -= estimate  # the parameters hold fit + e
-        offset, amplitude, frequency, phase = fit.T
-        innovation = sample - (offset + amplitude * np.sin(2 * np.pi * frequency * sample_time + phase)) - estimate
+        # The parameters hold fit + e: their prediction at the sample's time is fit(t) + e.
+        predicted = _predicted_wrench(discrete_state.get_value(self._parameters_index), sample_time - 0.5 * self._dt,
+                                      1, self._dt, np.ones(WRENCH_SIZE))
+        innovation = sample - predicted
         first = variance <= 0.0
         variance += np.where(first, innovation ** 2, self._variance_gain * (innovation ** 2 - variance))
         gain = np.minimum(1.0, np.sqrt(self._drift_variance / np.maximum(variance, 1e-12)))
