@@ -107,13 +107,14 @@ def mathematical_program_path(mpc: ConvexMpc, config: MpcConfig):
         options.SetOption(OsqpSolver.id(), name, value)
     rows, lower, upper = friction_pyramid(ForceQpSettings(config.friction, config.fz_min, config.fz_max, 1e-6, 4000))
     reference = np.zeros(4)
+    previous = np.zeros(12)  # the forces of the previous tick (the force-rate term), as in the MPC's state
 
     def tick(inputs: MpcInputs) -> tuple[float, np.ndarray]:
-        nonlocal reference
+        nonlocal reference, previous
         start = time.perf_counter()
         contact = inputs.contact.reshape(config.horizon, 4) > 0.5
         H, g, mask, reference = mpc.build_qp(reference, inputs.body_state, inputs.feet.reshape(4, 3), contact,
-                                             inputs.command, inputs.disturbance.reshape(config.horizon, 6))
+                                             inputs.command, inputs.disturbance.reshape(config.horizon, 6), previous)
         scale = 1.0 / np.mean(np.diag(H))  # the same cost scaling as the project's solvers
         prog = MathematicalProgram()
         u = prog.NewContinuousVariables(len(g), "u")
@@ -123,6 +124,7 @@ def mathematical_program_path(mpc: ConvexMpc, config: MpcConfig):
         result = solver.Solve(prog, None, options)
         solution = np.zeros(len(mask))
         solution[mask] = result.GetSolution(u)
+        previous = solution[:12]
         return time.perf_counter() - start, solution[:12]
 
     return tick

@@ -132,7 +132,7 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"controllers to run (default: all: {' '.join(CONTROLLERS)})")
     parser.add_argument("--duration", type=float, default=None, help="override each case's 30 s, for a quick look")
     parser.add_argument("--preset", choices=WEIGHT_PRESETS, default=None,
-                        help="the MPC's weight set for every case (default: the Scenario's, paper)")
+                        help="the MPC's weight set for every case (default: the Scenario's, all_directions)")
     parser.add_argument("--plot", action="store_true",
                         help="also write estimates.png: each case's applied force and the estimates of it")
 

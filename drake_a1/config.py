@@ -20,17 +20,24 @@ SOLVERS = ("daqp", "osqp")
 TERM_KINDS = ("force", "torque")
 CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "adaptive")
 
-# The MPC's named state-weight sets (roll pitch yaw x y z wx wy wz vx vy vz; see `MpcConfig`).
+# The MPC's named weight sets (`MpcConfig.preset`): state weights (roll pitch yaw x y z wx wy wz
+# vx vy vz) and the weight on the change of the stance forces from one tick to the next.
+@dataclass(frozen=True)
+class WeightPreset:
+    state_weights: tuple[float, ...]
+    force_rate_weight: float  # 1/N²
+
+
 WEIGHT_PRESETS = {
-    # The paper code's reference set, tuned for pushes and commands along x; the default.
-    "paper": (0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1),
-    # For pushes in every horizontal direction (README "Every direction"): x and y alike
-    # (position 20, velocity 2.0; the paper's y 2 and vy 0.2 let a sideways push roll the trot up
-    # to 20°, the oracle at 16.7 × 1e-3 planar MSE), roll and pitch 1.0 (with 0.25 a sensor-noise
-    # case felled the baseline and the observer). Not the default: standing, its roll weight makes
-    # the trunk rock by up to 3.9° (the stand's bound is 2°; roll 0.25 holds it to 0.1° but then
-    # sensor noise fells the trot at the 0.3 → 0.7 m/s step). Chosen among ten sets.
-    "all_directions": (1.0, 1.0, 10.0, 20.0, 20.0, 50.0, 0.0, 0.0, 0.3, 2.0, 2.0, 0.1),
+    # For pushes and commands in every direction; the default. x and y alike (position 20,
+    # velocity 2.0; the paper's y 2 and vy 0.2 let a sideways push roll the trot by up to 20°, the
+    # oracle at 16.7 × 1e-3 planar MSE), roll and pitch 1.0 (with 0.25 sensor noise felled the
+    # baseline and the observer at the 0.3 → 0.7 m/s step). Those weights alone make the stand
+    # rock in roll at 19 Hz, half the MPC's rate, growing to 3.9°: the force-rate weight (a quarter
+    # of the force weight) damps that mode, to 0.01°. Chosen among ten state-weight sets (README).
+    "all_directions": WeightPreset((1.0, 1.0, 10.0, 20.0, 20.0, 50.0, 0.0, 0.0, 0.3, 2.0, 2.0, 0.1), 1e-5),
+    # The paper code's reference set, tuned for pushes and commands along x; Table 1's.
+    "paper": WeightPreset((0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1), 0.0),
 }
 
 
@@ -87,15 +94,19 @@ class MpcConfig:
     period: float = 0.026
     # Commanded height of the whole-robot centre of mass above the ground, m.
     body_height: float = 0.28
-    # The named set of state weights used when `state_weights` is empty (`WEIGHT_PRESETS`):
-    # "paper" (the paper code's reference set, tuned for x; `drake-a1 table1` always uses it) or
-    # "all_directions" (for lateral pushes too; see its caveat there).
-    preset: str = "paper"
+    # The named weight set (`WEIGHT_PRESETS`) that supplies `state_weights` when it is empty and
+    # `force_rate_weight` when it is None: "all_directions" (pushes and commands in every
+    # direction) or "paper" (the paper code's reference set, tuned for x; `drake-a1 table1`
+    # always uses it).
+    preset: str = "all_directions"
     # Weights on the state error, in the order roll pitch yaw x y z wx wy wz vx vy vz
     # (units 1/rad², 1/m², 1/(rad/s)², 1/(m/s)²). Empty: the preset's (`resolved_state_weights`).
     state_weights: list[float] = field(default_factory=list)
     # Weight on every ground-reaction force component, 1/N². Reference: 4e-5.
     force_weight: float = 4e-5
+    # Weight on the change of each force component of a foot that pushed at the previous tick
+    # (first step of the horizon against the force then), 1/N². None: the preset's.
+    force_rate_weight: float | None = None
     # Friction coefficient of the pyramid in the QP (lower than the ground's 0.8 on purpose).
     friction: float = 0.4
     # Bounds on the normal force of a stance foot, N.
@@ -122,7 +133,13 @@ class MpcConfig:
         """`state_weights` if given, else those of `preset`."""
         if self.state_weights:
             return list(self.state_weights)
-        return list(WEIGHT_PRESETS[self.preset])  # the preset is checked by validation.check_mpc
+        return list(WEIGHT_PRESETS[self.preset].state_weights)  # the preset is checked by validation.check_mpc
+
+    def resolved_force_rate_weight(self) -> float:
+        """`force_rate_weight` if given, else that of `preset`."""
+        if self.force_rate_weight is not None:
+            return float(self.force_rate_weight)
+        return WEIGHT_PRESETS[self.preset].force_rate_weight
 
 
 @dataclass
@@ -182,6 +199,25 @@ class RegressorConfig:
     # with sensor noise); with the all_directions weights it holds that bar on all twelve (README).
     adaptive_drift: float = 10.0
     adaptive_noise_time_constant: float = 2.0
+    # Controller "adaptive": how far ahead the fit's sinusoid is forecast, s; the horizon's later
+    # steps hold the forecast's last value (0: the estimate now held over the whole horizon; the
+    # MPC's horizon or more: all of it forecast, as the periodic controller does). A forecast over
+    # the whole 0.416 s costs vx: the MPC, its position weighed 10 × its velocity (the paper's
+    # weights: 50 ×), gives up velocity now for position later. Chosen among 0.104, 0.156, 0.208 s
+    # and the whole horizon over the twelve cases of `drake-a1 cases` and Table 1's six rows:
+    # 0.156 s (6 steps) is the shortest whose planar error stays within 1 % of the whole
+    # forecast's on all eighteen (0.104 s: 8 % above at 1.2 Hz); its vx is at or below the whole
+    # forecast's on sixteen (1.450 against 1.783 on Table 1's 0.5 Hz row), 0.2 % above undisturbed
+    # and 6 % above on the y push, where its planar error is 19 % lower.
+    adaptive_preview: float = 0.156
+    # Controller "adaptive": the filter's estimate reaches the MPC shrunk towards 0 by this many
+    # times its spread under noise alone (sign(e) max(0, |e| − k σ_e)), so that a residual that is
+    # only the trot's own mismatch is not fed back. 0 (the default): unshrunk. A trade-off, as
+    # measured: 1.0 takes the 60-scenario sweep from 65 % to 93 % of its scenarios within 1.05 ×
+    # the better of the observer and the periodic fit on the planar error, and costs vx where the
+    # trot's own mismatch is most of the error (undisturbed 0.617 against 0.554; x at 0.2 Hz 0.665
+    # against 0.616, the observer's 0.617).
+    adaptive_threshold: float = 0.0
 
 
 @dataclass

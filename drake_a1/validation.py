@@ -97,6 +97,8 @@ def check_mpc(mpc: MpcConfig, field: str = "mpc") -> None:
     if len(mpc.state_weights) != 0:
         _vector(f"{field}.state_weights", mpc.state_weights, STATE_SIZE, _non_negative)
     _positive(f"{field}.force_weight", mpc.force_weight)
+    if mpc.force_rate_weight is not None:
+        _non_negative(f"{field}.force_rate_weight", mpc.force_rate_weight)
     _positive(f"{field}.friction", mpc.friction)
     _non_negative(f"{field}.fz_min", mpc.fz_min)
     _positive(f"{field}.fz_max", mpc.fz_max)
@@ -135,6 +137,8 @@ def check_regressor(regressor: RegressorConfig, field: str = "regressor") -> Non
     _positive(f"{field}.observer_time_constant", regressor.observer_time_constant)
     _positive(f"{field}.adaptive_drift", regressor.adaptive_drift)
     _positive(f"{field}.adaptive_noise_time_constant", regressor.adaptive_noise_time_constant)
+    _non_negative(f"{field}.adaptive_preview", regressor.adaptive_preview)
+    _non_negative(f"{field}.adaptive_threshold", regressor.adaptive_threshold)
 
 
 def check_sensor_noise(noise: SensorNoiseConfig, field: str = "sensor_noise") -> None:

@@ -94,3 +94,18 @@ def test_protocol_under_a_constant_10N_push_without_compensation():
 
 def test_protocol_segments_match_the_yaml():
     assert load_scenario(SCENARIOS / "trot.yaml").command.segments == protocol_segments()
+
+
+def test_without_the_force_rate_term_the_default_weights_rock_the_stand():
+    # Why the default preset has a force-rate weight: without it the stand's roll oscillates at
+    # half the MPC rate, growing (measured: to 3.9° by t = 3.5 s); with it the roll stays below
+    # 0.02° (the stand test above).
+    scenario = load_scenario(SCENARIOS / "stand.yaml", scenario_text="{mpc: {force_rate_weight: 0.0}}")
+    result = run_scenario(scenario)
+    late = result.times >= 2.0
+    roll = result.trunk_state[0, late]
+    assert np.degrees(np.max(np.abs(roll))) > 2.0
+    spectrum = np.abs(np.fft.rfft(roll - roll.mean()))
+    frequencies = np.fft.rfftfreq(len(roll), result.times[1] - result.times[0])
+    nyquist = 0.5 / scenario.mpc.period
+    assert frequencies[np.argmax(spectrum)] == pytest.approx(nyquist, rel=0.03)

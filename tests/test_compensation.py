@@ -66,13 +66,16 @@ def test_each_controller_on_a_short_disturbed_scenario():
     assert mse["static"] > 0.8 * mse["baseline"]  # a window mean does not follow a 1 Hz sinusoid
 
 
-def run_case(suite, name, controllers, metric, preset="paper"):
+def run_case(suite, name, controllers, metric):
     case = next(c for c in suite_cases(suite) if c.name == name)
-    case.scenario.mpc.preset = preset
+    return run_controllers(name, case.scenario, controllers, metric)
+
+
+def run_controllers(name, scenario, controllers, metric):
     figures = {}
     for controller in controllers:
-        case.scenario.controller = controller
-        summary = run_scenario(case.scenario, progress_interval=0).summary
+        scenario.controller = controller
+        summary = run_scenario(scenario, progress_interval=0).summary
         assert not summary.fell, controller
         figures[controller] = getattr(summary, metric)
     print(f"\n{name}: 1000 x {metric}: {figures}")
@@ -83,17 +86,26 @@ def run_case(suite, name, controllers, metric, preset="paper"):
 def test_adaptive_is_at_least_as_good_as_the_better_simple_estimator(suite, name):
     # Where each simple estimator is weak: at 1.2 Hz the observer lags; with nothing to fit the
     # periodic model misses the trot's own mismatch, which the observer absorbs. The bar is issue
-    # 13's: ≤ 1.05 × the better of the two (30 s, default settings, the paper's weights).
+    # 13's: ≤ 1.05 × the better of the two (30 s, default settings and weights).
     mse = run_case(suite, name, ("periodic", "observer", "adaptive"), "mse_vx_x1000")
     assert mse["adaptive"] <= 1.05 * min(mse["periodic"], mse["observer"])
 
 
-def test_the_lateral_push_is_rejected_with_the_all_directions_weights():
-    # Issue 13: with the weight set tuned for every direction the oracle's planar error
+def test_adaptive_holds_its_own_on_table_1s_fastest_row():
+    # Table 1's 0.5 Hz row with the paper's weights, where the observer, holding its estimate over
+    # the horizon, was ahead on vx of the adaptive estimator forecasting the fit over all of it.
+    row = next(r for r in PAPER_TABLE1 if r.frequency == 0.5)
+    mse = run_controllers(row.label, protocol_scenario(row, "baseline"), ("periodic", "observer", "adaptive"),
+                          "mse_vx_x1000")
+    assert mse["adaptive"] <= 1.05 * min(mse["periodic"], mse["observer"])
+
+
+def test_the_lateral_push_is_rejected_with_the_default_weights():
+    # Issue 13: with the default weight set (tuned for every direction) the oracle's planar error
     # on the y push is ≤ 3 (16.7 with the paper's set), the adaptive estimator within 1.3 × it and
     # within 1.05 × the better of the observer and the periodic fit.
     planar = run_case("lateral", "y 0.6 Hz, -8 N + 10 N, 0.5 m/s", ("oracle", "periodic", "observer", "adaptive"),
-                      "mse_planar_x1000", preset="all_directions")
+                      "mse_planar_x1000")
     assert planar["oracle"] <= 3.0
     assert planar["adaptive"] <= 1.3 * planar["oracle"]
     assert planar["adaptive"] <= 1.05 * min(planar["periodic"], planar["observer"])

@@ -115,3 +115,27 @@ def test_bad_config_is_rejected(body, anchors):
         ConvexMpc(MpcConfig(state_weights=[1.0] * 11), body, anchors, 0.234)
 
 
+
+
+def test_the_force_rate_term_weighs_the_first_step_of_the_feet_that_pushed(a1, body, anchors):
+    config, mpc = make_mpc(body, anchors, force_rate_weight=0.0)
+    _, rated = make_mpc(body, anchors, force_rate_weight=2e-5)
+    x, feet = rest_inputs(a1, config)
+    contact = np.ones((config.horizon, 4), dtype=bool)
+    contact[:, 1] = False  # FL in swing throughout; the others in stance
+    previous = np.array([1.0, 2.0, 30.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.5, 40.0])  # RR touches down
+    args = (np.zeros(4), x, feet, contact, np.zeros(3), np.zeros((config.horizon, 6)))
+    H0, g0, mask, _ = mpc.build_qp(*args, previous)
+    H, g, mask_rated, _ = rated.build_qp(*args, previous)
+    np.testing.assert_array_equal(mask, mask_rated)
+    # The first step's variables are FR, RR, RL (9); FR and RL pushed, RR did not.
+    pushed = np.array([0, 1, 2, 6, 7, 8])
+    expected_H, expected_g = H0.copy(), g0.copy()
+    expected_H[pushed, pushed] += 4e-5
+    expected_g[pushed] -= 4e-5 * previous[[0, 1, 2, 9, 10, 11]]
+    np.testing.assert_allclose(H, expected_H, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(g, expected_g, rtol=0, atol=1e-15)
+    # Without the previous forces (or with a zero weight) the QP is the plain one.
+    H_none, g_none, _, _ = rated.build_qp(*args)
+    np.testing.assert_array_equal(H_none, H0)
+    np.testing.assert_array_equal(g_none, g0)

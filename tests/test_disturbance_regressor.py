@@ -159,9 +159,17 @@ def test_adaptive_is_the_periodic_fit_when_the_fit_explains_the_residual(body):
     # Nothing left unexplained on this exact model: the observer's part of the offset is ~0.
     np.testing.assert_allclose(parameters[:, 0], fit.get_parameters_output_port().Eval(fit_context).reshape(6, 4)[:, 0],
                                atol=0.05)
+    # Forecast over the preview, then held at its last value.
     prediction = adaptive.get_disturbance_output_port().Eval(context).reshape(H, 6)
-    times = context.get_time() + (np.arange(H) + 0.5) * DT
+    preview = int(round(RegressorConfig().adaptive_preview / DT))
+    assert 1 < preview < H
+    times = context.get_time() + (np.minimum(np.arange(H), preview - 1) + 0.5) * DT
     np.testing.assert_allclose(prediction[:, 0], [wrench_at(t)[0] for t in times], atol=0.3)
+    assert np.ptp(prediction[preview - 1:, 0]) == 0.0 and np.ptp(prediction[:preview, 0]) > 0.5
+    whole = DisturbanceRegressor(RegressorConfig(adaptive_preview=H * DT), "adaptive", body, DT, H)
+    whole_context, _ = drive(whole, body, 12.0)
+    np.testing.assert_allclose(whole.get_disturbance_output_port().Eval(whole_context).reshape(H, 6)[:, 0],
+                               [wrench_at(t)[0] for t in context.get_time() + (np.arange(H) + 0.5) * DT], atol=0.3)
 
 
 def stepped(t):
@@ -176,6 +184,27 @@ def test_adaptive_follows_what_the_fit_misses_within_a_few_ticks(body):
         fy = regressor.get_parameters_output_port().Eval(context).reshape(6, 4)[1, 0]
         # 0.3 s after the step: the window mean has moved by 3 % of it, the adaptive estimate all of it.
         assert fy == pytest.approx(expected, abs=0.5), mode
+
+
+def test_the_threshold_keeps_a_large_change_and_drops_what_is_within_the_noise(body):
+    # A noisy residual (3 N on each force told): unshrunk, the filter's part of the offset wanders
+    # with the noise; with a threshold of 2 spreads most of that is cut to 0, while the 8 N step
+    # along y, far above the spread, still comes through (less the threshold).
+    def unexplained(config, duration, wrench=wrench_at):
+        regressor = DisturbanceRegressor(config, "adaptive", body, DT, H)
+        fit = DisturbanceRegressor(config, "periodic", body, DT, H)
+        (context, _), (fit_context, _) = (drive(r, body, duration, wrench=wrench, force_noise=3.0)
+                                          for r in (regressor, fit))
+        offsets = [r.get_parameters_output_port().Eval(c).reshape(6, 4)[:, 0] for r, c in
+                   ((regressor, context), (fit, fit_context))]
+        return offsets[0] - offsets[1]
+    quiet_free = unexplained(RegressorConfig(), 10.0)
+    quiet_cut = unexplained(RegressorConfig(adaptive_threshold=2.0), 10.0)
+    print(f"\nunexplained offsets, free {np.round(quiet_free[:3], 3)}, cut {np.round(quiet_cut[:3], 3)}")
+    assert np.sum(quiet_cut[:3] == 0.0) >= 2 and np.all(np.abs(quiet_cut[:3]) <= np.abs(quiet_free[:3]) + 1e-12)
+    step = unexplained(RegressorConfig(adaptive_threshold=2.0), 11.3, wrench=stepped)
+    print(f"8 N step along y, 0.3 s on: {step[1]:.3f} N")
+    assert 4.0 < step[1] < 8.5
 
 
 def test_adaptive_gain_falls_with_the_measured_noise(body):

@@ -145,8 +145,11 @@ def test_no_estimator_leaves_the_mpc_without_a_disturbance():
 def test_a_user_disturbance_source_pushes_the_robot_and_is_logged():
     scenario = Scenario(duration=3.0, controller="oracle")
     scenario.gait.kind = "stand"
+    # The paper's weights, whose weak y position weight lets the push show as a lean (the default
+    # all_directions set holds y 10 × stiffer: 1.4 mm).
+    scenario.mpc.preset = "paper"
     pushed = run_scenario(scenario, progress_interval=0, disturbance_source=side_push)
-    still = run_scenario(Scenario(duration=3.0, gait=scenario.gait), progress_interval=0)
+    still = run_scenario(Scenario(duration=3.0, gait=scenario.gait, mpc=scenario.mpc), progress_interval=0)
     np.testing.assert_array_equal(pushed.disturbance[1], np.where(pushed.times >= 1.0, 8.0, 0.0))
     # The plant felt it: the CoM leans towards +y (the stance feet do not slide), the unpushed one not.
     lean = pushed.body_state[4, -1] - pushed.body_state[4, 0]

@@ -33,6 +33,7 @@ CASES = [
     ("{regressor: {max_frequency: 0.05}}", "regressor.max_frequency"),
     ("{controller: adaptiv}", "controller"),
     ("{mpc: {preset: omni}}", "mpc.preset"),
+    ("{mpc: {force_rate_weight: -1e-5}}", "mpc.force_rate_weight"),
     ("{disturbance: {terms: [{frequency: -0.33}]}}", r"disturbance.terms\[0\].frequency"),
     ("{disturbance: {terms: [{frequency: .nan}]}}", r"disturbance.terms\[0\].frequency"),
     ("{disturbance: {terms: [{direction: [0, 0, 0]}]}}", r"disturbance.terms\[0\].direction"),
@@ -125,11 +126,17 @@ def test_weight_presets_resolve_and_explicit_weights_win():
     from drake_a1.config import WEIGHT_PRESETS
     from diagrams.experiments import PAPER_TABLE1, protocol_scenario
 
-    assert load_scenario().mpc.resolved_state_weights() == list(WEIGHT_PRESETS["paper"])
-    lateral = load_scenario(scenario_text="{mpc: {preset: all_directions}}").mpc
-    assert lateral.resolved_state_weights() == list(WEIGHT_PRESETS["all_directions"])
+    default = load_scenario().mpc
+    assert default.preset == "all_directions"
+    assert default.resolved_state_weights() == list(WEIGHT_PRESETS["all_directions"].state_weights)
+    assert default.resolved_force_rate_weight() == WEIGHT_PRESETS["all_directions"].force_rate_weight > 0
+    paper = load_scenario(scenario_text="{mpc: {preset: paper}}").mpc
+    assert paper.resolved_state_weights() == list(WEIGHT_PRESETS["paper"].state_weights)
+    assert paper.resolved_force_rate_weight() == 0.0  # the paper's code has no such term
     assert WEIGHT_PRESETS["all_directions"] != WEIGHT_PRESETS["paper"]
-    mine = load_scenario(scenario_text="{mpc: {preset: all_directions, state_weights: [1,1,1,1,1,1,1,1,1,1,1,1]}}")
+    mine = load_scenario(scenario_text="{mpc: {preset: paper, state_weights: [1,1,1,1,1,1,1,1,1,1,1,1], "
+                                       "force_rate_weight: 3e-5}}")
     assert mine.mpc.resolved_state_weights() == [1.0] * 12
+    assert mine.mpc.resolved_force_rate_weight() == 3e-5
     # Table 1 is measured with the paper's set whatever the Scenario's default.
     assert protocol_scenario(PAPER_TABLE1[0], "baseline").mpc.preset == "paper"

@@ -62,7 +62,10 @@ class ConvexMpc(WitnessFreeLeafSystem):
     Every ``period`` s a periodic discrete update builds the condensed QP from the measured state
     and solves it (`mpc.solver`: DAQP, or a persistent OSQP workspace); the solution is held in state, so the outputs have
     no direct feedthrough. The desired x, y and yaw are integrated from the command (and kept within
-    ``max_position_error`` / ``max_yaw_error`` of the robot) so that drift is pulled back.
+    ``max_position_error`` / ``max_yaw_error`` of the robot) so that drift is pulled back. With a
+    force-rate weight (`MpcConfig.resolved_force_rate_weight`) the cost also holds the first step's
+    force of each foot that pushed at the previous tick near that force, which damps the mode at
+    half the MPC rate that stiff attitude weights excite (see `WEIGHT_PRESETS`).
 
     Fault option ``drop_probability``: each tick after the first is skipped with that probability,
     decided by a draw keyed by (``random_seed``, tick index) (see `drake_a1.tick_random`), so the
@@ -85,6 +88,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
         self._raibert_gain = (leg_config or LegControlConfig()).raibert_gain
         n, legs = config.horizon, len(LEGS)
         self._state_weights = np.asarray(config.resolved_state_weights(), dtype=float)
+        self._force_rate_weight = config.resolved_force_rate_weight()
         self._qp = ForceQp(ForceQpSettings(config.friction, config.fz_min, config.fz_max,
                                            config.solver_tolerance, config.solver_max_iterations),
                            solver=config.solver)
@@ -157,12 +161,16 @@ class ConvexMpc(WitnessFreeLeafSystem):
 
     # The MPC.
     def build_qp(self, reference: np.ndarray, x: np.ndarray, feet: np.ndarray, contact: np.ndarray,
-                 command: np.ndarray, wrench: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                 command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The condensed force QP of one tick: ``min ½ uᵀHu + gᵀu`` over the stance forces.
 
         Args:
             reference: the "reference" state (a `DesiredPose`) before this tick.
             x, feet (4, 3), contact (N, 4) bool, command (3,), wrench (N, 6): the inputs.
+            previous_forces (12,): the forces applied since the previous tick, for the force-rate
+                term ``force_rate_weight |u_0,leg − u_prev,leg|²`` over the feet in stance now that
+                pushed then (None: no such term).
         Returns:
             H, g, the mask of the N·12 force components that are variables, the updated reference.
         """
@@ -184,7 +192,11 @@ class ConvexMpc(WitnessFreeLeafSystem):
                                           self._body.inertia)
         hessian, gradient = condensed_cost(prediction, x_ref[:, 2], contact, cfg.period, x, x_ref,
                                            self._state_weights, cfg.force_weight)
-        return hessian, gradient, np.repeat(contact.ravel(), 3), reference
+        mask = np.repeat(contact.ravel(), 3)
+        if self._force_rate_weight > 0.0 and previous_forces is not None:
+            _add_force_rate_cost(hessian, gradient, mask, np.asarray(previous_forces, dtype=float),
+                                 self._force_rate_weight)
+        return hessian, gradient, mask, reference
 
     def _advance_reference_without_solve(self, reference: np.ndarray, x: np.ndarray,
                                          command: np.ndarray) -> np.ndarray:
@@ -222,8 +234,9 @@ class ConvexMpc(WitnessFreeLeafSystem):
                 wrench = np.asarray(self._disturbance_port.Eval(context)).reshape(n, WRENCH_SIZE)
             else:
                 wrench = np.zeros((n, WRENCH_SIZE))
+            previous = np.asarray(context.get_discrete_state(self._forces_index).get_value())
             hessian, gradient, mask, reference = self.build_qp(
-                reference, self._body_port.Eval(context), feet, contact, command, wrench)
+                reference, self._body_port.Eval(context), feet, contact, command, wrench, previous)
             warm_start = held()[mask] if self._qp.uses_warm_start() else None
             result = self._qp.solve(hessian, gradient, warm_start=warm_start)
             solved = True
@@ -242,6 +255,18 @@ class ConvexMpc(WitnessFreeLeafSystem):
         discrete_state.get_mutable_vector(self._reference_index).SetFromVector(reference)
         if solved:  # a dropped tick is not a solve: not in solve_times
             self._solve_times.append(time.perf_counter() - start)
+
+
+def _add_force_rate_cost(hessian: np.ndarray, gradient: np.ndarray, mask: np.ndarray, previous: np.ndarray,
+                         weight: float) -> None:
+    """Adds ``weight |u_0 − previous|²`` (as ½uᵀHu + gᵀu, in place) for the first step's forces of the
+    feet that pushed at the previous tick (a foot touching down starts free). The first step's
+    variables lead the QP's, in leg order."""
+    first = np.flatnonzero(mask[:previous.size])
+    pushed = np.repeat(np.any(previous.reshape(-1, 3) != 0.0, axis=1), 3)[first]
+    rows = np.flatnonzero(pushed)
+    hessian[rows, rows] += 2.0 * weight
+    gradient[rows] -= 2.0 * weight * previous[first[rows]]
 
 
 @njit(cache=True)

@@ -62,7 +62,10 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     ``ν²`` over ``adaptive_noise_time_constant``), as ``K = min(1, sqrt(q / S))`` with
     ``q = drift² dt`` — the steady-state gain of that filter. A quiet axis is followed within a
     tick or two, a noisy one (sensor noise, the lateral sway of the trot) slowly. ``e`` is added
-    to the fit's offset in ``parameters`` and held over the horizon.
+    to the fit's offset in ``parameters`` (shrunk towards 0 by ``adaptive_threshold`` times its
+    spread under noise alone, if that is set) and held over the horizon. The fit's sinusoid is
+    forecast over the first ``adaptive_preview`` s of the horizon only (rounded to whole steps, at
+    least one), the later steps holding its last value.
 
     Outputs, computed from the fitted parameters in state and the current time:
 
@@ -95,6 +98,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._inertia = np.ascontiguousarray(body.inertia, dtype=float)
         self._fit_axes = range(WRENCH_SIZE if config.compensate_torque else 3)
         self._output_mask = np.array([1.0] * 3 + [1.0 if config.compensate_torque else 0.0] * 3)
+        # The steps whose middles the disturbance output forecasts (the rest hold the last one).
+        self._preview_steps = (max(1, int(round(config.adaptive_preview / mpc_period))) if mode == "adaptive"
+                               else horizon)
         self._update_times: list[float] = []
 
         legs = len(LEGS)
@@ -228,36 +234,59 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         else:
             parameters = self._summarise(*self._unpack_window(times, samples, ring[:]))
             if self._mode == "adaptive":
-                parameters[:, 0] += discrete_state.get_value(self._observer_index)
+                parameters[:, 0] += self._shrunk(discrete_state.get_value(self._observer_index),
+                                                 discrete_state.get_value(self._innovation_variance_index))
         discrete_state.get_mutable_vector(self._parameters_index).SetFromVector(parameters.ravel())
         self._update_times.append(time.perf_counter() - start)
+
+    def _gain(self, variance: np.ndarray) -> np.ndarray:
+        return np.minimum(1.0, np.sqrt(self._drift_variance / np.maximum(variance, 1e-12)))
+
+    def _shrunk(self, estimate: np.ndarray, variance: np.ndarray) -> np.ndarray:
+        """The estimate shrunk towards 0 by ``adaptive_threshold`` times its spread under noise alone,
+        ``sqrt(K S / (2 − K))`` (a first-order filter of gain K on white noise of variance S)."""
+        k = self._config.adaptive_threshold
+        if k <= 0.0:
+            return np.asarray(estimate)
+        gain = self._gain(variance)
+        spread = np.sqrt(gain * np.maximum(variance, 0.0) / (2.0 - gain))
+        return np.sign(estimate) * np.maximum(0.0, np.abs(estimate) - k * spread)
 
     def _track_unexplained(self, discrete_state, sample_time: float, sample: np.ndarray) -> None:
         """The adaptive mode's Kalman step on ``w* − fit(t)`` (see the class docstring)."""
         estimate = discrete_state.get_mutable_value(self._observer_index)
         variance = discrete_state.get_mutable_value(self._innovation_variance_index)
-        # The parameters hold fit + e: their prediction at the sample's time is fit(t) + e.
-        predicted = _predicted_wrench(discrete_state.get_value(self._parameters_index), sample_time - 0.5 * self._dt,
-                                      1, self._dt, np.ones(WRENCH_SIZE))
-        innovation = sample - predicted
+        # The parameters hold the fit + e shrunk (`_shrunk`, with this variance, before its update).
+        fit = np.array(discrete_state.get_value(self._parameters_index)).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS)
+        fit[:, 0] -= self._shrunk(estimate, variance)
+        unexplained = sample - _wrench_at(fit, np.array([sample_time]))[0]
+        innovation = unexplained - estimate
         first = variance <= 0.0
         variance += np.where(first, innovation ** 2, self._variance_gain * (innovation ** 2 - variance))
-        gain = np.minimum(1.0, np.sqrt(self._drift_variance / np.maximum(variance, 1e-12)))
-        estimate += gain * innovation
+        estimate += self._gain(variance) * innovation
 
     def _calc_disturbance(self, context, output: BasicVector):
         if self._mode == "none":
             output.SetFromVector(np.zeros(self._horizon * WRENCH_SIZE))
             return
         output.SetFromVector(_predicted_wrench(context.get_discrete_state(self._parameters_index).get_value(),
-                                               context.get_time(), self._horizon, self._dt, self._output_mask))
+                                               context.get_time(), self._horizon, self._dt, self._output_mask,
+                                               self._preview_steps))
 
 
-def _predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: float, mask: np.ndarray) -> np.ndarray:
+def _predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: float, mask: np.ndarray,
+                      preview_steps: int | None = None) -> np.ndarray:
     """(horizon · 6,) the fitted ``offset + amplitude sin(2 pi f t + phase)`` of each axis at the
-    middles of the horizon's steps from `time`, times `mask`, row-major by step; 0 where not finite."""
-    offset, amplitude, frequency, phase = np.asarray(parameters).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS).T
-    t = (time + (np.arange(horizon) + 0.5) * dt)[:, None]
-    with np.errstate(invalid="ignore", over="ignore"):
-        wrench = (offset + amplitude * np.sin(2 * np.pi * (t * frequency) + phase)) * mask
+    middles of the horizon's steps from `time`, times `mask`, row-major by step; 0 where not finite.
+    Steps from `preview_steps` on (default: none) hold the value of the step before."""
+    steps = np.arange(horizon) if preview_steps is None else np.minimum(np.arange(horizon), preview_steps - 1)
+    wrench = _wrench_at(parameters, time + (steps + 0.5) * dt) * mask
     return np.where(np.isfinite(wrench), wrench, 0.0).ravel()
+
+
+def _wrench_at(parameters: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """(len(times), 6) the fitted ``offset + amplitude sin(2 pi f t + phase)`` of each axis at `times`."""
+    offset, amplitude, frequency, phase = np.asarray(parameters).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS).T
+    t = np.asarray(times, dtype=float)[:, None]
+    with np.errstate(invalid="ignore", over="ignore"):
+        return offset + amplitude * np.sin(2 * np.pi * (t * frequency) + phase)
