@@ -9,7 +9,10 @@ does sideways. The suites (issue 13):
   (σv 0.02 m/s, σrpy 0.5°, σω 0.02 rad/s);
 - ``lateral``: along world y, −8 N + 10 N at 0.6 Hz, trotting at 0.5 m/s for 30 s; and at 45° in
   the plane, 6 N + 14 N at 0.3 Hz, the protocol;
-- ``none``: no disturbance, the protocol; and Table 1's A = 0 row (−10 N, constant).
+- ``none``: no disturbance, the protocol; and Table 1's A = 0 row (−10 N, constant);
+- ``beyond`` (issue 14): the scenario files of ``examples/scenarios/beyond/`` (`BEYOND_CASES`):
+  torques about z and x, two frequencies, a chirp, a push switched on, one switched off, a step in
+  frequency, a payload welded to the trunk. Read from the source tree, so it needs the editable install (``pip install -e``).
 """
 
 from __future__ import annotations
@@ -31,10 +34,13 @@ from drake_a1.validation import validate_scenario
 
 _log = logging.getLogger(__name__)
 
-SUITES = ("frequency", "noise", "lateral", "none")
+SUITES = ("frequency", "noise", "lateral", "none", "beyond")
+# The suite "beyond": its scenario files, in examples/scenarios/beyond/ of the source tree, in order.
+BEYOND_CASES = ("yaw_torque", "roll_torque", "two_freq", "chirp", "onset", "switch_off", "freq_step", "payload")
+_BEYOND_DIRECTORY = Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "beyond"
 # The record of one run, in this order (`cases.json` holds a list of them).
 RECORD_KEYS = ("case", "controller", "mse_vx_x1000", "mse_vy_x1000", "mse_yaw_rate_x1000", "mse_planar_x1000",
-               "fell")
+               "mse_roll_rate_x1000", "mse_height_x1000", "fell")
 _DIAGONAL = [math.sqrt(0.5), math.sqrt(0.5), 0.0]
 
 
@@ -77,7 +83,19 @@ def suite_cases(suite: str) -> list[Case]:
     if suite == "none":
         return [Case("no disturbance", _protocol([])),
                 Case("x constant -10 N", _protocol([ForceTerm(offset=-10.0, frequency=0.33)]))]
+    if suite == "beyond":
+        return [Case(name, _beyond_scenario(name)) for name in BEYOND_CASES]
     raise ValueError(f"suite = {suite!r}: must be one of {', '.join(SUITES)}")
+
+
+def _beyond_scenario(name: str) -> Scenario:
+    from drake_a1.config import load_scenario
+
+    path = _BEYOND_DIRECTORY / f"{name}.yaml"
+    if not path.is_file():
+        raise ValueError(f"suite 'beyond' reads {path}, which is not there: it needs the source tree "
+                         "(pip install -e . from a clone)")
+    return load_scenario(path)
 
 
 def _direction(scenario: Scenario) -> np.ndarray:
@@ -94,9 +112,7 @@ def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool 
     scenario.controller = controller
     result = run_scenario(scenario, progress_interval=0)
     summary = result.summary
-    record = {"case": name, "controller": controller, "mse_vx_x1000": summary.mse_vx_x1000,
-              "mse_vy_x1000": summary.mse_vy_x1000, "mse_yaw_rate_x1000": summary.mse_yaw_rate_x1000,
-              "mse_planar_x1000": summary.mse_planar_x1000, "fell": summary.fell}
+    record = {"case": name, "controller": controller} | {key: getattr(summary, key) for key in RECORD_KEYS[2:]}
     if keep_series:
         # Along the case's direction, every 20 ms: the applied force, and the estimator's estimate
         # (offset + sinusoid of each force axis, at its ticks).
@@ -163,7 +179,7 @@ def cases_markdown(records: list[dict]) -> str:
                                                 f"{r['mse_vx_x1000']:.3f} / {r['mse_planar_x1000']:.3f}"))
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += ["", "1000 × MSE of vx / of the planar error (vx − vx*)² + (vy − vy*)² over [1, T] s; "
-                  "cases.json has vy and the yaw rate too."]
+                  "cases.json has vy, the yaw rate, the roll rate and the CoM height too."]
     return "\n".join(lines)
 
 

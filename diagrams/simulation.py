@@ -188,7 +188,7 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     estimator_times = diagnostic(estimator, "update_times")
     summary = summarize(times, command, trunk, body, segment_bounds(scenario), wall_time,
                         np.zeros(0) if solve_times is None else solve_times,
-                        np.zeros(0) if estimator_times is None else estimator_times)
+                        np.zeros(0) if estimator_times is None else estimator_times, scenario.mpc.body_height)
     mpc_context = mpc.GetMyContextFromRoot(context)
     summary.mpc_failures = diagnostic(mpc, "failure_count", mpc_context)
     summary.mpc_dropped = diagnostic(mpc, "dropped_count", mpc_context)

@@ -20,8 +20,8 @@ from pydrake.geometry import SceneGraph
 from pydrake.systems.framework import DiagramBuilder, OutputPort, PortDataType, System
 
 from drake_a1.config import Scenario
-from drake_a1.model import (TRUNK_BODY, RigidBodyParameters, add_a1, add_ground, nominal_foot_positions_in_trunk,
-                            whole_body_parameters)
+from drake_a1.model import (TRUNK_BODY, RigidBodyParameters, add_a1, add_ground, add_payload,
+                            nominal_foot_positions_in_trunk, whole_body_parameters)
 from drake_a1.systems.body_state import BodyState
 from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
@@ -80,9 +80,12 @@ class QuadrupedStation:
 
 
 def add_a1_plant(builder: DiagramBuilder, scenario: Scenario) -> tuple[MultibodyPlant, SceneGraph, ModelInstanceIndex]:
-    """Adds the scenario's finalized plant (the A1 on flat ground) and scene graph to `builder`."""
+    """Adds the scenario's finalized plant (the A1 on flat ground, with its payload if any) and
+    scene graph to `builder`."""
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     model_instance = add_a1(plant, scene_graph)
+    if scenario.payload.mass > 0.0:
+        add_payload(plant, model_instance, scenario.payload.mass, scenario.payload.position)
     add_ground(plant, scenario.ground_friction)
     plant.Finalize()
     return plant, scene_graph, model_instance

@@ -222,7 +222,10 @@ class RegressorConfig:
 
 @dataclass
 class ForceTerm:
-    """One term ``offset + amplitude sin(2 pi frequency t + phase)`` of an external disturbance."""
+    """One term of an external disturbance:
+    ``envelope(t) (offset + amplitude sin(2 pi (frequency t + frequency_rate t² / 2) + phase))``,
+    the envelope 0 before `start_time`, 1 from it (reached over `ramp_time`) until `end_time`, and
+    back to 0 over `ramp_time` from then (see `drake_a1.systems.periodic_force_source.term_value`)."""
 
     # "force" (at the disturbance point on the trunk) or "torque" (about the trunk).
     kind: str = "force"
@@ -236,15 +239,42 @@ class ForceTerm:
     phase: float = 0.0
     # Direction in the world frame (normalised; must not be zero).
     direction: list[float] = field(default_factory=lambda: [1.0, 0.0, 0.0])
+    # When the term starts acting, s.
+    start_time: float = 0.0
+    # When it stops acting, s (after start_time); None: never.
+    end_time: float | None = None
+    # Time over which it rises at start_time and falls at end_time (a half cosine), s; 0: a step.
+    ramp_time: float = 0.0
+    # Rate of change of the frequency (a linear chirp), Hz/s: the instantaneous frequency is
+    # frequency + frequency_rate t.
+    frequency_rate: float = 0.0
+
+    @property
+    def timed(self) -> bool:
+        """Whether the term is anything but a sinusoid acting from t = 0 on."""
+        return (self.start_time != 0.0 or self.end_time is not None or self.ramp_time != 0.0
+                or self.frequency_rate != 0.0)
 
 
 @dataclass
 class DisturbanceConfig:
-    """The external disturbance: a sum of terms, applied from t = 0."""
+    """The external disturbance: a sum of terms (each may start, stop and chirp)."""
 
     terms: list[ForceTerm] = field(default_factory=list)
     # Point of application of the forces on the trunk, in the trunk frame, m.
     point: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclass
+class PayloadConfig:
+    """A load carried on the trunk: a point mass welded to it in the MultibodyPlant, so that its
+    weight, inertia and offset moment are physics, not an applied force. The MPC's model does not
+    know it (its mass and inertia are the robot's alone); the estimators must find it."""
+
+    # Mass, kg; 0: no payload.
+    mass: float = 0.0
+    # Where it sits, in the trunk frame, m.
+    position: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
 @dataclass
@@ -280,6 +310,8 @@ class Scenario:
     mpc: MpcConfig = field(default_factory=MpcConfig)
     leg_control: LegControlConfig = field(default_factory=LegControlConfig)
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
+    # A load welded to the trunk (none by default).
+    payload: PayloadConfig = field(default_factory=PayloadConfig)
     # What the MPC's disturbance input gets: "baseline" (nothing), "static" (the regressor's window
     # mean), "periodic" (the regressor's offset + sinusoid fit), "oracle" (the true applied wrench),
     # "observer" (the regressor's residual through a first-order low-pass, held over the horizon),

@@ -66,6 +66,10 @@ class RunSummary:
     # 1000 × mean of (vx − vx*)² + (vy − vy*)² over [METRIC_START, duration]: the error of a push
     # in any horizontal direction.
     mse_planar_x1000: float = float("nan")
+    # 1000 × mean of the trunk's roll rate (world x angular velocity)², (rad/s)², and of
+    # (CoM height − the MPC's commanded height)², m², over [METRIC_START, duration].
+    mse_roll_rate_x1000: float = float("nan")
+    mse_height_x1000: float = float("nan")
     mpc_solve_ms_median: float = float("nan")
     mpc_solve_ms_p99: float = float("nan")
     regressor_update_ms_median: float = float("nan")
@@ -91,7 +95,8 @@ class RunSummary:
         return (f"1000 x MSE vx [{METRIC_START:g}, {self.duration:g}] s: {self.mse_vx_x1000:.3f}  "
                 f"(per segment: {segments}){invalid}\n"
                 f"1000 x MSE vy: {self.mse_vy_x1000:.3f}   1000 x MSE yaw rate: {self.mse_yaw_rate_x1000:.3f}   "
-                f"planar (vx, vy): {self.mse_planar_x1000:.3f}\n"
+                f"planar (vx, vy): {self.mse_planar_x1000:.3f}   roll rate: {self.mse_roll_rate_x1000:.3f}   "
+                f"CoM height: {self.mse_height_x1000:.4f}\n"
                 f"mean CoM height: {self.mean_com_height:.4f} m   CoM drift in x-y: {self.horizontal_drift:.4f} m\n"
                 f"max |roll| {self.max_abs_roll_deg:.2f} deg   max |pitch| {self.max_abs_pitch_deg:.2f} deg   {fell}\n"
                 f"MPC update: median {_or_na(self.mpc_solve_ms_median, 'ms')}, "
@@ -112,7 +117,7 @@ def _or_na(value, unit: str = "") -> str:
 
 def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, body_state: np.ndarray,
               segment_bounds: list[tuple[float, float]], wall_time: float, solve_times: np.ndarray,
-              regressor_times: np.ndarray = np.zeros(0)) -> RunSummary:
+              regressor_times: np.ndarray = np.zeros(0), commanded_height: float = float("nan")) -> RunSummary:
     """The RunSummary of logged signals (each (dim, n) against `times`).
 
     The command is in the heading frame; the measured velocities are the trunk's in W, compared
@@ -125,11 +130,14 @@ def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, b
     segments = [1000 * velocity_mse(times, command[0], trunk_state[9], max(a, start), b) for a, b in segment_bounds
                 if b > start and a < duration]
     mask = times >= start
+    roll_rate = 1000 * velocity_mse(times, np.zeros(len(times)), trunk_state[6], start)
+    height = 1000 * velocity_mse(times, np.full(len(times), commanded_height), body_state[5], start)
     falls = fall_time(times, trunk_state)
     solve_ms = 1e3 * np.asarray(solve_times)
     return RunSummary(
         duration=duration, wall_time=wall_time, mse_vx_x1000=mse[0], mse_vy_x1000=mse[1],
         mse_yaw_rate_x1000=mse[2], segment_mse_vx_x1000=segments, mse_planar_x1000=mse[0] + mse[1],
+        mse_roll_rate_x1000=roll_rate, mse_height_x1000=height,
         mean_com_height=float(np.mean(body_state[5, mask])) if np.any(mask) else float("nan"),
         horizontal_drift=float(np.max(np.linalg.norm(body_state[3:5] - body_state[3:5, :1], axis=0))),
         max_abs_roll_deg=float(np.degrees(np.max(np.abs(trunk_state[0, mask])))) if np.any(mask) else float("nan"),

@@ -17,7 +17,7 @@ from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
-from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.multibody.tree import ModelInstanceIndex, SpatialInertia
 from pydrake.systems.framework import Context
 
 LEGS = ("FR", "FL", "RR", "RL")
@@ -79,6 +79,27 @@ def add_a1(plant: MultibodyPlant, scene_graph: SceneGraph | None = None) -> Mode
             geometries.Add(plant.GetCollisionGeometriesForBody(plant.get_body(body_index)))
         scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeWithin(geometries))
     return model_instance
+
+
+# The payload's shape: a cube of this side, m (its inertia is a solid cube's; it draws, and does
+# not collide).
+PAYLOAD_SIDE = 0.08
+
+
+def add_payload(plant: MultibodyPlant, a1: ModelInstanceIndex, mass: float, p_BP: np.ndarray) -> ModelInstanceIndex:
+    """Welds a payload of `mass` kg centred at `p_BP` (trunk frame, m) to the A1's trunk, in a model
+    instance of its own ("payload"), and returns that instance. Being outside the A1's instance,
+    it is in none of the robot's figures (`whole_body_parameters`, `BodyState`'s CoM): the MPC does
+    not know it, but the plant carries it."""
+    instance = plant.AddModelInstance("payload")
+    body = plant.AddRigidBody("payload", instance,
+                              SpatialInertia.SolidBoxWithMass(mass, PAYLOAD_SIDE, PAYLOAD_SIDE, PAYLOAD_SIDE))
+    plant.WeldFrames(plant.GetBodyByName(TRUNK_BODY, a1).body_frame(), body.body_frame(),
+                     RigidTransform(np.asarray(p_BP, dtype=float)))
+    if plant.geometry_source_is_registered():
+        plant.RegisterVisualGeometry(body, RigidTransform(), Box(PAYLOAD_SIDE, PAYLOAD_SIDE, PAYLOAD_SIDE),
+                                     "payload", np.array([0.9, 0.6, 0.1, 1.0]))
+    return instance
 
 
 def add_ground(plant: MultibodyPlant, friction: float = 0.8) -> None:

@@ -15,7 +15,8 @@ import numpy as np
 
 from drake_a1.clock import whole_ticks
 from drake_a1.config import (CONTROLLERS, GAIT_KINDS, SOLVERS, TERM_KINDS, WEIGHT_PRESETS, CommandConfig,
-                             DisturbanceConfig, GaitConfig, LegControlConfig, MpcConfig, RegressorConfig, Scenario, SensorNoiseConfig)
+                             DisturbanceConfig, GaitConfig, LegControlConfig, MpcConfig, PayloadConfig, RegressorConfig,
+                             Scenario, SensorNoiseConfig)
 from drake_a1.srb_model import STATE_SIZE
 from drake_a1.tick_random import SEED_LIMIT
 
@@ -155,9 +156,30 @@ def check_disturbance(disturbance: DisturbanceConfig, field: str = "disturbance"
         _finite(f"{where}.amplitude", term.amplitude)
         _non_negative(f"{where}.frequency", term.frequency)
         _finite(f"{where}.phase", term.phase)
+        _non_negative(f"{where}.start_time", term.start_time)
+        if term.end_time is not None:
+            _finite(f"{where}.end_time", term.end_time)
+            if not term.end_time > term.start_time:
+                _fail(f"{where}.end_time", term.end_time, f"must be after start_time = {term.start_time}")
+        _non_negative(f"{where}.ramp_time", term.ramp_time)
+        _finite(f"{where}.frequency_rate", term.frequency_rate)
         direction = np.asarray(term.direction, dtype=float) if len(term.direction) == 3 else None
         if direction is None or not np.all(np.isfinite(direction)) or np.linalg.norm(direction) < 1e-9:
             _fail(f"{where}.direction", list(term.direction), "must be a finite 3-vector of non-zero length")
+
+
+# The heaviest payload accepted, kg (about 1.5 × the robot's own mass): a bound that catches a
+# wrong unit, not a claim that the robot carries it.
+MAX_PAYLOAD_MASS = 20.0
+
+
+def check_payload(payload: PayloadConfig, field: str = "payload") -> None:
+    _non_negative(f"{field}.mass", payload.mass)
+    if payload.mass > MAX_PAYLOAD_MASS:
+        _fail(f"{field}.mass", payload.mass, f"must be at most {MAX_PAYLOAD_MASS} kg")
+    _vector(f"{field}.position", payload.position, 3, _finite)
+    if np.linalg.norm(np.asarray(payload.position, dtype=float)) > 0.5:
+        _fail(f"{field}.position", list(payload.position), "must be within 0.5 m of the trunk origin")
 
 
 def check_clock(scenario: Scenario) -> None:
@@ -186,3 +208,4 @@ def validate_scenario(scenario: Scenario) -> None:
     check_regressor(scenario.regressor)
     check_sensor_noise(scenario.sensor_noise)
     check_disturbance(scenario.disturbance)
+    check_payload(scenario.payload)

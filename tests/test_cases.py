@@ -27,7 +27,33 @@ def test_the_suites_hold_the_cases_the_issue_names():
     assert none.scenario.disturbance.terms == [] and constant.scenario.disturbance.terms[0].amplitude == 0.0
     with pytest.raises(ValueError, match="suite = 'x'"):
         suite_cases("x")
-    assert set(SUITES) == {"frequency", "noise", "lateral", "none"}
+    assert set(SUITES) == {"frequency", "noise", "lateral", "none", "beyond"}
+
+
+def test_the_beyond_suite_is_its_scenario_files():
+    # One file each under examples/scenarios/beyond/ (issue 14), loaded and checked as written.
+    cases = {case.name: case.scenario for case in suite_cases("beyond")}
+    assert list(cases) == ["yaw_torque", "roll_torque", "two_freq", "chirp", "onset", "switch_off", "freq_step",
+                           "payload"]
+    assert all(scenario.duration == 30.0 for scenario in cases.values())
+    (yaw,) = cases["yaw_torque"].disturbance.terms
+    assert (yaw.kind, yaw.amplitude, yaw.frequency, yaw.direction) == ("torque", 3.0, 0.5, [0.0, 0.0, 1.0])
+    (roll,) = cases["roll_torque"].disturbance.terms
+    assert (roll.kind, roll.amplitude, roll.frequency, roll.direction) == ("torque", 2.0, 0.4, [1.0, 0.0, 0.0])
+    assert [(t.amplitude, t.frequency) for t in cases["two_freq"].disturbance.terms] == [(15.0, 0.33), (8.0, 1.0)]
+    (chirp,) = cases["chirp"].disturbance.terms
+    assert chirp.frequency + chirp.frequency_rate * 30.0 == pytest.approx(0.8)
+    (onset,) = cases["onset"].disturbance.terms
+    assert (onset.start_time, onset.ramp_time, onset.phase) == (10.0, 0.0, 1.0)
+    (off,) = cases["switch_off"].disturbance.terms
+    assert (off.frequency, off.end_time) == (0.4, 15.0)
+    before, after = cases["freq_step"].disturbance.terms
+    assert (before.frequency, before.end_time, after.frequency, after.start_time) == (0.33, 15.0, 0.6, 15.0)
+    payload = cases["payload"]
+    assert (payload.payload.mass, payload.payload.position) == (4.0, [0.05, 0.0, 0.0])
+    assert [(t.amplitude, t.frequency) for t in payload.disturbance.terms] == [(10.0, 0.5)]
+    protocol = [(s.duration, s.vx) for s in cases["onset"].command.segments]
+    assert protocol == [(10.0, 0.0), (10.0, 0.3), (10.0, 0.7)]
 
 
 def test_a_short_suite_records_every_direction_and_writes_its_files(tmp_path):

@@ -42,3 +42,11 @@ def test_the_planar_error_is_the_mean_of_both_squared_velocity_errors():
     expected = 1000 * np.mean((command[0, late] - trunk[9, late]) ** 2 + (command[1, late] - trunk[10, late]) ** 2)
     assert summary.mse_planar_x1000 == pytest.approx(expected, rel=1e-12)
     assert summary.mse_planar_x1000 > summary.mse_vx_x1000 > 0.0
+    # The roll rate against 0 and the CoM height against the commanded one, over the same samples.
+    trunk[6] = 0.1 * np.sin(5 * times)
+    body = trunk.copy()
+    body[5] = 0.28 + 0.01 * np.cos(times)
+    summary = summarize(times, command, trunk, body, [(0.0, 3.0)], 1.0, np.zeros(0), commanded_height=0.28)
+    assert summary.mse_roll_rate_x1000 == pytest.approx(1000 * np.mean(trunk[6, late] ** 2), rel=1e-12)
+    assert summary.mse_height_x1000 == pytest.approx(1000 * np.mean((0.01 * np.cos(times[late])) ** 2), rel=1e-12)
+    assert np.isnan(summarize(times, command, trunk, body, [(0.0, 3.0)], 1.0, np.zeros(0)).mse_height_x1000)

@@ -114,3 +114,30 @@ def test_body_state_computes_once_per_state_and_follows_a_new_one(a1, monkeypatc
         for i, expected in enumerate(computed(x, *chains)):
             np.testing.assert_array_equal(outputs[i], expected)  # the new state's, exactly
             np.testing.assert_array_equal(outputs[3 + i], expected)
+
+
+def test_a_payload_is_carried_by_the_plant_and_unknown_to_the_mpc():
+    # 4 kg welded 5 cm ahead of the trunk origin: the plant weighs it (standing, the feet push up
+    # the total weight), the MPC's model does not (its mass is the robot's), so the uncompensated
+    # stand sags below the commanded height.
+    from diagrams.quadruped import build_quadruped_diagram
+    from diagrams.simulation import run_scenario
+    from drake_a1.config import Scenario
+
+    def stand(mass):
+        scenario = Scenario(duration=3.0)
+        scenario.gait.kind = "stand"
+        scenario.payload.mass, scenario.payload.position = mass, [0.05, 0.0, 0.0]
+        return scenario
+
+    _, handles = build_quadruped_diagram(stand(4.0))
+    robot = handles.station.body.mass
+    assert handles.plant.CalcTotalMass(handles.plant.CreateDefaultContext()) == pytest.approx(robot + 4.0)
+    assert handles.plant.num_velocities() == 18  # welded: no new degrees of freedom
+    results = {mass: run_scenario(stand(mass), progress_interval=0) for mass in (0.0, 4.0)}
+    for mass, result in results.items():
+        late = result.times > 2.0
+        assert not result.summary.fell
+        assert np.mean(result.forces[2::3][:, late].sum(axis=0)) == pytest.approx((robot + mass) * 9.81, rel=0.01)
+    height = {mass: np.mean(r.body_state[5, r.times > 2.0]) for mass, r in results.items()}
+    assert height[0.0] - height[4.0] > 0.01  # measured 2.3 cm

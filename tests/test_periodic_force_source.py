@@ -3,7 +3,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_a1.config import DisturbanceConfig, ForceTerm, Scenario
-from drake_a1.systems.periodic_force_source import PeriodicForceSource
+from drake_a1.systems.periodic_force_source import PeriodicForceSource, term_value
 from diagrams.station import add_a1_plant
 
 DT, H = 0.026, 16
@@ -58,21 +58,26 @@ def test_no_terms_gives_no_force():
 
 @pytest.mark.parametrize("term, field", [
     (ForceTerm(direction=[0.0, 0.0, 0.0]), "direction"), (ForceTerm(kind="moment"), "kind"),
-    (ForceTerm(frequency=-1.0), "frequency"), (ForceTerm(amplitude=float("nan")), "amplitude")])
+    (ForceTerm(frequency=-1.0), "frequency"), (ForceTerm(amplitude=float("nan")), "amplitude"),
+    (ForceTerm(start_time=-1.0), "start_time"), (ForceTerm(start_time=2.0, end_time=2.0), "end_time"),
+    (ForceTerm(end_time=float("inf")), "end_time"), (ForceTerm(ramp_time=-0.1), "ramp_time"),
+    (ForceTerm(frequency_rate=float("nan")), "frequency_rate")])
 def test_bad_terms_are_rejected(term, field):
     with pytest.raises(ValueError, match=rf"disturbance.terms\[0\].{field}"):
         source(term)
 
 
 @pytest.mark.parametrize("point", [(0.0, 0.0, 0.0), (0.05, 0.0, 0.02)])
-def test_the_plant_receives_the_wrench_of_the_source(point):
+@pytest.mark.parametrize("timed", [False, True])
+def test_the_plant_receives_the_wrench_of_the_source(point, timed):
     # At the trunk origin the source gives generalized forces (compiled); elsewhere spatial forces.
-    # Either way the plant gets the source's wrench.
+    # Either way the plant gets the source's wrench, also from terms that start, stop and chirp.
     from diagrams.quadruped import build_quadruped_diagram, set_standing_state
 
     scenario = Scenario()
+    timing = dict(start_time=0.3, end_time=2.0, ramp_time=0.5, frequency_rate=0.2) if timed else {}
     scenario.disturbance = DisturbanceConfig(point=list(point), terms=[
-        ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.33, phase=0.7, direction=[1.0, 1.0, 0.0]),
+        ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.33, phase=0.7, direction=[1.0, 1.0, 0.0], **timing),
         ForceTerm(kind="torque", offset=0.5, amplitude=2.0, frequency=1.3, direction=[0.0, 0.0, 1.0])])
     diagram, handles = build_quadruped_diagram(scenario)
     context = diagram.CreateDefaultContext()
@@ -81,7 +86,7 @@ def test_the_plant_receives_the_wrench_of_the_source(point):
     plant_context = plant.GetMyContextFromRoot(context)
     trunk = plant.get_body(source.body_index())
     start = trunk.floating_velocities_start_in_v()
-    for t in (0.0, 0.4, 1.7, 3.3):
+    for t in (0.0, 0.4, 1.7, 2.2, 3.3):
         context.SetTime(t)
         expected = source.wrench_at(t)[0]
         if any(point):
@@ -95,3 +100,49 @@ def test_the_plant_receives_the_wrench_of_the_source(point):
             np.testing.assert_allclose(generalized[start + 3:start + 6], expected[:3], atol=1e-12)
             np.testing.assert_array_equal(np.delete(generalized, np.s_[start:start + 6]), 0.0)
             assert not plant.get_applied_spatial_force_input_port().HasValue(plant_context)
+
+
+def test_a_term_starts_stops_and_chirps():
+    # Before start_time nothing; a half-cosine rise over ramp_time to the full value; a fall over
+    # ramp_time from end_time; a step without a ramp.
+    term = ForceTerm(offset=2.0, start_time=10.0, end_time=15.0, ramp_time=1.0)
+    t = np.array([0.0, 9.99, 10.0, 10.5, 11.0, 14.9, 15.0, 15.5, 16.0, 20.0])
+    np.testing.assert_allclose(term_value(term, t), [0, 0, 0, 1, 2, 2, 2, 1, 0, 0], atol=1e-12)
+    step = ForceTerm(offset=2.0, start_time=10.0, end_time=15.0)
+    np.testing.assert_allclose(term_value(step, t), [0, 0, 2, 2, 2, 2, 0, 0, 0, 0])
+    # A chirp from 0.25 Hz at 0.55/30 Hz/s: its instantaneous frequency (the rate of its phase,
+    # from the sine and the cosine term) is 0.25 + 0.55/30 t Hz, 0.8 Hz at 30 s.
+    rate = 0.55 / 30.0
+    sine, cosine = (ForceTerm(amplitude=1.0, frequency=0.25, frequency_rate=rate, phase=phase)
+                    for phase in (0.0, np.pi / 2))
+    t = np.linspace(0.0, 30.0, 30001)
+    phase = np.unwrap(np.arctan2(term_value(sine, t), term_value(cosine, t)))
+    frequency = np.gradient(phase, t) / (2 * np.pi)
+    # (the ends are one-sided differences, off by rate · Δt / 2 = 9e-6 Hz)
+    np.testing.assert_allclose(frequency[[0, 15000, 30000]], [0.25, 0.525, 0.8], atol=2e-5)
+    chirp = sine
+    # The oracle's horizon follows the same function.
+    system = source(term, chirp)
+    context = system.CreateDefaultContext()
+    context.SetTime(9.9)
+    horizon = system.get_wrench_horizon_output_port().Eval(context).reshape(H, 6)
+    times = 9.9 + (np.arange(H) + 0.5) * DT
+    np.testing.assert_allclose(horizon[:, 0], term_value(term, times) + term_value(chirp, times), atol=1e-12)
+    assert term_value(term, times[:1])[0] == 0.0 and term_value(term, times[-1:])[0] > 0.2  # the rise, ahead
+
+
+def test_a_push_that_starts_later_leaves_the_run_unchanged_until_then():
+    from diagrams.simulation import run_scenario
+
+    def run(terms):
+        scenario = Scenario(duration=2.0, controller="baseline")
+        scenario.gait.kind = "stand"
+        scenario.disturbance.terms = terms
+        return run_scenario(scenario, progress_interval=0)
+
+    still = run([])
+    pushed = run([ForceTerm(offset=8.0, direction=[0.0, 1.0, 0.0], start_time=1.0)])
+    before, after = pushed.times < 1.0, pushed.times > 1.2
+    np.testing.assert_array_equal(pushed.body_state[:, before], still.body_state[:, before])
+    np.testing.assert_array_equal(pushed.disturbance[1], np.where(pushed.times >= 1.0, 8.0, 0.0))
+    assert np.max(np.abs(pushed.body_state[10, after] - still.body_state[10, after])) > 1e-3  # vy moved

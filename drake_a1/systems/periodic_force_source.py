@@ -19,8 +19,25 @@ from drake_a1.validation import check_disturbance
 
 
 def term_value(term: ForceTerm, times: np.ndarray) -> np.ndarray:
-    """Scalar value of one term at `times`, N or N·m."""
-    return term.offset + term.amplitude * np.sin(2 * np.pi * term.frequency * np.asarray(times) + term.phase)
+    """Scalar value of one term at `times`, N or N·m: its envelope times
+    ``offset + amplitude sin(2 pi (f t + r t² / 2) + phase)`` (see `ForceTerm`)."""
+    t = np.asarray(times, dtype=float)
+    cycles = term.frequency * t + 0.5 * term.frequency_rate * t * t
+    value = term.offset + term.amplitude * np.sin(2 * np.pi * cycles + term.phase)
+    if not term.timed:
+        return value
+    envelope = _rise(t - term.start_time, term.ramp_time)
+    if term.end_time is not None:
+        envelope = envelope * (1.0 - _rise(t - term.end_time, term.ramp_time))
+    return envelope * value
+
+
+def _rise(elapsed: np.ndarray, ramp_time: float) -> np.ndarray:
+    """0 before `elapsed` = 0, 1 from `ramp_time` on, a half cosine between (a step if 0)."""
+    if ramp_time <= 0.0:
+        return (elapsed >= 0.0).astype(float)
+    s = np.clip(elapsed / ramp_time, 0.0, 1.0)
+    return 0.5 * (1.0 - np.cos(np.pi * s))
 
 
 class PeriodicForceSource(Diagram):
@@ -36,7 +53,8 @@ class PeriodicForceSource(Diagram):
         - wrench_horizon
 
     Each term is ``offset + amplitude sin(2 pi frequency t + phase)`` along a fixed world
-    direction, either a force at `point` on the trunk (trunk frame, m) or a torque.
+    direction, either a force at `point` on the trunk (trunk frame, m) or a torque; a term may
+    also start, stop (with a ramp) and chirp (`ForceTerm`, `term_value`).
 
     - ``applied_generalized_force`` (the plant's velocities): the wrench as generalized forces, for
       the plant's input of that name. Only when the forces act at the trunk origin (the paper's
@@ -56,6 +74,8 @@ class PeriodicForceSource(Diagram):
     value is exactly 1) into `MatrixGain`s: the plant reads its applied forces at every 1 ms step,
     and these are computed in C++ (a Python output port read at every step cost ~35 µs a step).
     Only ``wrench_horizon`` (read at the MPC's ticks) and ``applied_spatial_force`` are Python.
+    Terms that start, stop or chirp are not sinusoids of fixed frequency: with any of them the
+    wrench comes from `wrench_at` in a Python system read at every step instead.
     A source of your own for `diagrams.build_quadruped_diagram` needs only ports of these names.
     """
 
@@ -77,9 +97,18 @@ class PeriodicForceSource(Diagram):
         if not self._terms:
             zeros = builder.AddNamedSystem("no_wrench", ConstantVectorSource(np.zeros(WRENCH_SIZE)))
             builder.ExportOutput(zeros.get_output_port(), "wrench")
+        elif any(term.timed for term in self._terms):
+            self._add_timed(builder, plant)
         else:
             self._add_sinusoids(builder, plant)
         builder.BuildInto(self)
+
+    def _add_timed(self, builder: DiagramBuilder, plant: MultibodyPlant) -> None:
+        """Terms that start, stop or chirp: the wrench from `wrench_at` (Python, read at every plant
+        step), and the plant's input from it."""
+        wrench = builder.AddNamedSystem("wrench", _WrenchOfTime(self.wrench_at))
+        builder.ExportOutput(wrench.get_output_port(), "wrench")
+        self._add_plant_input(builder, plant, wrench.get_output_port(), wrench.get_output_port(), np.eye(WRENCH_SIZE))
 
     def _add_sinusoids(self, builder: DiagramBuilder, plant: MultibodyPlant) -> None:
         """The terms' `Sine` and the gains that map them to the wrench and to the plant's input."""
@@ -88,21 +117,28 @@ class PeriodicForceSource(Diagram):
         sines = builder.AddNamedSystem("sinusoids", Sine(
             np.concatenate([amplitudes, offsets]), np.concatenate([omegas, np.zeros(n)]),
             np.concatenate([phases, np.full(n, math.pi / 2)])))
-        wrench = builder.AddNamedSystem("wrench", MatrixGain(np.hstack([directions, directions])))
+        to_wrench = np.hstack([directions, directions])
+        wrench = builder.AddNamedSystem("wrench", MatrixGain(to_wrench))
         builder.Connect(sines.get_output_port(0), wrench.get_input_port())
         builder.ExportOutput(wrench.get_output_port(), "wrench")
+        self._add_plant_input(builder, plant, wrench.get_output_port(), sines.get_output_port(0), to_wrench)
+
+    def _add_plant_input(self, builder: DiagramBuilder, plant: MultibodyPlant, wrench, values,
+                         to_wrench: np.ndarray) -> None:
+        """The plant-facing port: spatial forces from the `wrench` port when the forces act off the
+        trunk origin; else generalized forces in one gain straight from the `values` port (which
+        `to_wrench`, 6 × k, maps to the wrench), so that no other system sits on the 1 ms path."""
         if np.any(self._point != 0.0):
             spatial = builder.AddNamedSystem("spatial_force", _SpatialForce(self._body_index, self._point))
-            builder.Connect(wrench.get_output_port(), spatial.get_input_port())
+            builder.Connect(wrench, spatial.get_input_port())
             builder.ExportOutput(spatial.get_output_port(), "applied_spatial_force")
             return
         start = plant.get_body(self._body_index).floating_velocities_start_in_v()
-        to_generalized = np.zeros((plant.num_velocities(), n))
-        to_generalized[start:start + 3] = directions[3:]  # torques on w_WB
-        to_generalized[start + 3:start + 6] = directions[:3]  # forces on v_WBo
-        generalized = builder.AddNamedSystem("generalized_force", MatrixGain(np.hstack([to_generalized,
-                                                                                         to_generalized])))
-        builder.Connect(sines.get_output_port(0), generalized.get_input_port())
+        wrench_to_generalized = np.zeros((plant.num_velocities(), WRENCH_SIZE))
+        wrench_to_generalized[start:start + 3, 3:] = np.eye(3)  # torques on w_WB
+        wrench_to_generalized[start + 3:start + 6, :3] = np.eye(3)  # forces on v_WBo
+        generalized = builder.AddNamedSystem("generalized_force", MatrixGain(wrench_to_generalized @ to_wrench))
+        builder.Connect(values, generalized.get_input_port())
         builder.ExportOutput(generalized.get_output_port(), "applied_generalized_force")
 
     def get_wrench_output_port(self):
@@ -137,6 +173,18 @@ class PeriodicForceSource(Diagram):
         for i, term in enumerate(self._terms):
             wrench += term_value(term, times)[:, None] * self._directions[:, i]
         return wrench
+
+
+class _WrenchOfTime(WitnessFreeLeafSystem):
+    """``wrench`` (6): a wrench function of time, now."""
+
+    def __init__(self, wrench_at):
+        super().__init__()
+        self._wrench_at = wrench_at
+        self.DeclareVectorOutputPort("wrench", WRENCH_SIZE, self._calc, prerequisites_of_calc={self.time_ticket()})
+
+    def _calc(self, context, output: BasicVector):
+        output.SetFromVector(self._wrench_at(np.array([context.get_time()]))[0])
 
 
 class _WrenchHorizon(WitnessFreeLeafSystem):
