@@ -122,8 +122,7 @@ def test_the_plant_alone_takes_turns_with_the_closed_loop_second_by_second():
     # The plant's turns leave the closed loop's run as it is alone, bit for bit.
     alone = run_scenario(scenario, progress_interval=0)
     np.testing.assert_array_equal(result.plant_states, alone.plant_states)
-    # The plant alone does less than the closed loop (the same plant plus the controllers): its
-    # real-time factor is the higher one (measured 0.65 × for the closed loop).
-    assert plant.realtime_factor() > result.summary.realtime_factor
+    # Which of the two is faster is a timing, for `drake-a1 bench` to print (closed loop / plant
+    # alone, measured 0.59), not for a test: it failed here once on a machine shared with a sweep.
     with pytest.raises(ValueError, match="ratio_runs"):
         run_benchmark(ratio_runs=0)

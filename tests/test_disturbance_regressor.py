@@ -186,6 +186,21 @@ def test_adaptive_follows_what_the_fit_misses_within_a_few_ticks(body):
         assert fy == pytest.approx(expected, abs=0.5), mode
 
 
+def test_adaptive_torques_are_the_fit_alone(body):
+    # With the torques compensated, their estimate is the periodic fit's, bit for bit (the filter
+    # adds only to the forces), while the force the window has not caught up with is followed.
+    def stepped_torque(t):
+        return stepped(t) + (np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.5]) if t >= 11.0 else 0.0)
+    config = RegressorConfig(compensate_torque=True)
+    offsets = {}
+    for mode in ("periodic", "adaptive"):
+        regressor = DisturbanceRegressor(config, mode, body, DT, H)
+        context, _ = drive(regressor, body, 11.3, wrench=stepped_torque)
+        offsets[mode] = regressor.get_parameters_output_port().Eval(context).reshape(6, 4)[:, 0]
+    np.testing.assert_array_equal(offsets["adaptive"][3:], offsets["periodic"][3:])
+    assert offsets["adaptive"][1] - offsets["periodic"][1] > 6.0
+
+
 def test_the_threshold_keeps_a_large_change_and_drops_what_is_within_the_noise(body):
     # A noisy residual (3 N on each force told): unshrunk, the filter's part of the offset wanders
     # with the noise; with a threshold of 2 spreads most of that is cut to 0, while the 8 N step

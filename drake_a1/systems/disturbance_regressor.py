@@ -17,6 +17,10 @@ from drake_a1.validation import check_regressor
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
 MODES = ("none", "static", "periodic", "observer", "adaptive")
+# The axes the adaptive mode's filter adds to the fit: the forces. Torques (with compensate_torque)
+# go through the fit alone, whose sinusoid is kept only where significant: the residual torques
+# are mostly the trot's own rocking, and a fast filter on them fed it back (README, "Beyond").
+_FORCE_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 PARAMETERS_PER_AXIS = 4  # offset, amplitude, frequency, phase
 # The window's ring buffer: how many samples it holds and the slot the next one goes to.
 Ring = namedview("Ring", ["count", "head"])
@@ -61,8 +65,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     variance ``S`` of the filter's innovation ``ν = w* − fit(t) − e`` (an exponential average of
     ``ν²`` over ``adaptive_noise_time_constant``), as ``K = min(1, sqrt(q / S))`` with
     ``q = drift² dt`` — the steady-state gain of that filter. A quiet axis is followed within a
-    tick or two, a noisy one (sensor noise, the lateral sway of the trot) slowly. ``e`` is added
-    to the fit's offset in ``parameters`` (shrunk towards 0 by ``adaptive_threshold`` times its
+    tick or two, a noisy one (sensor noise, the lateral sway of the trot) slowly. ``e`` of the
+    three forces is added to the fit's offset in ``parameters`` (shrunk towards 0 by ``adaptive_threshold`` times its
     spread under noise alone, if that is set) and held over the horizon. The fit's sinusoid is
     forecast over the first ``adaptive_preview`` s of the horizon only (rounded to whole steps, at
     least one), the later steps holding its last value.
@@ -234,8 +238,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         else:
             parameters = self._summarise(*self._unpack_window(times, samples, ring[:]))
             if self._mode == "adaptive":
-                parameters[:, 0] += self._shrunk(discrete_state.get_value(self._observer_index),
-                                                 discrete_state.get_value(self._innovation_variance_index))
+                parameters[:, 0] += _FORCE_AXES * self._shrunk(discrete_state.get_value(self._observer_index),
+                                                               discrete_state.get_value(self._innovation_variance_index))
         discrete_state.get_mutable_vector(self._parameters_index).SetFromVector(parameters.ravel())
         self._update_times.append(time.perf_counter() - start)
 
@@ -256,9 +260,10 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         """The adaptive mode's Kalman step on ``w* − fit(t)`` (see the class docstring)."""
         estimate = discrete_state.get_mutable_value(self._observer_index)
         variance = discrete_state.get_mutable_value(self._innovation_variance_index)
-        # The parameters hold the fit + e shrunk (`_shrunk`, with this variance, before its update).
+        # The parameters hold the fit + e shrunk (`_shrunk`, with this variance, before its update)
+        # on the force axes.
         fit = np.array(discrete_state.get_value(self._parameters_index)).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS)
-        fit[:, 0] -= self._shrunk(estimate, variance)
+        fit[:, 0] -= _FORCE_AXES * self._shrunk(estimate, variance)
         unexplained = sample - _wrench_at(fit, np.array([sample_time]))[0]
         innovation = unexplained - estimate
         first = variance <= 0.0
