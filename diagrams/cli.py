@@ -13,6 +13,18 @@ from pathlib import Path
 from drake_a1.config import load_scenario
 
 
+def at_least_one(text: str) -> int:
+    """An argparse type: a whole number ≥ 1 (a count of workers or runs); else the one-line usage
+    error, exit 2 (0 does not mean "all cores")."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} must be ≥ 1")
+    return value
+
+
 def add_run_arguments(parser: argparse.ArgumentParser, default_scenario: Path | None = None) -> None:
     """The options shared by `drake-a1 run` and the example scripts."""
     if default_scenario is None:
@@ -61,8 +73,7 @@ def run_from_args(args: argparse.Namespace, **blocks) -> int:
     if args.html:
         print(f"recording: {args.html}")
     if args.npz:
-        result.save_npz(args.npz)
-        print(f"logs: {args.npz}")
+        print(f"logs: {result.save_npz(args.npz)}")
     if args.meshcat:
         print("Ctrl+C to quit")
         try:
@@ -84,7 +95,7 @@ def write_graphviz(args: argparse.Namespace) -> int:
 
 
 def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    parser.add_argument("--workers", type=at_least_one, default=None, help="worker processes (default: one per core)")
     parser.add_argument("--out", type=Path, default=Path("table1"),
                         help="directory for table1.md, the logs (npz) and the plots (default: ./table1)")
     parser.add_argument("--plot", action="store_true",
@@ -126,7 +137,7 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
     from diagrams.cases import SUITES
 
     parser.add_argument("suite", choices=SUITES, help="the suite of scenarios")
-    parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    parser.add_argument("--workers", type=at_least_one, default=None, help="worker processes (default: one per core)")
     parser.add_argument("--out", type=Path, default=None, help="directory for cases.md and cases.json (default: ./SUITE)")
     parser.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=None,
                         help=f"controllers to run (default: all: {' '.join(CONTROLLERS)})")
@@ -142,9 +153,6 @@ def cases_from_args(args: argparse.Namespace) -> int:
     from drake_a1.config import CONTROLLERS
     from diagrams.cases import cases_markdown, run_cases, write_cases
 
-    if args.workers is not None and args.workers < 1:
-        print(f"error: --workers {args.workers} must be ≥ 1", file=sys.stderr)
-        return 2
     try:
         records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
                             duration=args.duration, progress=lambda line: print(line, flush=True),
@@ -165,9 +173,9 @@ def cases_from_args(args: argparse.Namespace) -> int:
 
 def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", type=Path, default=Path("benchmark.json"), help="write the figures here")
-    parser.add_argument("--table1", type=int, nargs="*", default=[], metavar="WORKERS",
+    parser.add_argument("--table1", type=at_least_one, nargs="*", default=[], metavar="WORKERS",
                         help="also time `drake-a1 table1` with these worker counts, e.g. --table1 1 2 (slow)")
-    parser.add_argument("--ratio-runs", type=int, default=1, metavar="N",
+    parser.add_argument("--ratio-runs", type=at_least_one, default=1, metavar="N",
                         help="measure the closed loop against the plant alone N times and report the median "
                              "(about 1 min each; default 1)")
 
@@ -177,9 +185,6 @@ def bench_from_args(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
     from diagrams.benchmark import format_benchmark, run_benchmark
 
-    if args.ratio_runs < 1:
-        print(f"error: --ratio-runs {args.ratio_runs} must be ≥ 1", file=sys.stderr)
-        return 2
     figures = run_benchmark(table1_workers=tuple(args.table1), output=args.json,
                             progress=lambda line: print(line, flush=True), ratio_runs=args.ratio_runs)
     print()
@@ -207,7 +212,7 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
                         help="a .csv or .parquet file, appended to as runs finish and resumed if it exists "
                              "(default: ./sweep.csv)")
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, help="local worker processes (default: one per core)")
+    where.add_argument("--workers", type=at_least_one, default=None, help="local worker processes (default: one per core)")
     where.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run on this Dask distributed scheduler, e.g. tcp://10.0.0.5:8786 (needs drake-a1[dask])")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar (none when not on a terminal)")

@@ -57,12 +57,17 @@ class RunResult:
     regressor_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     leg_controller_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
-    def save_npz(self, filename: str | Path) -> None:
-        np.savez_compressed(filename, times=self.times, command=self.command, trunk_state=self.trunk_state,
+    def save_npz(self, filename: str | Path) -> Path:
+        """Writes the logs to `filename` (numpy adds ".npz" when it lacks it) and returns the path written."""
+        path = Path(filename)
+        if path.suffix != ".npz":
+            path = path.with_name(path.name + ".npz")
+        np.savez_compressed(path, times=self.times, command=self.command, trunk_state=self.trunk_state,
                             body_state=self.body_state, forces=self.forces, actuation=self.actuation,
                             actuation_times=self.actuation_times, contact=self.contact,
                             disturbance=self.disturbance, regressor_times=self.regressor_times,
                             parameters=self.parameters, residual=self.residual, plant_states=self.plant_states)
+        return path
 
 
 def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:

@@ -104,6 +104,27 @@ def test_cli_prints_one_line_and_exits_2(tmp_path):
     assert result.returncode == 2 and "horizn" in result.stderr and "Traceback" not in result.stderr
 
 
+@pytest.mark.parametrize("arguments", [
+    ["table1", "--workers", "0"], ["cases", "none", "--workers", "0"], ["sweep", "--workers", "-1"],
+    ["bench", "--table1", "1", "0"], ["bench", "--ratio-runs", "0"], ["sweep", "--workers", "two"]])
+def test_counts_below_one_are_a_usage_error_in_every_subcommand(arguments):
+    # 0 workers once meant "all cores" in some subcommands; now it is an error before any work.
+    result = subprocess.run([sys.executable, "-m", "diagrams.cli", *arguments], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 2
+    assert "must be ≥ 1" in result.stderr or "is not a whole number" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_the_logs_file_printed_is_the_one_written(tmp_path):
+    from diagrams.simulation import run_scenario
+
+    result = run_scenario(Scenario(duration=0.1), progress_interval=0)
+    written = result.save_npz(tmp_path / "logs")
+    assert written == tmp_path / "logs.npz" and written.is_file() and not (tmp_path / "logs").exists()
+    assert result.save_npz(tmp_path / "run.npz") == tmp_path / "run.npz"
+
+
 def test_a_fall_stops_the_run_early_and_invalidates_its_figures():
     from diagrams.simulation import run_scenario
     from drake_a1.config import ForceTerm
