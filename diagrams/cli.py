@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import logging
+import os
 import sys
 import time
 from pathlib import Path
@@ -25,6 +26,20 @@ def at_least_one(text: str) -> int:
     return value
 
 
+def output_file(text: str) -> Path:
+    """An argparse type: a file to write at the end of a run, checked before the run (its directory
+    must exist and be writable, and it must not be a directory); else the one-line usage error."""
+    path = Path(text)
+    directory = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text} is a directory")
+    if not directory.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: directory {directory} does not exist")
+    if not os.access(directory, os.W_OK):
+        raise argparse.ArgumentTypeError(f"{text}: directory {directory} is not writable")
+    return path
+
+
 def add_run_arguments(parser: argparse.ArgumentParser, default_scenario: Path | None = None) -> None:
     """The options shared by `drake-a1 run` and the example scripts."""
     if default_scenario is None:
@@ -34,11 +49,11 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_scenario: Path | 
                             help=f"scenario YAML file (default: {default_scenario.name})")
     parser.add_argument("--scenario_text", default=None,
                         help='YAML applied on top of the file, e.g. "{duration: 5, mpc: {horizon: 10}}"')
-    parser.add_argument("--html", type=Path, default=None,
+    parser.add_argument("--html", type=output_file, default=None,
                         help="write a self-contained Meshcat recording of the run to this HTML file")
     parser.add_argument("--meshcat", action="store_true",
                         help="serve a live Meshcat viewer (runs at real time; Ctrl+C to quit at the end)")
-    parser.add_argument("--npz", type=Path, default=None, help="write the logs to this .npz file")
+    parser.add_argument("--npz", type=output_file, default=None, help="write the logs to this .npz file")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
@@ -172,7 +187,7 @@ def cases_from_args(args: argparse.Namespace) -> int:
 
 
 def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--json", type=Path, default=Path("benchmark.json"), help="write the figures here")
+    parser.add_argument("--json", type=output_file, default=Path("benchmark.json"), help="write the figures here")
     parser.add_argument("--table1", type=at_least_one, nargs="*", default=[], metavar="WORKERS",
                         help="also time `drake-a1 table1` with these worker counts, e.g. --table1 1 2 (slow)")
     parser.add_argument("--ratio-runs", type=at_least_one, default=1, metavar="N",

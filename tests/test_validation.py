@@ -2,6 +2,7 @@
 the CLI prints that one line and exits 2."""
 
 import subprocess
+from pathlib import Path
 import sys
 
 import numpy as np
@@ -114,6 +115,17 @@ def test_counts_below_one_are_a_usage_error_in_every_subcommand(arguments):
     assert result.returncode == 2
     assert "must be ≥ 1" in result.stderr or "is not a whole number" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("flag", ["--html", "--npz"])
+def test_an_output_into_a_missing_directory_is_refused_before_the_run(tmp_path, flag):
+    # Checked when the arguments are read: the run never starts (it would be lost at its end).
+    stand = Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "stand.yaml"
+    for target, message in ((tmp_path / "missing" / "out", "does not exist"), (tmp_path, "is a directory")):
+        result = subprocess.run([sys.executable, "-m", "diagrams.cli", "run", str(stand), flag, str(target)],
+                                capture_output=True, text=True, timeout=60)
+        assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
+        assert "1000 x MSE" not in result.stdout  # no simulation ran
 
 
 def test_the_logs_file_printed_is_the_one_written(tmp_path):
