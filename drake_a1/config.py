@@ -10,6 +10,7 @@ import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
@@ -339,11 +340,16 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
     """Loads a Scenario from a YAML file and/or a YAML text override (applied last), on top of
     `defaults` (default: `Scenario()`; not modified).
 
-    Unknown keys raise a ValueError naming them, values of the wrong type one naming the value
+    YAML syntax errors and a key given twice raise a one-line ValueError with the line; unknown
+    keys raise a ValueError naming them, values of the wrong type one naming the value
     (pydrake's parser does not say which key held it); the values themselves
     are checked by `drake_a1.validation.validate_scenario` when a diagram is built.
     """
     scenario = Scenario() if defaults is None else copy.deepcopy(defaults)
+    if filename is not None:
+        _check_yaml(Path(filename).read_text(), str(filename))
+    if scenario_text:
+        _check_yaml(scenario_text, "scenario text")
     try:
         if filename is not None:
             scenario = yaml_load_typed(schema=Scenario, filename=str(filename), defaults=scenario)
@@ -355,6 +361,35 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
             where += " + scenario text"
         raise ValueError(f"{where}: {error}") from error
     return scenario
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a key given twice in one mapping (YAML keeps the last)."""
+
+
+def _unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        if key in seen:
+            raise ValueError(f"key {key!r} given twice (line {key_node.start_mark.line + 1})")
+        seen.add(key)
+    return loader.construct_mapping(node, deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
+
+
+def _check_yaml(text: str, where: str) -> None:
+    """A ValueError of one line for a YAML syntax error or a key given twice in `text`."""
+    try:
+        yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ValueError(f"{where}: YAML syntax: {getattr(error, 'problem', None) or error}{at}") from None
+    except ValueError as error:
+        raise ValueError(f"{where}: {error}") from None
 
 
 def protocol_segments(speeds=(0.0, 0.3, 0.7), duration: float = 10.0) -> "list[CommandSegment]":

@@ -1,6 +1,7 @@
 """Every invalid Scenario field is a ValueError naming the field, before anything is simulated;
 the CLI prints that one line and exits 2."""
 
+import re
 import subprocess
 from pathlib import Path
 import sys
@@ -126,6 +127,26 @@ def test_an_output_into_a_missing_directory_is_refused_before_the_run(tmp_path, 
                                 capture_output=True, text=True, timeout=60)
         assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
         assert "1000 x MSE" not in result.stdout  # no simulation ran
+
+
+@pytest.mark.parametrize("text, message", [
+    ("{duration: 5, duration: 7}", "key 'duration' given twice (line 1)"),
+    ("{mpc: {horizon: 10, horizon: 12}}", "key 'horizon' given twice"),
+    ("{duration: 5", "YAML syntax: expected ',' or '}'"),
+    ("{command: {segments: [{vx: 1}}}", "YAML syntax"),
+])
+def test_yaml_syntax_and_duplicate_keys_are_one_line_errors(tmp_path, text, message):
+    # YAML itself keeps the last of two equal keys: a typo would silently win.
+    with pytest.raises(ValueError, match=re.escape(message)):
+        load_scenario(scenario_text=text)
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(text)
+    with pytest.raises(ValueError, match=re.escape(str(scenario))):
+        load_scenario(scenario)
+    result = subprocess.run([sys.executable, "-m", "diagrams.cli", "run", str(scenario), "--quiet"],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and message.split(":")[0] in result.stderr
 
 
 def test_the_logs_file_printed_is_the_one_written(tmp_path):
