@@ -30,6 +30,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, protocol_segments
+from drake_a1.systems.disturbance_regressor import estimates_at_ticks
 from drake_a1.validation import validate_scenario
 
 _log = logging.getLogger(__name__)
@@ -117,9 +118,8 @@ def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool 
         # Along the case's direction, every 20 ms: the applied force, and the estimator's estimate
         # (offset + sinusoid of each force axis, at its ticks).
         direction, step = _direction(scenario), max(1, int(round(0.02 / scenario.leg_control.period)))
-        p = result.parameters.reshape(6, 4, -1)[:3] if result.parameters.size else np.zeros((3, 4, 0))
         t = result.regressor_times
-        estimate = (p[:, 0] + p[:, 1] * np.sin(2 * np.pi * p[:, 2] * t + p[:, 3])).T @ direction
+        estimate = estimates_at_ticks(result.parameters, t)[:3].T @ direction
         record["series"] = {"times": result.times[::step], "applied": (result.disturbance[:3].T @ direction)[::step],
                             "estimate_times": t, "estimate": estimate}
     return record

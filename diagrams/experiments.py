@@ -14,6 +14,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import ForceTerm, Scenario, protocol_segments
+from drake_a1.systems.disturbance_regressor import estimates_at_ticks
 from diagrams.simulation import run_scenario
 
 _log = logging.getLogger(__name__)
@@ -108,7 +109,7 @@ def _run_one(row: PaperRow, controller: str, base_yaml: str | None, npz_dir: str
     step = max(1, int(round(0.02 / (result.times[1] - result.times[0])))) if len(result.times) > 1 else 1
     p = result.parameters[0:4]
     t_est = result.regressor_times
-    estimated = p[0] + p[1] * np.sin(2 * np.pi * p[2] * t_est + p[3])
+    estimated = estimates_at_ticks(result.parameters, t_est)[0]
     s = result.summary
     return TableRun(row=row, controller=controller, mse=s.mse_vx_x1000, segment_mse=s.segment_mse_vx_x1000,
                     fell=s.fell, fell_at=s.fell_at, wall_time=s.wall_time, times=result.times[::step],

@@ -289,6 +289,14 @@ def _predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: flo
     return np.where(np.isfinite(wrench), wrench, 0.0).ravel()
 
 
+def estimates_at_ticks(parameters: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """(6, m) the estimate of each axis at each of `times` (m,), from the ``parameters`` logged at
+    those ticks ((24, m), as `parameters` is laid out): ``offset + amplitude sin(2 pi f t + phase)``."""
+    offset, amplitude, frequency, phase = np.asarray(parameters).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS, -1
+                                                                         ).transpose(1, 0, 2)
+    return offset + amplitude * np.sin(2 * np.pi * frequency * np.asarray(times) + phase)
+
+
 def _wrench_at(parameters: np.ndarray, times: np.ndarray) -> np.ndarray:
     """(len(times), 6) the fitted ``offset + amplitude sin(2 pi f t + phase)`` of each axis at `times`."""
     offset, amplitude, frequency, phase = np.asarray(parameters).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS).T

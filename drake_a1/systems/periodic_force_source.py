@@ -92,7 +92,8 @@ class PeriodicForceSource(Diagram):
             self._directions[start:start + 3, i] = np.asarray(term.direction, dtype=float) / np.linalg.norm(
                 term.direction)
         builder = DiagramBuilder()
-        horizon_system = builder.AddNamedSystem("wrench_horizon", _WrenchHorizon(self.wrench_at, horizon, mpc_period))
+        horizon_system = builder.AddNamedSystem("wrench_horizon", _WrenchAhead(
+            self.wrench_at, (np.arange(horizon) + 0.5) * mpc_period, "wrench_horizon"))
         builder.ExportOutput(horizon_system.get_output_port(), "wrench_horizon")
         if not self._terms:
             zeros = builder.AddNamedSystem("no_wrench", ConstantVectorSource(np.zeros(WRENCH_SIZE)))
@@ -106,7 +107,7 @@ class PeriodicForceSource(Diagram):
     def _add_timed(self, builder: DiagramBuilder, plant: MultibodyPlant) -> None:
         """Terms that start, stop or chirp: the wrench from `wrench_at` (Python, read at every plant
         step), and the plant's input from it."""
-        wrench = builder.AddNamedSystem("wrench", _WrenchOfTime(self.wrench_at))
+        wrench = builder.AddNamedSystem("wrench", _WrenchAhead(self.wrench_at, np.zeros(1), "wrench"))
         builder.ExportOutput(wrench.get_output_port(), "wrench")
         self._add_plant_input(builder, plant, wrench.get_output_port(), wrench.get_output_port(), np.eye(WRENCH_SIZE))
 
@@ -175,26 +176,15 @@ class PeriodicForceSource(Diagram):
         return wrench
 
 
-class _WrenchOfTime(WitnessFreeLeafSystem):
-    """``wrench`` (6): a wrench function of time, now."""
+class _WrenchAhead(WitnessFreeLeafSystem):
+    """A wrench function of time at fixed offsets from now (len(offsets) × 6, row-major by offset):
+    ``wrench`` now (offset 0), ``wrench_horizon`` at the middles of the N MPC steps from now."""
 
-    def __init__(self, wrench_at):
+    def __init__(self, wrench_at, offsets: np.ndarray, name: str):
         super().__init__()
         self._wrench_at = wrench_at
-        self.DeclareVectorOutputPort("wrench", WRENCH_SIZE, self._calc, prerequisites_of_calc={self.time_ticket()})
-
-    def _calc(self, context, output: BasicVector):
-        output.SetFromVector(self._wrench_at(np.array([context.get_time()]))[0])
-
-
-class _WrenchHorizon(WitnessFreeLeafSystem):
-    """``wrench_horizon`` (N × 6): a wrench function of time at the middles of the N MPC steps from now."""
-
-    def __init__(self, wrench_at, horizon: int, mpc_period: float):
-        super().__init__()
-        self._wrench_at = wrench_at
-        self._offsets = (np.arange(horizon) + 0.5) * mpc_period
-        self.DeclareVectorOutputPort("wrench_horizon", horizon * WRENCH_SIZE, self._calc,
+        self._offsets = np.asarray(offsets, dtype=float)
+        self.DeclareVectorOutputPort(name, len(self._offsets) * WRENCH_SIZE, self._calc,
                                      prerequisites_of_calc={self.time_ticket()})
 
     def _calc(self, context, output: BasicVector):
