@@ -32,6 +32,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, protocol_segments
 from drake_a1.systems.disturbance_regressor import estimates_at_ticks
 from drake_a1.validation import validate_scenario
+from drake_a1._kernels import compile_kernels
 
 _log = logging.getLogger(__name__)
 
@@ -148,6 +149,8 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     jobs = [(case.name, yaml_dump_typed(case.scenario), controller, keep_series) for case in cases
             for controller in controllers]
     own = executor is None
+    if own:
+        compile_kernels(controllers)  # once, here, rather than in every worker
     executor = executor or ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
     start, records = time.perf_counter(), []
     try:

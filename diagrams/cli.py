@@ -89,6 +89,8 @@ def run_from_args(args: argparse.Namespace, **blocks) -> int:
         print(f"recording: {args.html}")
     if args.npz:
         print(f"logs: {result.save_npz(args.npz)}")
+    if result.summary.diverged_at is not None:
+        print(f"error: {result.summary.failure}", file=sys.stderr)
     if args.meshcat:
         print("Ctrl+C to quit")
         try:
@@ -96,13 +98,15 @@ def run_from_args(args: argparse.Namespace, **blocks) -> int:
                 time.sleep(1.0)
         except KeyboardInterrupt:
             pass
-    return 0
+    return 1 if result.summary.diverged_at is not None else 0
 
 
 def write_graphviz(args: argparse.Namespace) -> int:
     from diagrams.quadruped import build_quadruped_diagram
+    from drake_a1.validation import validate_scenario
 
     scenario = load_scenario(args.scenario, args.scenario_text)
+    validate_scenario(scenario)
     diagram, _ = build_quadruped_diagram(scenario)
     args.output.write_text(diagram.GetGraphvizString(max_depth=1))
     print(f"wrote {args.output}")
@@ -123,17 +127,18 @@ def table1_from_args(args: argparse.Namespace) -> int:
     """Runs the paper's Table 1 (6 rows × 6 controllers) and prints and writes the table."""
     from diagrams.experiments import plot_table1, run_table1, table1_base
 
+    from drake_a1.validation import validate_scenario
+
     base = None
     if args.scenario_text:
-        try:
-            base = load_scenario(scenario_text=args.scenario_text, defaults=table1_base())
-        except ValueError as error:
-            print(f"error: {error}", file=sys.stderr)
-            return 2
+        base = load_scenario(scenario_text=args.scenario_text, defaults=table1_base())
         from drake_a1.config import protocol_segments
         base.duration = 30.0
         base.command.segments = protocol_segments()
+        validate_scenario(base)  # here, not in the 36 workers
     args.out.mkdir(parents=True, exist_ok=True)
+    if not os.access(args.out, os.W_OK):
+        raise ValueError(f"--out {args.out}: the directory is not writable")
     table = run_table1(workers=args.workers, base=base, npz_dir=args.out / "logs",
                        progress=lambda line: print(line, flush=True))
     text = table.markdown()
@@ -223,36 +228,47 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
                         help="base scenario YAML: everything but the disturbance terms, command, controller, "
                              "duration and random_seed")
     parser.add_argument("--scenario_text", default=None, help="YAML applied on top of the base scenario")
-    parser.add_argument("--output", type=Path, default=Path("sweep.csv"),
-                        help="a .csv or .parquet file, appended to as runs finish and resumed if it exists "
-                             "(default: ./sweep.csv)")
+    parser.add_argument("--output", type=output_file, default=Path("sweep.sqlite"),
+                        help="the sweep's store (.sqlite or .db): each run's row written as it finishes, "
+                             "resumed if it exists (default: ./sweep.sqlite)")
+    parser.add_argument("--export", type=output_file, default=None, metavar="FILE",
+                        help="also write the store's rows to this .csv or .parquet file at the end")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--workers", type=at_least_one, default=None, help="local worker processes (default: one per core)")
     where.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run on this Dask distributed scheduler, e.g. tcp://10.0.0.5:8786 (needs drake-a1[dask])")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar (none when not on a terminal)")
     parser.add_argument("--summary-only", type=Path, default=None, metavar="FILE",
-                        help="only print the summary of this sweep file")
+                        help="only print the summary of this sweep store or export (and --export it)")
 
 
 def sweep_from_args(args: argparse.Namespace) -> int:
-    """Runs the sweep the arguments describe (or reads one back) and prints its summary."""
+    """Runs the sweep the arguments describe (or reads one back) and prints its summary. Exit 1 when
+    every run of this invocation raised; 130 on SIGINT or SIGTERM (the store keeps its rows)."""
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    from diagrams.sweep import DEFAULT_DURATION, SWEEP_CONTROLLERS, dask_executor, run_sweep, summarize_sweep
+    from diagrams.sweep import (DEFAULT_DURATION, SWEEP_CONTROLLERS, dask_executor, export_sweep, read_sweep,
+                                run_sweep, summarize_sweep)
+    from diagrams.sweep_results import check_export_target
 
+    report = None
     try:
+        if args.export is not None:
+            check_export_target(args.export)
         if args.summary_only is None:
             base = None
             if args.scenario is not None or args.scenario_text:
                 base = load_scenario(args.scenario, args.scenario_text)
             cluster = dask_executor(args.scheduler) if args.scheduler else contextlib.nullcontext()
             with cluster as executor:
-                run_sweep(args.scenarios, args.output, seed=args.seed,
-                          duration=DEFAULT_DURATION if args.duration is None else args.duration, base=base,
-                          controllers=args.controllers or SWEEP_CONTROLLERS, executor=executor,
-                          workers=args.workers, progress=False if args.no_progress else None)
+                report = run_sweep(args.scenarios, args.output, seed=args.seed,
+                                   duration=DEFAULT_DURATION if args.duration is None else args.duration, base=base,
+                                   controllers=args.controllers or SWEEP_CONTROLLERS, executor=executor,
+                                   workers=args.workers, progress=False if args.no_progress else None)
             print()
-        summary = summarize_sweep(args.summary_only or args.output)
+        rows = read_sweep(args.summary_only or args.output)
+        summary = summarize_sweep(rows)
+        if args.export is not None:
+            print(f"wrote {export_sweep(rows, args.export)}", file=sys.stderr)
     except (ValueError, ImportError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
@@ -260,11 +276,21 @@ def sweep_from_args(args: argparse.Namespace) -> int:
         print(f"\ninterrupted: the finished runs are in {args.output}; the same command resumes", file=sys.stderr)
         return 130
     print(summary.markdown())
+    if report is not None and report.completed and report.errors == report.completed:
+        print(f"error: all {report.completed} runs raised, e.g. {report.first_error}", file=sys.stderr)
+        return 1
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, but a usage error is one line (the subcommand and what is wrong), exit 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="drake-a1", description=__doc__)
+    parser = _Parser(prog="drake-a1", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="simulate one scenario YAML and print its figures")
     add_run_arguments(run)
@@ -285,12 +311,19 @@ def main(argv: list[str] | None = None) -> int:
     add_sweep_arguments(sweep)
     sweep.set_defaults(handler=sweep_from_args)
     graph = commands.add_parser("graphviz", help="write the diagram of a scenario as a Graphviz dot file")
-    graph.add_argument("output", type=Path)
+    graph.add_argument("output", type=output_file)
     graph.add_argument("--scenario", type=Path, default=None)
     graph.add_argument("--scenario_text", default=None)
     graph.set_defaults(handler=write_graphviz)
     args = parser.parse_args(argv)
-    return args.handler(args)
+    try:
+        return args.handler(args)
+    except (ValueError, OSError) as error:  # bad input found by any subcommand: one line, exit 2
+        print(f"error: {' '.join(str(error).split())}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("\ninterrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import ForceTerm, Scenario, protocol_segments
 from drake_a1.systems.disturbance_regressor import estimates_at_ticks
+from drake_a1._kernels import compile_kernels
 from diagrams.simulation import run_scenario
 
 _log = logging.getLogger(__name__)
@@ -165,6 +166,8 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
     table = Table1(workers=workers)
     start = time.perf_counter()
     own = executor is None
+    if own:
+        compile_kernels(controllers)  # once, here, rather than in every worker
     executor = executor or ProcessPoolExecutor(max_workers=workers)
     base_yaml = None if base is None else yaml_dump_typed(base)
     try:

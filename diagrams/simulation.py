@@ -19,8 +19,10 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from threadpoolctl import threadpool_limits
 
 from drake_a1._compile_notice import compile_seconds
+from drake_a1._kernels import compile_kernels
 from drake_a1.config import Scenario
-from drake_a1.metrics import RunSummary, fall_time, summarize
+from drake_a1.validation import validate_scenario
+from drake_a1.metrics import RunSummary, fall_time, lift_off_time, summarize
 from drake_a1.leg_kinematics import LegChains, body_states_batch
 from diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
@@ -96,15 +98,21 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     """
     if html is not None and meshcat is None:
         meshcat = Meshcat()
+    validate_scenario(scenario)  # bad input: an error now, not after compiling or building
+    compile_kernels([scenario.controller])  # ahead of the run (on both cores) when numba's cache lacks them
     simulator, handles = _start(scenario, meshcat, record=html is not None, **blocks)
     chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
-    wall_time = _advance(simulator, scenario, handles, chains, stop_on_fall, progress_interval, between_seconds)
+    wall_time, diverged = _advance(simulator, scenario, handles, chains, stop_on_fall, progress_interval,
+                                   between_seconds)
     if handles.visualizer is not None and html is not None:
         handles.visualizer.StopRecording()
         handles.visualizer.PublishRecording()
         Path(html).write_text(meshcat.StaticHtml())
         _log.info("wrote %s", html)
-    return _collect(scenario, handles, simulator.get_context(), wall_time, chains)
+    result = _collect(scenario, handles, simulator.get_context(), wall_time, chains)
+    if diverged is not None:
+        result.summary.diverged_at, result.summary.diverged_because = diverged
+    return result
 
 
 def _start(scenario: Scenario, meshcat: Meshcat | None, record: bool, **blocks) -> tuple[Simulator, QuadrupedHandles]:
@@ -125,25 +133,37 @@ def _start(scenario: Scenario, meshcat: Meshcat | None, record: bool, **blocks) 
 
 
 def _advance(simulator: Simulator, scenario: Scenario, handles: QuadrupedHandles, chains: tuple, stop_on_fall: bool,
-             progress_interval: float, between_seconds: Callable[[], None] | None) -> float:
-    """Simulates to the scenario's end a second at a time (or to a fall); returns the wall time, s
-    (without the time spent in `between_seconds`)."""
+             progress_interval: float, between_seconds: Callable[[], None] | None) -> tuple[float, tuple | None]:
+    """Simulates to the scenario's end a second at a time (or to a fall, or until the simulation
+    diverges); returns the wall time, s (without the time spent in `between_seconds`), and
+    (time, why) if the simulation diverged."""
     context = simulator.get_context()
     compiled_before = compile_seconds()
     wall_start = time.perf_counter()
     outside = 0.0  # wall time spent in between_seconds
+    diverged = None
     t, chunk = 0.0, min(1.0, scenario.duration)
     while t < scenario.duration - 1e-9:
         t = min(scenario.duration, t + chunk)
-        # The controllers' matrices are small: BLAS threads only add overhead and, with parallel
-        # runs, oversubscribe the cores.
-        with threadpool_limits(limits=1, user_api="blas"):
-            simulator.AdvanceTo(t)
+        try:
+            # The controllers' matrices are small: BLAS threads only add overhead and, with parallel
+            # runs, oversubscribe the cores.
+            with threadpool_limits(limits=1, user_api="blas"):
+                simulator.AdvanceTo(t)
+        except RuntimeError as error:  # Drake's solver gave up (a NaN Hessian, say): a result, not a crash
+            diverged = (float(context.get_time()), " ".join(str(error).split())[:300])
+        if diverged is None and not np.all(np.isfinite(handles.state_logger.FindLog(context).data()[:, -50:])):
+            diverged = (float(context.get_time()), "the state is no longer finite")
+        if diverged is not None:
+            _log.warning("the simulation diverged at t = %.3f s (%s); stopping", *diverged)
+            break
         if progress_interval and (round(t / chunk) % max(1, round(progress_interval / chunk)) == 0):
             _log.info("t = %.1f / %.1f s (%.1f s wall)", t, scenario.duration, time.perf_counter() - wall_start)
-        if stop_on_fall and _fallen(handles, context, chains):
-            _log.warning("the robot fell before t = %.2f s; stopping", t)
-            break
+        if stop_on_fall:
+            kind = _fallen(handles, context, chains, scenario.mpc.body_height)
+            if kind:
+                _log.warning("the robot %s before t = %.2f s; stopping", kind, t)
+                break
         if between_seconds is not None:
             start = time.perf_counter()
             between_seconds()
@@ -152,14 +172,18 @@ def _advance(simulator: Simulator, scenario: Scenario, handles: QuadrupedHandles
     if compile_seconds() > compiled_before:
         _log.warning("... the kernels compiled in %.1f s of this run's %.1f s (cached now)",
                      compile_seconds() - compiled_before, wall_time)
-    return wall_time
+    return wall_time, diverged
 
 
-def _fallen(handles: QuadrupedHandles, context, chains: tuple) -> bool:
-    """Whether the last logged samples show a fall (height, trunk contact or tilt)."""
-    states = handles.state_logger.FindLog(context).data()[:, -50:]
-    trunk = body_states_batch(states, *chains)[1]
-    return fall_time(np.arange(states.shape[1], dtype=float), trunk) is not None
+def _fallen(handles: QuadrupedHandles, context, chains: tuple, commanded_height: float) -> str:
+    """Whether the last logged samples show a fall (height, trunk contact or tilt) or the robot
+    having left the ground: "fell", "left the ground", or ""."""
+    states = handles.state_logger.FindLog(context).data()[:, -250:]
+    body, trunk, feet = body_states_batch(states, *chains)
+    times = handles.state_logger.FindLog(context).sample_times()[-250:]
+    if fall_time(times, trunk) is not None:
+        return "fell"
+    return "left the ground" if lift_off_time(times, body, commanded_height, feet) is not None else ""
 
 
 def diagnostic(block, name: str, *args):
@@ -181,7 +205,7 @@ def _logged(handles: QuadrupedHandles, context, name: str, size: int, samples: i
 def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: float, chains: tuple) -> RunResult:
     times, states = _logged(handles, context, "state", 0, 0)
     n = len(times)
-    body, trunk, _ = body_states_batch(states, *chains)
+    body, trunk, feet = body_states_batch(states, *chains)
     command = handles.command.value_at(times).T
     actuation_times, actuation = _logged(handles, context, "actuation", handles.plant.num_actuators(), n)
     if len(actuation_times) == 0:
@@ -193,7 +217,8 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     estimator_times = diagnostic(estimator, "update_times")
     summary = summarize(times, command, trunk, body, segment_bounds(scenario), wall_time,
                         np.zeros(0) if solve_times is None else solve_times,
-                        np.zeros(0) if estimator_times is None else estimator_times, scenario.mpc.body_height)
+                        np.zeros(0) if estimator_times is None else estimator_times, scenario.mpc.body_height,
+                        feet=feet)
     mpc_context = mpc.GetMyContextFromRoot(context)
     summary.mpc_failures = diagnostic(mpc, "failure_count", mpc_context)
     summary.mpc_dropped = diagnostic(mpc, "dropped_count", mpc_context)

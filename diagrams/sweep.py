@@ -19,22 +19,21 @@ whole duration (15 s by default), and is run once with each controller (baseline
 periodic by default). Everything else comes from the base Scenario (`--scenario FILE`).
 
 The runs go to any `concurrent.futures.Executor` (a local process pool by default, or a Dask
-cluster through `dask_executor`); each worker returns a small dict of figures, not the logs. One
-row per run is appended to the output file as each run finishes, with the columns of `COLUMNS`
-(`diagrams/sweep_results.py`, which also reads files back and summarises them):
-the scenario (index, seed, amplitude N, frequency Hz, offset N, phase rad, direction_deg, speed
-m/s, duration s), 1000 × MSE of world-frame vx, vy and yaw rate over [METRIC_START, duration]
-(the run has a single command segment, so there are no per-segment figures), whether and when
-the robot fell, whether any logged state was non-finite (`nan`), the failed MPC solves, wall time
-and real-time factor, and `error` (empty, or the exception of a run that raised: such a run is
-recorded, not retried).
+cluster through `dask_executor`); each worker returns a small dict of figures, not the logs. Each
+run's row goes into the sweep's store (`diagrams/sweep_store.py`: SQLite, one transaction per row,
+``UNIQUE(index, controller)``, the sweep's fingerprint checked on every open) as it finishes, with
+the columns of `COLUMNS` (`diagrams/sweep_results.py`, which also reads stores back, exports them
+to CSV or Parquet and summarises them): the scenario (index, seed, amplitude N, frequency Hz,
+offset N, phase rad, direction_deg, speed m/s, duration s), 1000 × MSE of world-frame vx, vy and
+yaw rate over [METRIC_START, duration] (the run has a single command segment, so there are no
+per-segment figures), whether and when the robot fell, whether any logged state was non-finite
+(`nan`), the failed MPC solves, wall time and real-time factor, and `error` (empty, or the
+exception of a run that raised).
 
-Output formats, by extension: ``.csv`` (appended and flushed row by row; a truncated last line,
-left by a killed process, is dropped on resume) or ``.parquet`` (needs pyarrow; the whole file is
-rewritten to a temporary file and renamed over the old one after each row, so it is always
-complete). When the output exists, the (index, controller) pairs already in it are skipped.
-`summarize_sweep` reads a file back into per-controller counts and per-scenario ratios to the
-baseline, with a markdown rendering.
+Resuming: when the store exists, the (index, controller) pairs already in it are skipped, but for
+runs that raised, which run again. A store holds one sweep (base scenario, seed, duration); other
+settings are refused. Two sweeps may share one store: each pair is stored once, the first to
+finish kept. SIGINT or SIGTERM stops the workers; the rows stored so far stay, whole.
 """
 
 from __future__ import annotations
@@ -44,7 +43,9 @@ import copy
 import logging
 import math
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Iterator, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
@@ -58,11 +59,14 @@ from tqdm.contrib.logging import logging_redirect_tqdm
 
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario
 from drake_a1.validation import validate_scenario
-from diagrams.sweep_results import COLUMNS, OUTPUT_FORMATS, SweepSummary, open_rows, read_sweep, summarize_sweep
+from drake_a1._kernels import compile_kernels
+from diagrams.sweep_results import COLUMNS, EXPORT_FORMATS, SweepSummary, export_sweep, read_sweep, summarize_sweep
+from diagrams.sweep_store import STORE_SUFFIXES, SweepStore, sweep_fingerprint
 
-__all__ = ["AMPLITUDE_RANGE", "COLUMNS", "DEFAULT_DURATION", "FREQUENCY_RANGE", "OFFSET_RANGE", "OUTPUT_FORMATS",
-           "SPEEDS", "SWEEP_CONTROLLERS", "SweepReport", "SweepScenario", "SweepSummary", "dask_executor",
-           "read_sweep", "run_sweep", "summarize_sweep", "sweep_run_scenario", "sweep_scenario", "sweep_scenarios"]
+__all__ = ["AMPLITUDE_RANGE", "COLUMNS", "DEFAULT_DURATION", "EXPORT_FORMATS", "FREQUENCY_RANGE", "OFFSET_RANGE",
+           "SPEEDS", "STORE_SUFFIXES", "SWEEP_CONTROLLERS", "SweepReport", "SweepScenario", "SweepSummary",
+           "dask_executor", "export_sweep", "read_sweep", "run_sweep", "summarize_sweep", "sweep_run_scenario",
+           "sweep_scenario", "sweep_scenarios"]
 
 _log = logging.getLogger(__name__)
 
@@ -129,9 +133,11 @@ class SweepReport:
 
     output: Path
     runs: int  # in the sweep
-    skipped: int  # already in the output file
+    skipped: int  # already in the store
     completed: int  # run now
     wall_time: float  # s
+    errors: int = 0  # of the runs now, those that raised
+    first_error: str = ""  # the message of one of them
 
 
 def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, seed: int = 0,
@@ -142,7 +148,8 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
 
     Args:
         scenarios: a count (scenarios 0 … n − 1 of the sweep with `seed`) or the scenarios.
-        output: a ``.csv`` or ``.parquet`` file; created if missing, resumed if not.
+        output: the sweep's store, a ``.sqlite`` or ``.db`` file; created if missing, resumed if not
+            (`export_sweep` writes its rows to CSV or Parquet).
         seed: the sweep's seed (used when `scenarios` is a count).
         duration: simulated time of each run, s.
         base: everything but the disturbance terms, the command, the controller, the duration and
@@ -154,13 +161,27 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
 
     Raises:
         ValueError: a bad count, worker count, duration, controller, output extension, base
-            scenario, or an output file that holds another sweep's runs.
+            scenario, or an output that is not a sweep store or holds another sweep.
+        KeyboardInterrupt: SIGINT or SIGTERM (the workers stopped, the store consistent).
     """
     cases = list(scenarios) if isinstance(scenarios, Sequence) else sweep_scenarios(scenarios, seed)
     base = Scenario() if base is None else base
     _check_sweep(cases, controllers, duration, base, workers)
     output = Path(output)
-    rows, jobs = _open_and_plan(output, cases, controllers, duration)
+    base_yaml = yaml_dump_typed(base)  # pydrake's configs do not pickle; YAML round-trips exactly
+    store = SweepStore(output, COLUMNS, sweep_fingerprint(base_yaml, cases[0].seed, duration))
+    try:
+        store.describe(seed=cases[0].seed, duration=duration, base=base_yaml)
+        jobs = _plan(output, store.rows(), cases, controllers)
+        report = _run_planned(store, jobs, cases, controllers, duration, base_yaml, executor, workers, progress)
+    finally:
+        store.close()
+    return report
+
+
+def _run_planned(store: SweepStore, jobs: list, cases: list, controllers: Sequence[str], duration: float,
+                 base_yaml: str, executor: Executor | None, workers: int | None, progress: bool | None) -> SweepReport:
+    output = store.path
     total = len(cases) * len(controllers)
     skipped = total - len(jobs)
     _log.info("sweep: %d runs (%d scenarios × %d controllers, %g s each) into %s; skipping %d done, %d to run",
@@ -168,31 +189,59 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
 
     start = time.perf_counter()
     own = executor is None and bool(jobs)
-    if own:
-        executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
-    try:
-        _run_jobs(executor, jobs, duration, base, rows, total, skipped, progress)
-    finally:
-        rows.close()
+    errors: list[str] = []
+    with _signals_interrupt():
         if own:
-            executor.shutdown(cancel_futures=True)
+            compile_kernels(controllers)  # once, here, rather than in every worker
+            executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+        stopped = True
+        try:
+            _run_jobs(executor, jobs, duration, base_yaml, store, total, skipped, progress, errors)
+            stopped = False
+        finally:
+            if own:
+                _shut_down(executor, stop_workers=stopped)
     report = SweepReport(output=output, runs=total, skipped=skipped, completed=len(jobs),
-                         wall_time=time.perf_counter() - start)
-    _log.info("sweep: ran %d, skipped %d already done; all %d runs in %s (%.0f s)", report.completed,
-              report.skipped, total, output, report.wall_time)
+                         wall_time=time.perf_counter() - start, errors=len(errors),
+                         first_error=errors[0] if errors else "")
+    _log.info("sweep: ran %d (%d raised), skipped %d already done; all %d runs in %s (%.0f s)", report.completed,
+              report.errors, report.skipped, total, output, report.wall_time)
     return report
 
 
-def _open_and_plan(output: Path, cases: list[SweepScenario], controllers: Sequence[str], duration: float):
-    """The output opened for appending and the (case, controller) runs not in it yet."""
-    rows = open_rows(output)
+def _plan(output: Path, rows: list[dict], cases: list[SweepScenario], controllers: Sequence[str]) -> list:
+    """The (case, controller) runs not done yet: not in the store, or stored with an error."""
+    done = _done_runs(output, rows, cases)
+    return [(case, controller) for case in cases for controller in controllers if (case.index, controller) not in done]
+
+
+@contextlib.contextmanager
+def _signals_interrupt() -> Iterator[None]:
+    """SIGTERM raises KeyboardInterrupt, as SIGINT does, for the duration (main thread only), so
+    that either stops the workers and leaves the store consistent."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
     try:
-        done = _done_runs(output, rows.existing, cases, duration)
-    except ValueError:
-        rows.close()
-        raise
-    return rows, [(case, controller) for case in cases for controller in controllers
-                  if (case.index, controller) not in done]
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _shut_down(executor: ProcessPoolExecutor, stop_workers: bool) -> None:
+    """Shuts the pool down; on an interruption its worker processes are stopped, not waited for."""
+    processes = list((getattr(executor, "_processes", None) or {}).values())
+    executor.shutdown(wait=not stop_workers, cancel_futures=True)
+    if stop_workers:
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            process.join(timeout=10)
 
 
 def _check_sweep(cases: list[SweepScenario], controllers: Sequence[str], duration: float, base: Scenario,
@@ -214,18 +263,20 @@ def _check_sweep(cases: list[SweepScenario], controllers: Sequence[str], duratio
     validate_scenario(sweep_run_scenario(cases[0], controllers[0], duration, base))
 
 
-def _run_jobs(executor: Executor, jobs: list, duration: float, base: Scenario, rows, total: int, skipped: int,
-              progress: bool | None) -> None:
-    """Submits the (case, controller) jobs and appends each row to `rows` as it finishes."""
+def _run_jobs(executor: Executor, jobs: list, duration: float, base_yaml: str, store: SweepStore, total: int,
+              skipped: int, progress: bool | None, errors: list[str]) -> None:
+    """Submits the (case, controller) jobs and stores each row as it finishes (the messages of the
+    runs that raised go to `errors`)."""
     start = time.perf_counter()
-    base_yaml = yaml_dump_typed(base)  # pydrake's configs do not pickle; YAML round-trips exactly
     futures: list[Future] = []
     try:
         futures += [executor.submit(_run_case, case, controller, duration, base_yaml) for case, controller in jobs]
         with _progress_bar(total, skipped, progress) as bar:
             for finished, future in enumerate(as_completed(futures), 1):
                 row = future.result()
-                rows.append(row)
+                store.record(row)
+                if row["error"]:
+                    errors.append(row["error"])
                 bar.update(1)
                 _log.info("[%d/%d] %s  (%.1f s; %.0f s elapsed)", skipped + finished, total, _describe(row),
                           row["wall_time"], time.perf_counter() - start)
@@ -235,18 +286,22 @@ def _run_jobs(executor: Executor, jobs: list, duration: float, base: Scenario, r
         raise
 
 
-def _done_runs(output: Path, rows: list[dict], cases: list[SweepScenario], duration: float) -> set[tuple[int, str]]:
-    """The (index, controller) pairs of `cases` already in `rows`, which must be of this sweep."""
+def _done_runs(output: Path, rows: list[dict], cases: list[SweepScenario]) -> set[tuple[int, str]]:
+    """The (index, controller) pairs of `cases` done in `rows` (stored without an error); the rows of
+    a scenario must be of that very scenario (the store's fingerprint covers the rest)."""
     by_index = {case.index: case for case in cases}
     done = set()
     for row in rows:
         case = by_index.get(row["index"])
         if case is None:
             continue  # a scenario of a larger sweep with the same seed: kept, not ours to run
-        if row["seed"] != case.seed or row["duration"] != duration:
-            raise ValueError(f"{output}: scenario {case.index} was run with seed {row['seed']}, duration "
-                             f"{row['duration']:g} s, not {case.seed}, {duration:g} s: use another output file")
-        done.add((row["index"], row["controller"]))
+        drawn = (case.amplitude, case.frequency, case.offset, case.phase, case.speed)
+        stored = (row["amplitude"], row["frequency"], row["offset"], row["phase"], row["speed"])
+        if not np.allclose(drawn, stored, rtol=1e-12, atol=0.0):
+            raise ValueError(f"{output}: scenario {case.index} in the store is another disturbance "
+                             f"(A {row['amplitude']:.3f} N, f {row['frequency']:.3f} Hz): use another store")
+        if not row["error"]:
+            done.add((row["index"], row["controller"]))
     return done
 
 
@@ -271,8 +326,8 @@ def _run_case(case: SweepScenario, controller: str, duration: float, base_yaml: 
         _log.warning("scenario %d %s raised: %s", case.index, controller, error)
         return row | _FAILED_RUN | {"error": " ".join(f"{type(error).__name__}: {error}".split())}
     summary = result.summary
-    finite = all(np.all(np.isfinite(states)) for states in (result.plant_states, result.trunk_state,
-                                                             result.body_state))
+    finite = summary.diverged_at is None and all(np.all(np.isfinite(states)) for states in (
+        result.plant_states, result.trunk_state, result.body_state))
     return row | {"mse_vx_x1000": summary.mse_vx_x1000, "mse_vy_x1000": summary.mse_vy_x1000,
                   "mse_yaw_rate_x1000": summary.mse_yaw_rate_x1000, "mse_planar_x1000": summary.mse_planar_x1000,
                   "fell": summary.fell,

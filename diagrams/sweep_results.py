@@ -1,8 +1,9 @@
-"""A sweep's output file (CSV or Parquet, one row per run, appended as runs finish) and its summary.
+"""A sweep's rows: read from its store (`diagrams.sweep_store`) or from an export (CSV or Parquet),
+exported, and summarised.
 
-See `diagrams.sweep` for what the rows hold. `read_sweep` reads a file back; `summarize_sweep`
-turns it into per-controller counts and per-scenario ratios to the baseline, with a markdown
-rendering.
+See `diagrams.sweep` for what the rows hold. `read_sweep` reads a store or an export back;
+`export_sweep` writes a store's rows to CSV or Parquet; `summarize_sweep` turns rows into
+per-controller counts and per-scenario ratios to the baseline, with a markdown rendering.
 """
 
 from __future__ import annotations
@@ -17,8 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from drake_a1.config import CONTROLLERS
+from diagrams.sweep_store import STORE_SUFFIXES, SweepStore
 
-OUTPUT_FORMATS = (".csv", ".parquet")
+EXPORT_FORMATS = (".csv", ".parquet")
 
 # The figure the summary compares controllers by: the sweep's forces point in random horizontal
 # directions, so the planar error (vx − vx*)² + (vy − vy*)², not vx alone.
@@ -35,11 +37,12 @@ COLUMNS = {
 
 
 
-# The output file --------------------------------------------------------------------------------
+# Stores and exports ----------------------------------------------------------------------------
 
-def _output_format(path: Path) -> str:
-    if path.suffix not in OUTPUT_FORMATS:
-        raise ValueError(f"'{path}': a sweep file must end in {' or '.join(OUTPUT_FORMATS)}")
+def _export_format(path: Path) -> str:
+    if path.suffix not in EXPORT_FORMATS:
+        raise ValueError(f"'{path}': a sweep export must end in {' or '.join(EXPORT_FORMATS)} "
+                         f"(a store in {' or '.join(STORE_SUFFIXES)})")
     return path.suffix
 
 
@@ -62,7 +65,7 @@ def _pyarrow():
         import pyarrow
         import pyarrow.parquet
     except ImportError as error:
-        raise ImportError("a .parquet sweep file needs pyarrow: pip install 'drake-a1[parquet]'") from error
+        raise ImportError("a .parquet sweep export needs pyarrow: pip install 'drake-a1[parquet]'") from error
     return pyarrow
 
 
@@ -74,20 +77,20 @@ def _arrow_schema():
 
 
 def read_sweep(path: str | Path) -> list[dict]:
-    """The rows of a sweep file, typed as `COLUMNS` says; a truncated last CSV line is left out."""
+    """The rows of a sweep store (``.sqlite``, ``.db``) or export (``.csv``, ``.parquet``), typed as
+    `COLUMNS` says, in (index, controller) order for a store, file order for an export."""
     path = Path(path)
-    if _output_format(path) == ".parquet":
+    if path.suffix in STORE_SUFFIXES:
+        with SweepStore(path, COLUMNS) as store:
+            return store.rows()
+    if _export_format(path) == ".parquet":
         table = _pyarrow().parquet.read_table(path)
         if table.column_names != list(COLUMNS):
-            raise ValueError(f"{path}: not a sweep file (columns {table.column_names})")
+            raise ValueError(f"{path}: not a sweep export (columns {table.column_names})")
         return table.to_pylist()
-    text = path.read_text(encoding="utf-8")
-    complete = text[:text.rfind("\n") + 1]  # a killed writer can leave a line without its newline
-    lines = list(csv.reader(complete.splitlines()))
-    if not lines:
-        return []
-    if lines[0] != list(COLUMNS):
-        raise ValueError(f"{path}: not a sweep file (header {','.join(lines[0])})")
+    lines = list(csv.reader(path.read_text(encoding="utf-8").splitlines()))
+    if not lines or lines[0] != list(COLUMNS):
+        raise ValueError(f"{path}: not a sweep export (header {','.join(lines[0]) if lines else 'missing'})")
     rows = []
     for number, fields in enumerate(lines[1:], 2):
         try:
@@ -99,54 +102,38 @@ def read_sweep(path: str | Path) -> list[dict]:
     return rows
 
 
-# The output file opened for appending: `existing` rows, then `append(row)` as runs finish, `close()`.
-
-class _CsvRows:
-    def __init__(self, path: Path):
-        self.existing = read_sweep(path) if path.exists() else []
-        if path.exists():
-            # Drop a truncated last line so that the next row starts on a line of its own.
-            with path.open("r+b") as file:
-                data = file.read()
-                file.truncate(data.rfind(b"\n") + 1)
-        self._file = path.open("a", newline="", encoding="utf-8")
-        self._writer = csv.writer(self._file, lineterminator="\n")
-        if self._file.tell() == 0:
-            self._write(list(COLUMNS))
-
-    def _write(self, fields: list) -> None:
-        self._writer.writerow(fields)
-        self._file.flush()
-
-    def append(self, row: dict) -> None:
-        self._write(["" if row[name] is None else row[name] for name in COLUMNS])
-
-    def close(self) -> None:
-        self._file.close()
+def check_export_target(path: str | Path) -> Path:
+    """`path` as an export target: its extension known, and if it exists, a sweep export (which the
+    export replaces); a ValueError otherwise, so that no other file is overwritten."""
+    path = Path(path)
+    _export_format(path)
+    if path.exists():
+        try:
+            read_sweep(path)
+        except (ValueError, OSError, UnicodeDecodeError) as error:
+            raise ValueError(f"'{path}' exists and is not a sweep export; refusing to overwrite it") from error
+        except Exception as error:  # noqa: BLE001 (pyarrow's own errors for a file that is not Parquet)
+            raise ValueError(f"'{path}' exists and is not a sweep export; refusing to overwrite it") from error
+    return path
 
 
-class _ParquetRows:
-    def __init__(self, path: Path):
-        self._schema = _arrow_schema()
-        self.path = path
-        self.existing = read_sweep(path) if path.exists() else []
-        self._all = list(self.existing)
-
-    def append(self, row: dict) -> None:
+def export_sweep(rows: Sequence[dict] | str | Path, path: str | Path) -> Path:
+    """Writes the rows (or a store's rows) to a CSV or Parquet file, whole: to a temporary file first,
+    then renamed over `path`. Returns `path`."""
+    rows = read_sweep(rows) if isinstance(rows, (str, Path)) else list(rows)
+    path = check_export_target(path)
+    temporary = path.with_name(path.name + ".tmp")
+    if path.suffix == ".parquet":
         pa = _pyarrow()
-        self._all.append({name: row[name] for name in COLUMNS})
-        temporary = self.path.with_name(self.path.name + ".tmp")
-        pa.parquet.write_table(pa.Table.from_pylist(self._all, schema=self._schema), temporary)
-        os.replace(temporary, self.path)  # atomic: a killed writer leaves the old file or the new
-
-    def close(self) -> None:
-        pass
-
-
-def open_rows(path: Path) -> _CsvRows | _ParquetRows:
-    kind = _output_format(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return _ParquetRows(path) if kind == ".parquet" else _CsvRows(path)
+        pa.parquet.write_table(pa.Table.from_pylist([{n: r[n] for n in COLUMNS} for r in rows],
+                                                    schema=_arrow_schema()), temporary)
+    else:
+        with temporary.open("w", newline="", encoding="utf-8") as file:
+            writer = csv.writer(file, lineterminator="\n")
+            writer.writerow(list(COLUMNS))
+            writer.writerows(["" if row[name] is None else row[name] for name in COLUMNS] for row in rows)
+    os.replace(temporary, path)
+    return path
 
 
 # The summary ------------------------------------------------------------------------------------
@@ -246,7 +233,7 @@ def _valid(row: dict) -> bool:
 
 def summarize_sweep(source: str | Path | Sequence[dict], strong_amplitude: float = 5.0,
                     tolerance: float = 1.05) -> SweepSummary:
-    """The summary of a sweep file (or of rows as `read_sweep` returns them)."""
+    """The summary of a sweep store or export (or of rows as `read_sweep` returns them)."""
     rows = read_sweep(source) if isinstance(source, (str, Path)) else list(source)
     by_run = {(row["index"], row["controller"]): row for row in rows}
     controllers = [c for c in CONTROLLERS if any(row["controller"] == c for row in rows)]

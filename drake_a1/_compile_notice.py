@@ -42,6 +42,15 @@ def _is_ours(compile_event) -> bool:
     return getattr(getattr(dispatcher, "py_func", None), "__module__", "").startswith("drake_a1.")
 
 
+def announce(processes: int = 1) -> None:
+    """The line of a first compilation, said ahead of it (`drake_a1._kernels.compile_kernels`)."""
+    if not LISTENER.announced:
+        LISTENER.announced = True
+        on = f" on {processes} processes" if processes > 1 else ""
+        _log.warning("compiling the numba kernels%s (first run after an install or a change only; "
+                     "later runs load them from numba's cache) ...", on)
+
+
 def compile_seconds() -> float:
     """Wall time this process has spent compiling the package's kernels so far, s."""
     return LISTENER.seconds

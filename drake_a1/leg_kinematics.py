@@ -287,10 +287,9 @@ def body_states_batch(states: np.ndarray, *chains) -> tuple[np.ndarray, np.ndarr
     R_WB, feet = np.empty((n, 3, 3)), np.empty((n, legs, 3))
     jacobians, gravity_torques = np.empty((legs, 3, joints)), np.empty((legs, joints))  # scratch
     com, com_velocity = np.empty((n, 3)), np.empty((n, 3))
-    columns = np.ascontiguousarray(states.T)
-    # Read-only, as the leg controller's state from its input port is: numba compiles one
-    # specialization per array type (writable or not), and this way both share one.
-    columns.setflags(write=False)
+    # Writable, as the leg controller's state from its input port is: numba compiles one
+    # specialization per array type (writable or not), and this way both share one (a test holds it).
+    columns = np.array(states.T, order="C")
     for k in range(n):
         leg_kinematics_into(R_WB[k], feet[k], jacobians, gravity_torques, com[k], com_velocity[k], columns[k], *chains)
     w = slice(trunk_velocity_start, trunk_velocity_start + 3)

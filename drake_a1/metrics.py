@@ -13,6 +13,9 @@ FALL_HEIGHT = 0.15
 FALL_TILT = np.radians(60.0)
 # Metrics start after this time, s (the protocol's [1, T] window).
 METRIC_START = 1.0
+# The shortest metric window with figures, s: about a gait cycle (0.468 s), so that a figure is an
+# error over the trot, not over a phase of it.
+MIN_METRIC_WINDOW = 0.5
 
 
 def velocity_mse(times: np.ndarray, commanded: np.ndarray, measured: np.ndarray, start: float,
@@ -35,6 +38,34 @@ def lowest_trunk_corner(trunk_state: np.ndarray) -> np.ndarray:
     # each trunk axis, whatever the yaw.
     z_row = np.stack([-np.sin(pitch), np.cos(pitch) * np.sin(roll), np.cos(pitch) * np.cos(roll)])
     return trunk_state[5] + np.min(corners_B @ z_row, axis=0)
+
+
+# Leaving the ground counts as a failure like a fall: the CoM this far above the commanded height,
+# m, or no foot near the ground (its centre within FOOT_CONTACT_CLEARANCE of its radius, m) for
+# longer than MAX_FLIGHT, s (a trot or a stand always has a foot down).
+LIFT_HEIGHT = 0.25
+FOOT_CONTACT_CLEARANCE = 0.03
+MAX_FLIGHT = 0.25
+
+
+def lift_off_time(times: np.ndarray, body_state: np.ndarray, commanded_height: float,
+                  feet: np.ndarray | None = None) -> float | None:
+    """First time the robot has left the ground (see LIFT_HEIGHT, MAX_FLIGHT); None if it never does.
+
+    Args:
+        feet: (12, n) the foot positions in W, foot after foot (None: the CoM height alone)."""
+    lifted = body_state[5] > commanded_height + LIFT_HEIGHT if np.isfinite(commanded_height) else np.zeros(len(times), bool)
+    first = float(times[np.argmax(lifted)]) if np.any(lifted) else None
+    if feet is not None and len(times):
+        airborne = np.min(feet[2::3], axis=0) > model_geometry().foot_radius + FOOT_CONTACT_CLEARANCE
+        # Flights: runs of airborne samples; the first that lasts longer than MAX_FLIGHT.
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], airborne.astype(np.int8), [0]])))
+        for begin, end in zip(edges[::2], edges[1::2]):
+            if times[end - 1] - times[begin] > MAX_FLIGHT:
+                flight = float(times[begin])
+                first = flight if first is None else min(first, flight)
+                break
+    return first
 
 
 def fall_time(times: np.ndarray, trunk_state: np.ndarray) -> float | None:
@@ -61,8 +92,13 @@ class RunSummary:
     horizontal_drift: float = float("nan")  # m, largest CoM distance in x-y from where it started
     max_abs_roll_deg: float = float("nan")
     max_abs_pitch_deg: float = float("nan")
-    fell: bool = False
+    fell: bool = False  # fell or left the ground (`fall_kind` says which)
     fell_at: float | None = None  # s
+    fall_kind: str = ""  # "fell", "left the ground", or "" (no fall)
+    # The simulation stopped at this time because it diverged (Drake's solver failed, or a state
+    # went non-finite), and why; its figures are then invalid.
+    diverged_at: float | None = None
+    diverged_because: str = ""
     # 1000 × mean of (vx − vx*)² + (vy − vy*)² over [METRIC_START, duration]: the error of a push
     # in any horizontal direction.
     mse_planar_x1000: float = float("nan")
@@ -79,9 +115,27 @@ class RunSummary:
     mpc_dropped: int | None = 0
 
     @property
+    def window_too_short(self) -> bool:
+        """The metric window [METRIC_START, duration] is shorter than MIN_METRIC_WINDOW (or empty)."""
+        return self.duration < METRIC_START + MIN_METRIC_WINDOW
+
+    @property
     def mse_valid(self) -> bool:
-        """Tracking figures mean something only for a run that did not fall."""
-        return not self.fell
+        """Tracking figures mean something only for a run that did not fall, leave the ground or
+        diverge, and that reached the metric window."""
+        return not (self.fell or self.diverged_at is not None or self.window_too_short)
+
+    @property
+    def failure(self) -> str:
+        """What went wrong, one line ("" for a run whose figures are valid)."""
+        if self.diverged_at is not None:
+            return f"the simulation diverged at t = {self.diverged_at:.3f} s: {self.diverged_because}"
+        if self.fell:
+            return f"the robot {self.fall_kind or 'fell'} at t = {self.fell_at:.2f} s"
+        if self.window_too_short:
+            return (f"the run ({self.duration:g} s) is too short for the metric window, which starts at "
+                    f"{METRIC_START:g} s and needs {MIN_METRIC_WINDOW:g} s: no figures")
+        return ""
 
     @property
     def realtime_factor(self) -> float:
@@ -89,9 +143,12 @@ class RunSummary:
         return self.duration / self.wall_time if self.wall_time > 0 else float("nan")
 
     def format(self) -> str:
-        fell = f"fell at t = {self.fell_at:.2f} s" if self.fell else "no fall"
+        if self.window_too_short and self.diverged_at is None and not self.fell:
+            return (f"{self.failure}\n"
+                    f"real-time factor {self.realtime_factor:.2f} ({self.duration:g} s in {self.wall_time:.1f} s)")
+        fell = f"{self.fall_kind or 'fell'} at t = {self.fell_at:.2f} s" if self.fell else "no fall"
         segments = ", ".join(f"{m:.3f}" for m in self.segment_mse_vx_x1000)
-        invalid = "" if self.mse_valid else "  [INVALID: the robot fell]"
+        invalid = "" if self.mse_valid else f"  [INVALID: {self.failure}]"
         return (f"1000 x MSE vx [{METRIC_START:g}, {self.duration:g}] s: {self.mse_vx_x1000:.3f}  "
                 f"(per segment: {segments}){invalid}\n"
                 f"1000 x MSE vy: {self.mse_vy_x1000:.3f}   1000 x MSE yaw rate: {self.mse_yaw_rate_x1000:.3f}   "
@@ -117,7 +174,8 @@ def _or_na(value, unit: str = "") -> str:
 
 def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, body_state: np.ndarray,
               segment_bounds: list[tuple[float, float]], wall_time: float, solve_times: np.ndarray,
-              regressor_times: np.ndarray = np.zeros(0), commanded_height: float = float("nan")) -> RunSummary:
+              regressor_times: np.ndarray = np.zeros(0), commanded_height: float = float("nan"),
+              feet: np.ndarray | None = None) -> RunSummary:
     """The RunSummary of logged signals (each (dim, n) against `times`).
 
     The command is in the heading frame; the measured velocities are the trunk's in W, compared
@@ -132,7 +190,9 @@ def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, b
     mask = times >= start
     roll_rate = 1000 * velocity_mse(times, np.zeros(len(times)), trunk_state[6], start)
     height = 1000 * velocity_mse(times, np.full(len(times), commanded_height), body_state[5], start)
-    falls = fall_time(times, trunk_state)
+    fall, lift = fall_time(times, trunk_state), lift_off_time(times, body_state, commanded_height, feet)
+    falls = min((t for t in (fall, lift) if t is not None), default=None)
+    kind = "" if falls is None else ("fell" if falls == fall else "left the ground")
     solve_ms = 1e3 * np.asarray(solve_times)
     return RunSummary(
         duration=duration, wall_time=wall_time, mse_vx_x1000=mse[0], mse_vy_x1000=mse[1],
@@ -142,7 +202,7 @@ def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, b
         horizontal_drift=float(np.max(np.linalg.norm(body_state[3:5] - body_state[3:5, :1], axis=0))),
         max_abs_roll_deg=float(np.degrees(np.max(np.abs(trunk_state[0, mask])))) if np.any(mask) else float("nan"),
         max_abs_pitch_deg=float(np.degrees(np.max(np.abs(trunk_state[1, mask])))) if np.any(mask) else float("nan"),
-        fell=falls is not None, fell_at=falls,
+        fell=falls is not None, fell_at=falls, fall_kind=kind,
         mpc_solve_ms_median=float(np.median(solve_ms)) if len(solve_ms) else float("nan"),
         mpc_solve_ms_p99=float(np.percentile(solve_ms, 99)) if len(solve_ms) else float("nan"),
         regressor_update_ms_median=float(1e3 * np.median(regressor_times)) if len(regressor_times) else float("nan"))

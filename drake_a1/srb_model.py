@@ -336,12 +336,13 @@ def _condensed_prediction(yaws, lever_arms, wrench, contact, dt, mass, inertia_B
     half_dt2 = 0.5 * dt * dt
     first = 0
     for i in range(n):
-        cy, sy = np.cos(yaws[i]), np.sin(yaws[i])
+        cy, sy = math.cos(yaws[i]), math.sin(yaws[i])
         Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1], Rz[2, 2] = cy, -sy, sy, cy, 1.0
         _rotate_inertia(Rz, inertia_B_inv, inertia_W_inv)
-        _apply_transition(phi, STATE_SIZE, Rz, dt)
+        # (Column counts read off the arrays: a constant would compile a specialization per value.)
+        _apply_transition(phi, phi.shape[1], Rz, dt)
         _apply_transition(row_u, first, Rz, dt)
-        _apply_transition(row_c, 1, Rz, dt)
+        _apply_transition(row_c, row_c.shape[1], Rz, dt)
         # The stance feet's columns of B_i = (I dt + A_c dt²/2) B_c: w rows dt I_W^-1 [r]×, v rows dt/m.
         for leg in range(legs):
             if not contact[i, leg]:
@@ -445,7 +446,7 @@ def _condensed_cost(S_x, S_u, c, yaws, contact, dt, x0, x_ref, weights, force_we
     for l in range(n - 1, -1, -1):
         if l < n - 1:
             # P_l = W + A_{l+1}ᵀ P_{l+1} A_{l+1}, lam_l = W e_l + A_{l+1}ᵀ lam_{l+1}.
-            cy, sy = np.cos(yaws[l + 1]), np.sin(yaws[l + 1])
+            cy, sy = math.cos(yaws[l + 1]), math.sin(yaws[l + 1])
             Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1], Rz[2, 2] = cy, -sy, sy, cy, 1.0
             _transpose_transition(P, Rz, dt)
             for r in range(STATE_SIZE):

@@ -9,14 +9,19 @@ one rule and one message wherever it is checked.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import os
 
 import numpy as np
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
 
 from drake_a1.clock import whole_ticks
 from drake_a1.config import (CONTROLLERS, GAIT_KINDS, SOLVERS, TERM_KINDS, WEIGHT_PRESETS, CommandConfig,
-                             DisturbanceConfig, GaitConfig, LegControlConfig, MpcConfig, PayloadConfig, RegressorConfig,
-                             Scenario, SensorNoiseConfig)
+                             CommandSegment, DisturbanceConfig, ForceTerm, GaitConfig, LegControlConfig, MpcConfig,
+                             PayloadConfig, RegressorConfig, Scenario, SensorNoiseConfig)
 from drake_a1.srb_model import STATE_SIZE
 from drake_a1.tick_random import SEED_LIMIT
 
@@ -50,6 +55,8 @@ def _whole_at_least(field: str, value, lowest: int) -> None:
 
 
 def _vector(field: str, values, size: int, check) -> None:
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__len__"):
+        _fail(field, values, f"must be a list of {size} values")
     if len(values) != size:
         _fail(field, list(values), f"needs {size} values")
     for i, value in enumerate(values):
@@ -182,6 +189,136 @@ def check_payload(payload: PayloadConfig, field: str = "payload") -> None:
         _fail(f"{field}.position", list(payload.position), "must be within 0.5 m of the trunk origin")
 
 
+# Upper bounds: a value that would take more than a fraction of this machine's memory is refused
+# before anything is allocated (the bounds scale with the machine; the messages give them).
+_MEMORY_FRACTION = 0.125
+MAX_SOLVER_ITERATIONS = 2**31 - 1  # the solvers take a C int
+# Bytes the MPC holds per (12 N)² at horizon N: the condensed S_u, the Hessian and the solver's copies.
+_MPC_BYTES_PER_SQUARE = 4 * 8
+# Bytes per regressor window sample: its six axes and time in the discrete state, the fit's work
+# arrays (padded FFT, sines, design matrix) several times over.
+_WINDOW_BYTES_PER_SAMPLE = 512
+# Bytes of logs per simulated second: ~100 values at 500 Hz and the torques at every 1 ms step,
+# doubled by the loggers' growth.
+_LOG_BYTES_PER_SECOND = 2 * 8 * (100 * 500 + 12 * 1000)
+
+
+def _memory_budget() -> float:
+    """A fraction of this machine's memory, bytes (8 GiB assumed where the OS does not say)."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, ValueError, OSError):
+        total = 8 * 2**30
+    return _MEMORY_FRACTION * total
+
+
+def max_horizon() -> int:
+    """The longest MPC horizon whose dense matrices fit in the memory budget."""
+    return int(math.sqrt(_memory_budget() / _MPC_BYTES_PER_SQUARE) / 12)
+
+
+def max_window_samples() -> int:
+    return int(_memory_budget() / _WINDOW_BYTES_PER_SAMPLE)
+
+
+def max_duration() -> float:
+    """The longest run whose logs fit in half this machine's memory, s (the logs are most of a run's)."""
+    return _memory_budget() / _MEMORY_FRACTION * 0.5 / _LOG_BYTES_PER_SECOND
+
+
+def _budget_gib() -> str:
+    return f"{_memory_budget() / 2**30:.1f} GiB, {_MEMORY_FRACTION:g} of this machine's memory"
+
+
+def check_bounds(scenario: Scenario) -> None:
+    """The upper bounds that keep a run within memory, and the solvers' iteration counts within a C int."""
+    if scenario.mpc.horizon > max_horizon():
+        _fail("mpc.horizon", scenario.mpc.horizon,
+              f"must be at most {max_horizon()} (the MPC's matrices would not fit in {_budget_gib()})")
+    if scenario.mpc.solver_max_iterations > MAX_SOLVER_ITERATIONS:
+        _fail("mpc.solver_max_iterations", scenario.mpc.solver_max_iterations, f"must be at most {MAX_SOLVER_ITERATIONS}")
+    samples = scenario.regressor.window / scenario.mpc.period
+    if samples > max_window_samples():
+        _fail("regressor.window", scenario.regressor.window,
+              f"must be at most {max_window_samples() * scenario.mpc.period:.0f} s at mpc.period = "
+              f"{scenario.mpc.period} s (the window would not fit in {_budget_gib()})")
+    if scenario.duration > max_duration():
+        _fail("duration", scenario.duration,
+              f"must be at most {max_duration():.0f} s (the logs would not fit in half this machine's memory)")
+
+
+def check_frequencies(scenario: Scenario) -> None:
+    """Every frequency below the Nyquist rate of the sampling that sees it: the MPC and the regressor
+    sample the robot once per mpc.period (and the plant steps far faster), so a disturbance above
+    half that rate aliases into a slower one for every controller."""
+    nyquist = 0.5 / scenario.mpc.period
+    allowed = f"must be below the Nyquist rate 1 / (2 mpc.period) = {nyquist:.2f} Hz"
+    if scenario.regressor.max_frequency >= nyquist:
+        _fail("regressor.max_frequency", scenario.regressor.max_frequency, allowed)
+    for i, term in enumerate(scenario.disturbance.terms):
+        stop = scenario.duration if term.end_time is None else min(term.end_time, scenario.duration)
+        highest = max(term.frequency + term.frequency_rate * max(term.start_time, 0.0),
+                      term.frequency + term.frequency_rate * stop)
+        if highest >= nyquist:
+            name = "frequency" if term.frequency_rate == 0 else "frequency + frequency_rate · t"
+            _fail(f"disturbance.terms[{i}].{name}", highest, allowed + " over the run")
+
+
+def check_plant_config(config: MultibodyPlantConfig, field: str = "plant_config") -> None:
+    """Drake's plant settings: the numbers here (Drake aborts the process on some), the names by
+    building a plant once and naming the field Drake's message is about."""
+    if not isinstance(config, MultibodyPlantConfig):
+        _fail(field, config, "must be a pydrake MultibodyPlantConfig")
+    _positive(f"{field}.time_step", config.time_step)
+    _positive(f"{field}.penetration_allowance", config.penetration_allowance)
+    _positive(f"{field}.stiction_tolerance", config.stiction_tolerance)
+    _non_negative(f"{field}.sap_near_rigid_threshold", config.sap_near_rigid_threshold)
+    try:
+        AddMultibodyPlant(config, DiagramBuilder())
+    except RuntimeError as error:
+        message = " ".join(str(error).split())
+        named = [name for name in ("discrete_contact_approximation", "contact_surface_representation",
+                                   "contact_model", "penetration_allowance", "stiction_tolerance")
+                 if name in message]
+        where = f"{field}.{named[0]}" if named else field
+        raise ValueError(f"{where}: {message}") from None
+
+
+# The sub-configs of a Scenario and the dataclass each must be (a None or a dict in their place, from
+# the Python API, would otherwise fail deep inside a check with a TypeError).
+def check_types(scenario: Scenario) -> None:
+    """Each sub-config of its dataclass, the list items of theirs, and the booleans booleans."""
+    if not isinstance(scenario, Scenario):
+        _fail("scenario", scenario, "must be a drake_a1.config.Scenario")
+    for item in dataclasses.fields(Scenario):
+        value, default = getattr(scenario, item.name), getattr(Scenario(), item.name)
+        if dataclasses.is_dataclass(default) or isinstance(default, (MultibodyPlantConfig, SimulatorConfig)):
+            if not isinstance(value, type(default)):
+                _fail(item.name, value, f"must be a {type(default).__name__}")
+            if dataclasses.is_dataclass(value):
+                _check_bools(value, item.name)
+    for i, segment in enumerate(_items("command.segments", scenario.command.segments)):
+        if not isinstance(segment, CommandSegment):
+            _fail(f"command.segments[{i}]", segment, "must be a CommandSegment")
+    for i, term in enumerate(_items("disturbance.terms", scenario.disturbance.terms)):
+        if not isinstance(term, ForceTerm):
+            _fail(f"disturbance.terms[{i}]", term, "must be a ForceTerm")
+
+
+def _items(field: str, values) -> list:
+    if not isinstance(values, (list, tuple)):
+        _fail(field, values, "must be a list")
+    return list(values)
+
+
+def _check_bools(config, field: str) -> None:
+    for item in dataclasses.fields(config):
+        if item.type in ("bool", bool):
+            value = getattr(config, item.name)
+            if not isinstance(value, (bool, np.bool_)):
+                _fail(f"{field}.{item.name}", value, "must be true or false")
+
+
 def check_clock(scenario: Scenario) -> None:
     """One clock: the leg controller ticks on the plant's steps, the MPC on the leg controller's,
     the gait's switches on the MPC's."""
@@ -193,13 +330,14 @@ def check_clock(scenario: Scenario) -> None:
 
 def validate_scenario(scenario: Scenario) -> None:
     """Raises ValueError for the first invalid field of `scenario`."""
+    check_types(scenario)
     _positive("duration", scenario.duration)
     if not (isinstance(scenario.random_seed, (int, np.integer)) and not isinstance(scenario.random_seed, bool)
             and 0 <= scenario.random_seed < SEED_LIMIT):
         _fail("random_seed", scenario.random_seed, "must be a whole number in [0, 2³²)")
     _positive("ground_friction", scenario.ground_friction)
     check_one_of("controller", scenario.controller, CONTROLLERS)
-    _positive("plant_config.time_step", scenario.plant_config.time_step)
+    check_plant_config(scenario.plant_config)
     check_gait(scenario.gait)
     check_command(scenario.command)
     check_mpc(scenario.mpc)
@@ -209,3 +347,5 @@ def validate_scenario(scenario: Scenario) -> None:
     check_sensor_noise(scenario.sensor_noise)
     check_disturbance(scenario.disturbance)
     check_payload(scenario.payload)
+    check_bounds(scenario)
+    check_frequencies(scenario)

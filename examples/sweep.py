@@ -1,9 +1,9 @@
 """Monte-Carlo sweep: seeded random disturbances (amplitude, frequency, offset, phase, horizontal
 direction, speed), each run with the baseline, static and periodic controllers; prints a summary.
 
-    python examples/sweep.py -n 20                       # ./sweep.csv, resumed if it exists
-    python examples/sweep.py -n 100 --scheduler tcp://HOST:8786 --output sweep.parquet
-    python examples/sweep.py --summary-only sweep.csv
+    python examples/sweep.py -n 20                       # ./sweep.sqlite, resumed if it exists
+    python examples/sweep.py -n 100 --scheduler tcp://HOST:8786 --export sweep.parquet
+    python examples/sweep.py --summary-only sweep.sqlite --export sweep.csv
 """
 
 import argparse

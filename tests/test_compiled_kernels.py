@@ -1,11 +1,20 @@
 """The compiled (numba) kernels: their on-disk cache must never go stale."""
 
 import importlib
+import json
+import os
 import pkgutil
+import subprocess
+import sys
+from pathlib import Path
 
+import pytest
 from numba.core.registry import CPUDispatcher
 
 import drake_a1
+import drake_a1._kernels as kernels_module
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def kernels():
@@ -30,3 +39,69 @@ def test_no_kernel_calls_a_kernel_of_another_module():
             if isinstance(target, CPUDispatcher) and target.py_func.__module__ != module:
                 offenders.append(f"{module}.{name} -> {target.py_func.__module__}.{used}")
     assert offenders == []
+
+
+# In a fresh process with an empty numba cache: `compile_kernels` (with its helper process), then a
+# short run of every controller, counting the package's kernels numba still compiles (or loads).
+_COLD_RUNS = r'''
+import json, sys
+from numba.core import event
+import drake_a1._kernels as kernels
+if sys.argv[1] == "failing-helper":
+    kernels.sys.executable = "/bin/false"  # the helper fails at once: everything compiles here
+kernels.compile_kernels()
+late = []
+
+class Late(event.Listener):
+    def on_start(self, compile_event):
+        f = getattr(compile_event.data.get("dispatcher"), "py_func", None)
+        if f is not None and f.__module__.startswith("drake_a1."):
+            late.append(f.__module__ + "." + f.__qualname__)
+
+    def on_end(self, compile_event):
+        pass
+
+compiled = all(k.signature() in k.dispatcher().overloads for k in kernels.KERNELS)
+if sys.argv[1] == "runs":
+    event.register("numba:compile", Late())
+    from drake_a1.config import CONTROLLERS, load_scenario
+    from diagrams.simulation import run_scenario
+    for controller in CONTROLLERS:
+        scenario = load_scenario("examples/scenarios/periodic.yaml", "{duration: 2.0, controller: %s}" % controller)
+        run_scenario(scenario, progress_interval=0)
+print(json.dumps({"late": sorted(set(late)), "compiled": compiled}))
+'''
+
+
+def _cold(mode: str, cache_dir) -> dict:
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
+    output = subprocess.run([sys.executable, "-c", _COLD_RUNS, mode], capture_output=True, text=True, env=env,
+                            cwd=ROOT, timeout=600)
+    assert output.returncode == 0, output.stderr
+    return json.loads(output.stdout.strip().splitlines()[-1]), output.stderr
+
+
+@pytest.mark.slow
+def test_the_kernels_compiled_ahead_are_all_a_run_compiles(tmp_path):
+    result, stderr = _cold("runs", tmp_path)
+    assert result["compiled"]
+    assert result["late"] == []  # a kernel or argument type missing from KERNELS would compile here
+    assert "compiling the numba kernels on 2 processes" in stderr
+    assert len(list(tmp_path.rglob("*.nbi"))) >= len(kernels_module.KERNELS)  # the cache holds them now
+
+
+@pytest.mark.slow
+def test_a_failing_helper_only_costs_time(tmp_path):
+    result, _ = _cold("failing-helper", tmp_path)
+    assert result["compiled"]
+
+
+def test_the_work_is_shared_out_by_whole_groups():
+    here, helper = kernels_module._share_out(list(kernels_module.KERNELS))
+    assert {k.name for k in here}.isdisjoint(k.name for k in helper)
+    assert len(here) + len(helper) == len(kernels_module.KERNELS)
+    for group in {k.group for k in kernels_module.KERNELS if k.group}:
+        assert len({id(side) for side in (here, helper) for k in side if k.group == group}) == 1, group
+    load_here = sum(k.seconds for k in here)
+    load_helper = kernels_module._HELPER_START_SECONDS + sum(k.seconds for k in helper)
+    assert abs(load_here - load_helper) <= max(k.seconds for k in kernels_module.KERNELS)

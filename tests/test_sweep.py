@@ -1,5 +1,6 @@
-"""The Monte-Carlo sweep: seeded scenarios, the output file and its resume, the summary, and the
-same sweep on a Dask LocalCluster and a process pool; a killed sweep resumes where it stopped."""
+"""The Monte-Carlo sweep: seeded scenarios, the store and its resume, exports, the summary, and the
+same sweep on a Dask LocalCluster and a process pool; a killed sweep resumes to the rows of an
+uninterrupted one, two sweeps on one store store each run once, SIGTERM leaves no process."""
 
 import contextlib
 import csv
@@ -20,7 +21,8 @@ import diagrams.sweep
 from diagrams.cli import main
 from diagrams.sweep_results import SWEEP_METRIC
 from diagrams.sweep import (AMPLITUDE_RANGE, COLUMNS, FREQUENCY_RANGE, OFFSET_RANGE, SPEEDS, dask_executor,
-                            read_sweep, run_sweep, summarize_sweep, sweep_run_scenario, sweep_scenario, sweep_scenarios)
+                            export_sweep, read_sweep, run_sweep, summarize_sweep, sweep_run_scenario, sweep_scenario,
+                            sweep_scenarios)
 from drake_a1.config import Scenario
 from drake_a1.metrics import RunSummary
 from drake_a1.validation import validate_scenario
@@ -94,67 +96,94 @@ def test_run_scenario_keeps_the_base_and_sets_the_disturbance_speed_and_controll
     assert base.duration == 10.0 and base.disturbance.terms == []  # the base is not changed
 
 
-def test_resume_skips_done_runs_and_drops_a_truncated_last_line(tmp_path, monkeypatch):
+def test_resume_skips_done_runs_and_refuses_another_sweep(tmp_path, monkeypatch):
     calls = []
     monkeypatch.setattr(diagrams.sweep, "_run_case", fake_run(calls))
-    output = tmp_path / "sweep.csv"
+    output = tmp_path / "sweep.sqlite"
     run_sweep(1, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
-    before = output.read_text()
-    with output.open("a") as file:
-        file.write("1,baseline,0,12.5,0.7")  # a row cut short by a killed process
     assert len(read_sweep(output)) == 2
 
     report = run_sweep(3, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
-    assert (report.runs, report.skipped, report.completed) == (6, 2, 4)
+    assert (report.runs, report.skipped, report.completed, report.errors) == (6, 2, 4, 0)
     assert calls == [(0, "baseline"), (0, "periodic"), (1, "baseline"), (1, "periodic"), (2, "baseline"),
                      (2, "periodic")]
-    text = output.read_text()
-    assert text.startswith(before) and text.count("\n") == 7  # header + 6 whole rows
     pairs = [(row["index"], row["controller"]) for row in read_sweep(output)]
-    assert sorted(pairs) == sorted(set(pairs)) and len(pairs) == 6
+    assert pairs == sorted(set(pairs)) and len(pairs) == 6
 
     assert run_sweep(3, output, duration=SHORT, controllers=TWO_CONTROLLERS,
                      executor=ImmediateExecutor()).completed == 0
-    with pytest.raises(ValueError, match="seed 0, duration 2 s, not 1, 2 s: use another output file"):
-        run_sweep(3, output, seed=1, duration=SHORT, executor=ImmediateExecutor())
-    with pytest.raises(ValueError, match="duration 2 s, not 0, 3 s"):
-        run_sweep(3, output, duration=3.0, executor=ImmediateExecutor())
+    stored = output.read_bytes()
+    other = Scenario()
+    other.mpc.horizon = 10
+    for kwargs in ({"seed": 1}, {"duration": 3.0}, {"base": other}):
+        with pytest.raises(ValueError, match="holds a sweep with another base scenario, seed or duration"):
+            run_sweep(3, output, **({"duration": SHORT} | kwargs), executor=ImmediateExecutor())
+    moved = [sweep_scenario(0, 0)]
+    moved[0] = type(moved[0])(**(vars(moved[0]) | {"amplitude": moved[0].amplitude + 1.0}))
+    with pytest.raises(ValueError, match="scenario 0 in the store is another disturbance"):
+        run_sweep(moved, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    assert output.read_bytes() == stored and len(calls) == 6  # nothing ran, nothing written
 
 
-def test_parquet_output_is_written_and_resumed(tmp_path, monkeypatch):
+def test_exports_hold_the_store_rows(tmp_path, monkeypatch):
     calls = []
     monkeypatch.setattr(diagrams.sweep, "_run_case", fake_run(calls))
-    output = tmp_path / "sweep.parquet"
-    run_sweep(2, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
-    rows = read_sweep(output)
-    assert sorted((row["index"], row["controller"]) for row in rows) == calls
+    store = tmp_path / "sweep.sqlite"
+    run_sweep(2, store, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    rows = read_sweep(store)
+    assert [(row["index"], row["controller"]) for row in rows] == calls
     assert all(list(row) == list(COLUMNS) and row["fell_at"] is None for row in rows)
     assert {row["index"]: row["mse_vx_x1000"] for row in rows} == {0: 1.0, 1: 2.0}
-    assert run_sweep(3, output, duration=SHORT, controllers=TWO_CONTROLLERS,
-                     executor=ImmediateExecutor()).skipped == 4
-    assert len(read_sweep(output)) == 6 and not (tmp_path / "sweep.parquet.tmp").exists()
+    for name in ("sweep.csv", "sweep.parquet"):
+        assert read_sweep(export_sweep(store, tmp_path / name)) == rows
+        assert not (tmp_path / (name + ".tmp")).exists()
+    run_sweep(3, store, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    assert len(read_sweep(export_sweep(store, tmp_path / "sweep.csv"))) == 6  # an export is replaced whole
 
 
-def test_a_run_that_raises_or_goes_non_finite_is_recorded(tmp_path, monkeypatch):
+def test_a_run_that_raises_is_recorded_and_run_again_on_resume(tmp_path, monkeypatch):
+    failing = {"baseline"}
+
     def run_scenario(scenario, progress_interval):
-        if scenario.controller == "baseline":
+        if scenario.controller in failing:
             raise RuntimeError("the solver gave up\n(second line)")
         states = np.zeros((12, 3))
-        states[5, 2] = np.nan
+        states[5, 2] = np.nan if scenario.controller == "periodic" else 0.0
         summary = RunSummary(duration=scenario.duration, wall_time=1.0, mse_vx_x1000=1.0, mse_vy_x1000=1.0,
                              mse_yaw_rate_x1000=1.0)
         return SimpleNamespace(summary=summary, plant_states=np.zeros((37, 3)), trunk_state=states,
                                body_state=np.zeros((12, 3)))
 
     monkeypatch.setattr(diagrams.simulation, "run_scenario", run_scenario)
-    output = tmp_path / "sweep.csv"
-    run_sweep(1, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
-    baseline, periodic = sorted(read_sweep(output), key=lambda row: row["controller"])
+    output = tmp_path / "sweep.sqlite"
+    report = run_sweep(1, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    assert (report.completed, report.errors) == (2, 1)
+    assert report.first_error == "RuntimeError: the solver gave up (second line)"
+    baseline, periodic = read_sweep(output)
     assert baseline["error"] == "RuntimeError: the solver gave up (second line)"
     assert math.isnan(baseline["mse_vx_x1000"]) and not baseline["nan"]
     assert periodic["nan"] and periodic["error"] == "" and periodic["mse_vx_x1000"] == 1.0
     counts = {c.controller: c for c in summarize_sweep(output).counts}
     assert (counts["baseline"].errors, counts["periodic"].nans) == (1, 1)
+
+    failing.clear()  # fixed: the resume runs the failed run again, and only it
+    report = run_sweep(1, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    assert (report.skipped, report.completed, report.errors) == (1, 1, 0)
+    baseline, periodic = read_sweep(output)
+    assert baseline["error"] == "" and baseline["mse_vx_x1000"] == 1.0 and periodic["nan"]
+
+
+def test_every_run_raising_exits_non_zero(tmp_path, monkeypatch, capsys):
+    def run_scenario(scenario, progress_interval):
+        raise RuntimeError("SAP's Hessian is not finite")
+
+    monkeypatch.setattr(diagrams.simulation, "run_scenario", run_scenario)
+    monkeypatch.setattr(diagrams.sweep, "ProcessPoolExecutor", lambda max_workers: ImmediateExecutor())
+    output = tmp_path / "sweep.sqlite"
+    assert main(["sweep", "-n", "1", "--controllers", "baseline", "--duration", "2", "--no-progress",
+                 "--output", str(output)]) == 1
+    assert "error: all 1 runs raised, e.g. RuntimeError: SAP's Hessian is not finite" in capsys.readouterr().err
+    assert [row["error"] for row in read_sweep(output)] == ["RuntimeError: SAP's Hessian is not finite"]
 
 
 def write_rows(path, rows):
@@ -228,10 +257,10 @@ def test_summary_counts_adaptive_against_the_better_of_observer_and_periodic():
 
 
 def test_bad_inputs_are_one_line_errors(tmp_path, capsys, monkeypatch):
-    output = tmp_path / "sweep.csv"
+    output = tmp_path / "sweep.sqlite"
     for kwargs, message in [({"scenarios": 0}, r"scenario count = 0: must be a whole number ≥ 1"),
                             ({"scenarios": 2.5}, r"scenario count = 2.5"),
-                            ({"output": tmp_path / "sweep.txt"}, r"sweep.txt': a sweep file must end in .csv or .parquet"),
+                            ({"output": tmp_path / "sweep.csv"}, r"sweep.csv': a sweep store must end in .sqlite or .db"),
                             ({"workers": 0}, r"workers = 0: must be a whole number ≥ 1"),
                             ({"controllers": ("periodic", "magic")}, r"controller = 'magic': must be one of"),
                             ({"duration": 0.0}, r"duration = 0.0: must be a finite number > 0")]:
@@ -239,9 +268,10 @@ def test_bad_inputs_are_one_line_errors(tmp_path, capsys, monkeypatch):
         with pytest.raises(ValueError, match=message):
             run_sweep(arguments.pop("scenarios"), arguments.pop("output"), **arguments)
     assert not output.exists()
-    output.write_text("index,controller\n0,baseline\n")
-    with pytest.raises(ValueError, match="not a sweep file"):
-        read_sweep(output)
+    export = tmp_path / "sweep.csv"
+    export.write_text("index,controller\n0,baseline\n")
+    with pytest.raises(ValueError, match="not a sweep export"):
+        read_sweep(export)
 
     monkeypatch.setitem(sys.modules, "dask.distributed", None)  # as if dask were not installed
     with pytest.raises(ImportError, match=r"pip install 'drake-a1\[dask\]'"):
@@ -249,7 +279,7 @@ def test_bad_inputs_are_one_line_errors(tmp_path, capsys, monkeypatch):
             pass
 
     capsys.readouterr()
-    assert main(["sweep", "-n", "0", "--output", str(tmp_path / "cli.csv")]) == 2
+    assert main(["sweep", "-n", "0", "--output", str(tmp_path / "cli.sqlite")]) == 2
     assert capsys.readouterr().err == "error: scenario count = 0: must be a whole number ≥ 1\n"
     assert main(["sweep", "--summary-only", str(tmp_path / "sweep.json")]) == 2
     assert capsys.readouterr().err.count("\n") == 1
@@ -261,57 +291,119 @@ def comparable(rows):
             for row in sorted(rows, key=lambda row: (row["index"], row["controller"]))]
 
 
-def test_dask_local_cluster_and_process_pool_give_the_same_file(tmp_path):
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """The rows of a sweep of 3 scenarios × TWO_CONTROLLERS on a process pool, run in one go."""
+    output = tmp_path_factory.mktemp("uninterrupted") / "sweep.sqlite"
+    with ProcessPoolExecutor(max_workers=2) as executor:
+        run_sweep(3, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=executor, progress=False)
+    return read_sweep(output)
+
+
+def assert_same_rows(rows, expected):
+    """The same (index, controller) runs once each, with the same figures (separate processes agree
+    to rounding, about 1e-12 relative, not bit for bit)."""
+    rows, expected = comparable(rows), comparable(expected)
+    assert [(r["index"], r["controller"]) for r in rows] == [(r["index"], r["controller"]) for r in expected]
+    for row, other in zip(rows, expected, strict=True):
+        for name, value in other.items():
+            if COLUMNS[name] in ("float", "optional") and value is not None:
+                assert row[name] == pytest.approx(value, rel=1e-9, nan_ok=True), name
+            else:
+                assert row[name] == value, name
+
+
+def test_dask_local_cluster_and_process_pool_give_the_same_rows(tmp_path, uninterrupted):
     from dask.distributed import Client, LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        run_sweep(4, tmp_path / "dask.csv", duration=SHORT, controllers=TWO_CONTROLLERS,
+        run_sweep(3, tmp_path / "dask.sqlite", duration=SHORT, controllers=TWO_CONTROLLERS,
                   executor=client.get_executor(), progress=False)
-    with ProcessPoolExecutor(max_workers=2) as executor:
-        run_sweep(4, tmp_path / "pool.csv", duration=SHORT, controllers=TWO_CONTROLLERS, executor=executor,
-                  progress=False)
-    on_dask, on_pool = comparable(read_sweep(tmp_path / "dask.csv")), comparable(read_sweep(tmp_path / "pool.csv"))
+    on_dask = read_sweep(tmp_path / "dask.sqlite")
     assert [(row["index"], row["controller"]) for row in on_dask] == [
-        (index, controller) for index in range(4) for controller in sorted(TWO_CONTROLLERS)]
-    for dask_row, pool_row in zip(on_dask, on_pool, strict=True):
-        for name, value in dask_row.items():
-            if COLUMNS[name] in ("float", "optional") and value is not None:
-                # Separate processes agree to rounding (about 1e-12 relative), not bit for bit.
-                assert pool_row[name] == pytest.approx(value, rel=1e-9, nan_ok=True), name
-            else:
-                assert pool_row[name] == value, name
+        (index, controller) for index in range(3) for controller in sorted(TWO_CONTROLLERS)]
+    assert_same_rows(on_dask, uninterrupted)
     assert all(row["error"] == "" and not row["nan"] for row in on_dask)
 
 
-def test_a_killed_sweep_resumes_without_rerunning_finished_runs(tmp_path):
-    output = tmp_path / "sweep.csv"
-    command = [sys.executable, "-m", "diagrams.cli", "sweep", "-n", "3", "--controllers", *TWO_CONTROLLERS,
-               "--duration", str(SHORT), "--workers", "2", "--no-progress", "--output", str(output)]
+def sweep_command(output, workers=2, duration=SHORT):
+    return [sys.executable, "-m", "diagrams.cli", "sweep", "-n", "3", "--controllers", *TWO_CONTROLLERS,
+            "--duration", str(duration), "--workers", str(workers), "--no-progress", "--output", str(output)]
+
+
+def wait_for_rows(process, output, count, timeout=300):
+    deadline = time.monotonic() + timeout
+    while not (output.exists() and len(read_sweep(output)) >= count):
+        assert process.poll() is None and time.monotonic() < deadline, f"the sweep ended before {count} rows"
+        time.sleep(0.2)
+
+
+def test_a_killed_sweep_resumes_to_the_rows_of_an_uninterrupted_one(tmp_path, uninterrupted):
+    output = tmp_path / "sweep.sqlite"
     # A session of its own, so that the kill takes the worker processes with it.
-    sweep = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    sweep = subprocess.Popen(sweep_command(output), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             start_new_session=True)
     try:
-        deadline = time.monotonic() + 300
-        while not (output.exists() and output.read_text().count("\n") >= 3):  # header + 2 rows
-            assert sweep.poll() is None and time.monotonic() < deadline, "the sweep ended before two rows"
-            time.sleep(0.2)
+        wait_for_rows(sweep, output, 2)
     finally:
         with contextlib.suppress(ProcessLookupError):  # already gone if the sweep failed
             os.killpg(sweep.pid, signal.SIGKILL)
         sweep.wait()
-    before = output.read_text()
-    done = len(read_sweep(output))
-    assert 2 <= done < 6
-    with output.open("a") as file:
-        file.write("2,periodic,0,3.1")  # as if the kill had cut a row short
+    before = read_sweep(output)
+    assert 2 <= len(before) < 6
 
-    resumed = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    resumed = subprocess.run(sweep_command(output), capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
-    assert f"skipping {done} done, {6 - done} to run" in resumed.stderr
+    assert f"skipping {len(before)} done, {6 - len(before)} to run" in resumed.stderr
     assert "| controller | runs | falls | NaN | errors |" in resumed.stdout  # the summary
-    text = output.read_text()
-    assert text.startswith(before[:before.rfind("\n") + 1])  # the rows from before the kill are kept
     rows = read_sweep(output)
-    assert len(rows) == 6 and text.count("\n") == 7
-    assert sorted((row["index"], row["controller"]) for row in rows) == [
-        (index, controller) for index in range(3) for controller in sorted(TWO_CONTROLLERS)]
+    assert [row for row in rows if (row["index"], row["controller"]) in
+            {(r["index"], r["controller"]) for r in before}] == before  # the rows from before the kill are kept
+    assert_same_rows(rows, uninterrupted)
+
+
+def test_two_sweeps_on_one_store_store_each_run_once(tmp_path, uninterrupted):
+    output = tmp_path / "sweep.sqlite"
+    sweeps = [subprocess.Popen(sweep_command(output, workers=1), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               text=True) for _ in range(2)]
+    for sweep in sweeps:
+        _, stderr = sweep.communicate(timeout=600)
+        assert sweep.returncode == 0, stderr
+    resumed = subprocess.run(sweep_command(output), capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0 and "skipping 6 done, 0 to run" in resumed.stderr, resumed.stderr
+    assert_same_rows(read_sweep(output), uninterrupted)
+
+
+def session_alive_after(session: int, seconds: float) -> bool:
+    """Whether a process of the session (its process group) is still there after `seconds`."""
+    deadline = time.monotonic() + seconds
+    while True:
+        try:
+            os.killpg(session, 0)
+        except ProcessLookupError:
+            return False
+        if time.monotonic() > deadline:
+            return True
+        time.sleep(0.2)
+
+
+def test_sigterm_stops_the_workers_and_keeps_the_store(tmp_path):
+    output = tmp_path / "sweep.sqlite"
+    # Runs of 20 s (about 6 s of wall time), so that a worker left to finish its run would outlive the
+    # check by seconds.
+    sweep = subprocess.Popen(sweep_command(output, duration=20.0), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                             text=True, start_new_session=True)
+    try:
+        wait_for_rows(sweep, output, 1)
+        sweep.send_signal(signal.SIGTERM)  # to the sweep alone, not its process group
+        _, stderr = sweep.communicate(timeout=60)
+        left = session_alive_after(sweep.pid, 1.0)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(sweep.pid, signal.SIGKILL)
+    assert sweep.returncode == 130 and "interrupted: the finished runs are in" in stderr, stderr
+    assert not left, "processes of the sweep are still running"
+    rows = read_sweep(output)  # whole rows only, each of a finished run
+    assert 1 <= len(rows) < 6
+    assert all(row["error"] == "" and row["duration"] == 20.0 and math.isfinite(row[SWEEP_METRIC]) for row in rows)

@@ -17,6 +17,7 @@ from drake_a1.validation import check_regressor
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
 MODES = ("none", "static", "periodic", "observer", "adaptive")
+FITTING_MODES = ("periodic", "adaptive")  # the modes that fit sinusoids (`drake_a1.periodic_fit`)
 # The axes the adaptive mode's filter adds to the fit: the forces. Torques (with compensate_torque)
 # go through the fit alone, whose sinusoid is kept only where significant: the residual torques
 # are mostly the trot's own rocking, and a fast filter on them fed it back (README, "Beyond").
@@ -189,7 +190,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         if len(samples) == 0:
             return parameters
         parameters[:, 0] = samples.mean(axis=0)
-        if self._mode not in ("periodic", "adaptive") or len(samples) < self._min_fit_samples:
+        if self._mode not in FITTING_MODES or len(samples) < self._min_fit_samples:
             return parameters
         cfg = self._config
         fits = fit_sinusoids(times, samples[:, self._fit_axes], cfg.min_frequency, cfg.max_frequency,

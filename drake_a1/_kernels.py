@@ -1,0 +1,167 @@
+"""The package's compiled kernels, compiled before a run rather than inside it, on two processes
+when numba's on-disk cache lacks them.
+
+numba compiles a kernel at its first call; the first run after an install or a change of the code
+would spend ~10 s of one core there, most of it in numba's Python front end (the GIL: threads do
+not help). `compile_kernels` compiles the kernels a run calls from Python ahead of it, half of
+them in a helper process on the other core, which writes them to numba's cache for this process to
+load. Nested kernels are compiled with their callers. Anything the helper does not deliver (it
+failed, caching is off) is compiled here, so the helper is a speed-up, never a requirement.
+
+`KERNELS` lists each entry kernel with the argument types runs call it with (a test holds that a
+run compiles nothing more); a call with other types is still correct, numba compiles it then.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from typing import Iterable
+
+from numba.core import types
+from numba.core.registry import CPUDispatcher
+
+from drake_a1 import _compile_notice
+from drake_a1.systems.disturbance_regressor import FITTING_MODES
+
+_log = logging.getLogger("drake_a1")
+
+_SCALARS = {"f": types.float64, "i": types.int64, "b": types.boolean}
+
+
+def _argument_type(spec: str):
+    """'f' float64, 'i' int64, 'b' bool; with a digit, a C-ordered writable array of that many dims."""
+    scalar = _SCALARS[spec[0]]
+    return scalar if len(spec) == 1 else types.Array(scalar, int(spec[1:]), "C")
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """An entry kernel: `module.name`, its argument types (space-separated `_argument_type` specs),
+    its compile time as measured on one core (s; only to share the work out), the kernels it goes
+    with (`group`: those that compile a nested kernel in common, so one process compiles them) and
+    the controllers that call it (None: every run)."""
+
+    module: str
+    name: str
+    arguments: str
+    seconds: float
+    group: str = ""
+    controllers: tuple[str, ...] | None = None
+
+    def dispatcher(self) -> CPUDispatcher:
+        return getattr(importlib.import_module(self.module), self.name)
+
+    def signature(self) -> tuple:
+        return tuple(_argument_type(spec) for spec in self.arguments.split())
+
+    def cached(self) -> bool:
+        """Whether numba's cache holds this kernel, fresh, for these types. (Through numba's cache
+        internals; if they change, True: the kernel then compiles at its first call, as numba does.)"""
+        dispatcher = self.dispatcher()
+        try:
+            cache = dispatcher._cache
+            key = cache._index_key(self.signature(), dispatcher.targetctx.codegen())
+            return key in cache._cache_file._load_index()
+        except Exception:  # noqa: BLE001 (any change of numba's internals: no ahead-of-time step)
+            return True
+
+    def compile(self) -> None:
+        """Compiles it, or loads it from the cache (what numba does at a first call)."""
+        self.dispatcher().compile(self.signature())
+
+
+_FITTING = FITTING_MODES  # the controllers whose regressor fits sinusoids (mode = controller name)
+KERNELS = (
+    Kernel("drake_a1.srb_model", "_condensed_prediction", "f1 f3 f2 b2 f f f2", 1.8, group="prediction"),
+    Kernel("drake_a1.srb_model", "residual_wrench", "f1 f2 f1 f1 f f f2 f1", 1.3, group="prediction"),
+    Kernel("drake_a1.leg_kinematics", "leg_kinematics_into", "f2 f2 f3 f2 f1 f1 f1 f4 f3 f3 f4 f3 f2 f3 f2 f f1 f1 i2 i2 i",
+           1.4),
+    Kernel("drake_a1.srb_model", "_condensed_cost", "f2 f2 f1 f1 b2 f f1 f1 f1 f", 1.3),
+    Kernel("drake_a1.swing", "swing_targets", "f1 f2 f1 f1 f2 f1 f f f f2 f f f2 f2", 0.75, group="footholds"),
+    Kernel("drake_a1.swing", "planned_lever_arms", "f1 f2 b2 f1 f f f f2 f", 0.3, group="footholds"),
+    Kernel("drake_a1.systems.convex_mpc", "plan_references", "f f f b f1 f1 i f f f f", 0.55),
+    Kernel("drake_a1.systems.leg_controller", "leg_torques", "f1 f2 f2 f3 f2 i2 b1 f2 f2 f1 f1 f1 i2 f2 f1", 0.55),
+    Kernel("drake_a1.force_qp", "_unconstrained_minimiser", "f2 f1 f f f f", 0.35),
+    Kernel("drake_a1.systems.leg_controller", "swing_state", "f1 f1 f2 f1 f f2 b1 f1", 0.2),
+    Kernel("drake_a1.periodic_fit", "_refined_fit", "f1 f1 f f f f f f", 1.2, controllers=_FITTING),
+    Kernel("drake_a1.periodic_fit", "_window_statistics", "f1", 0.1, controllers=_FITTING),
+    Kernel("drake_a1.periodic_fit", "_band_peak", "f1 i f f f", 0.1, controllers=_FITTING),
+)
+
+# What starting the helper costs before it compiles (Python, numpy, numba, the modules), s.
+_HELPER_START_SECONDS = 0.55
+_HELPER_TIMEOUT_SECONDS = 600.0
+_done: set[str] = set()  # the kernels this process has compiled or loaded
+
+
+def _share_out(pending: list[Kernel]) -> tuple[list[Kernel], list[Kernel]]:
+    """(here, helper): whole groups, the longest first, each to the side that finishes it first."""
+    groups: dict[str, list[Kernel]] = {}
+    for kernel in pending:
+        groups.setdefault(kernel.group or kernel.name, []).append(kernel)
+    here, helper, load_here, load_helper = [], [], 0.0, _HELPER_START_SECONDS
+    for group in sorted(groups.values(), key=lambda g: -sum(k.seconds for k in g)):
+        if load_here <= load_helper:
+            here += group
+            load_here += sum(k.seconds for k in group)
+        else:
+            helper += group
+            load_helper += sum(k.seconds for k in group)
+    return here, helper
+
+
+def compile_kernels(controllers: Iterable[str] | None = None, processes: int = 2) -> float:
+    """Compiles (or loads from numba's cache) the entry kernels that runs of `controllers` call
+    (default: every controller's); returns the wall time it took, s. With `processes` 2 a helper
+    process compiles part of them when the cache lacks them. A kernel is done once per process."""
+    wanted = None if controllers is None else set(controllers)
+    needed = [kernel for kernel in KERNELS if kernel.name not in _done
+              and (kernel.controllers is None or wanted is None or wanted & set(kernel.controllers))]
+    if not needed:
+        return 0.0
+    start = time.perf_counter()
+    pending = [kernel for kernel in needed if not kernel.cached()]
+    helper = None
+    if pending:
+        here, there = _share_out(pending) if processes > 1 else (pending, [])
+        _compile_notice.announce(processes=2 if there else 1)
+        if there:
+            helper = subprocess.Popen([sys.executable, "-m", __name__, *(k.name for k in there)],
+                                      stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                      stderr=subprocess.PIPE)
+        try:
+            for kernel in here:
+                kernel.compile()
+            if helper is not None:
+                _, stderr = helper.communicate(timeout=_HELPER_TIMEOUT_SECONDS)
+                if helper.returncode != 0:
+                    _log.debug("the kernel helper failed (%d): %s", helper.returncode, stderr.decode(errors="replace"))
+        except BaseException as error:  # a timeout, or interrupted: no helper left behind
+            if helper is not None:
+                helper.kill()
+                helper.communicate()
+            if not isinstance(error, subprocess.TimeoutExpired):
+                raise
+    for kernel in needed:  # the helper's from the cache; anything it did not deliver compiles here
+        kernel.compile()
+        _done.add(kernel.name)
+    seconds = time.perf_counter() - start
+    if pending:
+        _log.warning("... the kernels compiled in %.1f s (cached now)", seconds)
+    return seconds
+
+
+def _main(names: list[str]) -> int:
+    by_name = {kernel.name: kernel for kernel in KERNELS}
+    for name in names:
+        by_name[name].compile()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_main(sys.argv[1:]))
