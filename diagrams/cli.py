@@ -173,6 +173,9 @@ def cases_from_args(args: argparse.Namespace) -> int:
     from drake_a1.config import CONTROLLERS
     from diagrams.cases import cases_markdown, run_cases, write_cases
 
+    out = args.out or Path(args.suite)
+    if out.exists() and not out.is_dir() or not os.access(out if out.exists() else out.parent, os.W_OK):
+        raise ValueError(f"--out {out}: not a writable directory")  # said now, not after the runs
     try:
         records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
                             duration=args.duration, progress=lambda line: print(line, flush=True),
@@ -182,12 +185,12 @@ def cases_from_args(args: argparse.Namespace) -> int:
         return 2
     print()
     print(cases_markdown(records))
-    for path in write_cases(records, args.out or Path(args.suite)):
+    for path in write_cases(records, out):
         print(f"wrote {path}")
     if args.plot:
         from diagrams.cases import plot_cases
 
-        print(f"wrote {plot_cases(records, args.out or Path(args.suite))}")
+        print(f"wrote {plot_cases(records, out)}")
     return 0
 
 

@@ -125,6 +125,33 @@ def test_resume_skips_done_runs_and_refuses_another_sweep(tmp_path, monkeypatch)
     assert output.read_bytes() == stored and len(calls) == 6  # nothing ran, nothing written
 
 
+def test_a_file_that_is_not_a_store_or_an_export_is_refused_and_left_as_it_is(tmp_path, monkeypatch, capsys):
+    calls = []
+    monkeypatch.setattr(diagrams.sweep, "_run_case", fake_run(calls))
+    for name, content in [("notes.sqlite", b"one line without a newline"), ("empty.sqlite", b""),
+                          ("other.db", b"SQLite format 3\x00" + bytes(100))]:
+        path = tmp_path / name
+        path.write_bytes(content)
+        with pytest.raises(ValueError, match="not a sweep store"):
+            run_sweep(1, path, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+        assert path.read_bytes() == content
+    import sqlite3
+    foreign = tmp_path / "foreign.sqlite"
+    with sqlite3.connect(foreign) as db:
+        db.execute("CREATE TABLE results (x REAL)")
+    before = foreign.read_bytes()
+    with pytest.raises(ValueError, match="not a sweep store"):
+        run_sweep(1, foreign, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
+    assert foreign.read_bytes() == before and calls == []
+
+    store, export = tmp_path / "sweep.sqlite", tmp_path / "results.csv"
+    export.write_text("a,b\n1,2")
+    assert main(["sweep", "-n", "1", "--controllers", "baseline", "--duration", "2", "--no-progress",
+                 "--output", str(store), "--export", str(export)]) == 2
+    assert "exists and is not a sweep export; refusing to overwrite it" in capsys.readouterr().err
+    assert export.read_text() == "a,b\n1,2" and not store.exists() and calls == []
+
+
 def test_exports_hold_the_store_rows(tmp_path, monkeypatch):
     calls = []
     monkeypatch.setattr(diagrams.sweep, "_run_case", fake_run(calls))
