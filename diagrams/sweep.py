@@ -193,7 +193,7 @@ def _run_planned(store: SweepStore, jobs: list, cases: list, controllers: Sequen
     with _signals_interrupt():
         if own:
             compile_kernels(controllers)  # once, here, rather than in every worker
-            executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+            executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, initializer=_worker_signals)
         stopped = True
         try:
             _run_jobs(executor, jobs, duration, base_yaml, store, total, skipped, progress, errors)
@@ -233,6 +233,14 @@ def _signals_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+def _worker_signals() -> None:
+    """In each worker: SIGTERM kills it (not this module's KeyboardInterrupt, which the pool would
+    catch as a run's error and carry on), SIGINT is the parent's to handle (Ctrl+C reaches the
+    whole process group)."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _shut_down(executor: ProcessPoolExecutor, stop_workers: bool) -> None:
     """Shuts the pool down; on an interruption its worker processes are stopped, not waited for."""
     processes = list((getattr(executor, "_processes", None) or {}).values())
@@ -241,7 +249,10 @@ def _shut_down(executor: ProcessPoolExecutor, stop_workers: bool) -> None:
         for process in processes:
             process.terminate()
         for process in processes:
-            process.join(timeout=10)
+            process.join(timeout=5)
+            if process.is_alive():
+                process.kill()
+                process.join(timeout=5)
 
 
 def _check_sweep(cases: list[SweepScenario], controllers: Sequence[str], duration: float, base: Scenario,

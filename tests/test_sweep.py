@@ -415,7 +415,8 @@ def session_alive_after(session: int, seconds: float) -> bool:
         time.sleep(0.2)
 
 
-def test_sigterm_stops_the_workers_and_keeps_the_store(tmp_path):
+@pytest.mark.parametrize("to_the_group", [False, True], ids=["to the sweep", "to its process group"])
+def test_sigterm_stops_the_workers_and_keeps_the_store(tmp_path, to_the_group):
     output = tmp_path / "sweep.sqlite"
     # Runs of 20 s (about 6 s of wall time), so that a worker left to finish its run would outlive the
     # check by seconds.
@@ -423,14 +424,20 @@ def test_sigterm_stops_the_workers_and_keeps_the_store(tmp_path):
                              text=True, start_new_session=True)
     try:
         wait_for_rows(sweep, output, 1)
-        sweep.send_signal(signal.SIGTERM)  # to the sweep alone, not its process group
+        signalled = time.monotonic()
+        if to_the_group:  # as `pkill -f "drake-a1 sweep"` does: the workers get it too
+            os.killpg(sweep.pid, signal.SIGTERM)
+        else:
+            sweep.send_signal(signal.SIGTERM)
         _, stderr = sweep.communicate(timeout=60)
+        stopping = time.monotonic() - signalled
         left = session_alive_after(sweep.pid, 1.0)
     finally:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(sweep.pid, signal.SIGKILL)
     assert sweep.returncode == 130 and "interrupted: the finished runs are in" in stderr, stderr
     assert not left, "processes of the sweep are still running"
+    assert stopping < 5.0  # the workers stopped, not waited for (a run takes about 6 s)
     rows = read_sweep(output)  # whole rows only, each of a finished run
     assert 1 <= len(rows) < 6
     assert all(row["error"] == "" and row["duration"] == 20.0 and math.isfinite(row[SWEEP_METRIC]) for row in rows)
