@@ -205,7 +205,7 @@ def test_every_run_raising_exits_non_zero(tmp_path, monkeypatch, capsys):
         raise RuntimeError("SAP's Hessian is not finite")
 
     monkeypatch.setattr(diagrams.simulation, "run_scenario", run_scenario)
-    monkeypatch.setattr(diagrams.sweep, "ProcessPoolExecutor", lambda max_workers: ImmediateExecutor())
+    monkeypatch.setattr(diagrams.sweep, "ProcessPoolExecutor", lambda max_workers, **_: ImmediateExecutor())
     output = tmp_path / "sweep.sqlite"
     assert main(["sweep", "-n", "1", "--controllers", "baseline", "--duration", "2", "--no-progress",
                  "--output", str(output)]) == 1

@@ -68,7 +68,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     ``q = drift² dt`` — the steady-state gain of that filter. A quiet axis is followed within a
     tick or two, a noisy one (sensor noise, the lateral sway of the trot) slowly. ``e`` of the
     three forces is added to the fit's offset in ``parameters`` (shrunk towards 0 by ``adaptive_threshold`` times its
-    spread under noise alone, if that is set) and held over the horizon. The fit's sinusoid is
+    spread under noise alone, if that is set) and held over the horizon. The term added is kept in
+    state, so that the next tick's innovation subtracts exactly what was added. The fit's sinusoid is
     forecast over the first ``adaptive_preview`` s of the horizon only (rounded to whole steps, at
     least one), the later steps holding its last value.
 
@@ -124,6 +125,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         # mode the estimate of what the fit does not explain, and (below) its innovation variance.
         self._observer_index = self.DeclareDiscreteState(WRENCH_SIZE)
         self._innovation_variance_index = self.DeclareDiscreteState(WRENCH_SIZE)
+        self._added_index = self.DeclareDiscreteState(WRENCH_SIZE)  # the filter term in `parameters`
         self._drift_variance = config.adaptive_drift ** 2 * mpc_period
         self._variance_gain = mpc_period / (config.adaptive_noise_time_constant + mpc_period)
         self._observer_gain = mpc_period / (config.observer_time_constant + mpc_period)
@@ -239,8 +241,10 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         else:
             parameters = self._summarise(*self._unpack_window(times, samples, ring[:]))
             if self._mode == "adaptive":
-                parameters[:, 0] += _FORCE_AXES * self._shrunk(discrete_state.get_value(self._observer_index),
-                                                               discrete_state.get_value(self._innovation_variance_index))
+                added = _FORCE_AXES * self._shrunk(discrete_state.get_value(self._observer_index),
+                                                   discrete_state.get_value(self._innovation_variance_index))
+                parameters[:, 0] += added
+                discrete_state.get_mutable_vector(self._added_index).SetFromVector(added)
         discrete_state.get_mutable_vector(self._parameters_index).SetFromVector(parameters.ravel())
         self._update_times.append(time.perf_counter() - start)
 
@@ -261,10 +265,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         """The adaptive mode's Kalman step on ``w* − fit(t)`` (see the class docstring)."""
         estimate = discrete_state.get_mutable_value(self._observer_index)
         variance = discrete_state.get_mutable_value(self._innovation_variance_index)
-        # The parameters hold the fit + e shrunk (`_shrunk`, with this variance, before its update)
-        # on the force axes.
+        # The parameters hold the fit + the filter term the last tick added.
         fit = np.array(discrete_state.get_value(self._parameters_index)).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS)
-        fit[:, 0] -= _FORCE_AXES * self._shrunk(estimate, variance)
+        fit[:, 0] -= discrete_state.get_value(self._added_index)
         unexplained = sample - _wrench_at(fit, np.array([sample_time]))[0]
         innovation = unexplained - estimate
         first = variance <= 0.0
