@@ -34,10 +34,6 @@ def sweep_fingerprint(base_yaml: str, seed: int, duration: float) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def is_store_path(path: Path) -> bool:
-    return Path(path).suffix in STORE_SUFFIXES
-
-
 def _sql_type(kind: str) -> str:
     return {"int": "INTEGER", "bool": "INTEGER", "float": "REAL", "optional": "REAL", "str": "TEXT"}[kind]
 

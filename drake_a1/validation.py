@@ -290,8 +290,9 @@ def check_types(scenario: Scenario) -> None:
     """Each sub-config of its dataclass, the list items of theirs, and the booleans booleans."""
     if not isinstance(scenario, Scenario):
         _fail("scenario", scenario, "must be a drake_a1.config.Scenario")
+    defaults = Scenario()
     for item in dataclasses.fields(Scenario):
-        value, default = getattr(scenario, item.name), getattr(Scenario(), item.name)
+        value, default = getattr(scenario, item.name), getattr(defaults, item.name)
         if dataclasses.is_dataclass(default) or isinstance(default, (MultibodyPlantConfig, SimulatorConfig)):
             if not isinstance(value, type(default)):
                 _fail(item.name, value, f"must be a {type(default).__name__}")
