@@ -40,6 +40,15 @@ def output_file(text: str) -> Path:
     return path
 
 
+def check_output_directory(path: Path) -> Path:
+    """A directory to write results into at the end (`--out`), checked before the runs: not a file,
+    and it (or the nearest directory above it that exists, where it will be made) writable."""
+    existing = next(p for p in (path, *path.absolute().parents) if p.exists())
+    if not existing.is_dir() or not os.access(existing, os.W_OK):
+        raise ValueError(f"--out {path}: not a writable directory")
+    return path
+
+
 def add_run_arguments(parser: argparse.ArgumentParser, default_scenario: Path | None = None) -> None:
     """The options shared by `drake-a1 run` and the example scripts."""
     if default_scenario is None:
@@ -136,9 +145,7 @@ def table1_from_args(args: argparse.Namespace) -> int:
         base.duration = 30.0
         base.command.segments = protocol_segments()
         validate_scenario(base)  # here, not in the 36 workers
-    args.out.mkdir(parents=True, exist_ok=True)
-    if not os.access(args.out, os.W_OK):
-        raise ValueError(f"--out {args.out}: the directory is not writable")
+    check_output_directory(args.out).mkdir(parents=True, exist_ok=True)
     table = run_table1(workers=args.workers, base=base, npz_dir=args.out / "logs",
                        progress=lambda line: print(line, flush=True))
     text = table.markdown()
@@ -173,9 +180,7 @@ def cases_from_args(args: argparse.Namespace) -> int:
     from drake_a1.config import CONTROLLERS
     from diagrams.cases import cases_markdown, run_cases, write_cases
 
-    out = args.out or Path(args.suite)
-    if out.exists() and not out.is_dir() or not os.access(out if out.exists() else out.parent, os.W_OK):
-        raise ValueError(f"--out {out}: not a writable directory")  # said now, not after the runs
+    out = check_output_directory(args.out or Path(args.suite))  # said now, not after the runs
     try:
         records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
                             duration=args.duration, progress=lambda line: print(line, flush=True),

@@ -22,7 +22,7 @@ from drake_a1._compile_notice import compile_seconds
 from drake_a1._kernels import compile_kernels
 from drake_a1.config import Scenario
 from drake_a1.validation import validate_scenario
-from drake_a1.metrics import RunSummary, fall_time, lift_off_time, summarize
+from drake_a1.metrics import RunSummary, failure_time, summarize
 from drake_a1.leg_kinematics import LegChains, body_states_batch
 from diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
@@ -178,12 +178,9 @@ def _advance(simulator: Simulator, scenario: Scenario, handles: QuadrupedHandles
 def _fallen(handles: QuadrupedHandles, context, chains: tuple, commanded_height: float) -> str:
     """Whether the last logged samples show a fall (height, trunk contact or tilt) or the robot
     having left the ground: "fell", "left the ground", or ""."""
-    states = handles.state_logger.FindLog(context).data()[:, -250:]
-    body, trunk, feet = body_states_batch(states, *chains)
-    times = handles.state_logger.FindLog(context).sample_times()[-250:]
-    if fall_time(times, trunk) is not None:
-        return "fell"
-    return "left the ground" if lift_off_time(times, body, commanded_height, feet) is not None else ""
+    log = handles.state_logger.FindLog(context)
+    body, trunk, feet = body_states_batch(log.data()[:, -250:], *chains)
+    return failure_time(log.sample_times()[-250:], trunk, body, commanded_height, feet)[1]
 
 
 def diagnostic(block, name: str, *args):

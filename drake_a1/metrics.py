@@ -78,6 +78,16 @@ def fall_time(times: np.ndarray, trunk_state: np.ndarray) -> float | None:
     return float(times[np.argmax(fallen)])
 
 
+def failure_time(times: np.ndarray, trunk_state: np.ndarray, body_state: np.ndarray, commanded_height: float,
+                 feet: np.ndarray | None = None) -> tuple[float | None, str]:
+    """(first time, "fell" or "left the ground") of a fall (`fall_time`) or a lift-off
+    (`lift_off_time`), whichever came first; (None, "") if neither."""
+    fall, lift = fall_time(times, trunk_state), lift_off_time(times, body_state, commanded_height, feet)
+    if fall is not None and (lift is None or fall <= lift):
+        return fall, "fell"
+    return (lift, "left the ground") if lift is not None else (None, "")
+
+
 @dataclass
 class RunSummary:
     """Figures of one run. MSE figures are 1000 × mean squared error of world-frame vx, (m/s)²."""
@@ -190,9 +200,7 @@ def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, b
     mask = times >= start
     roll_rate = 1000 * velocity_mse(times, np.zeros(len(times)), trunk_state[6], start)
     height = 1000 * velocity_mse(times, np.full(len(times), commanded_height), body_state[5], start)
-    fall, lift = fall_time(times, trunk_state), lift_off_time(times, body_state, commanded_height, feet)
-    falls = min((t for t in (fall, lift) if t is not None), default=None)
-    kind = "" if falls is None else ("fell" if falls == fall else "left the ground")
+    falls, kind = failure_time(times, trunk_state, body_state, commanded_height, feet)
     solve_ms = 1e3 * np.asarray(solve_times)
     return RunSummary(
         duration=duration, wall_time=wall_time, mse_vx_x1000=mse[0], mse_vy_x1000=mse[1],
