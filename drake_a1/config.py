@@ -219,6 +219,31 @@ class RegressorConfig:
     # trot's own mismatch is most of the error (undisturbed 0.617 against 0.554; x at 0.2 Hz 0.665
     # against 0.616, the observer's 0.617).
     adaptive_threshold: float = 0.0
+    # Controller "adaptive": how many sinusoids per axis (1 or 2). The second is fitted to what the
+    # first leaves, only where the first is kept, and kept only where its own F statistic (its three
+    # parameters against the one-sinusoid fit: a nested F test) reaches min_f_statistic. Measured
+    # (issue 14): the two-frequency case of `drake-a1 cases beyond` 1.804 -> 1.459 (1000 x MSE of
+    # vx); Table 1 and the suites frequency, noise, lateral and none the same to 3 decimals.
+    adaptive_terms: int = 2
+    # Controller "adaptive": an abrupt change (a push starting, stopping, changing frequency) is
+    # declared on an axis of force when the mean square of the window fit's residual over the last
+    # `change_recent` s exceeds `change_ratio` times that over the rest of the window (floored at
+    # `change_floor`², N², so that a quiet axis's small transients are not taken for one). The
+    # window then keeps only its last `change_keep` s, so the fit starts over from the samples after
+    # the change instead of waiting for the window to flush; no second change is declared within
+    # `change_hold` s. 0 for change_ratio: off. Chosen by measurement (README, "Beyond the paper").
+    change_ratio: float = 6.0
+    change_recent: float = 0.5
+    change_floor: float = 2.0
+    change_keep: float = 1.0
+    change_hold: float = 1.0
+    # Controller "adaptive": a drifting frequency. Where the window's fit is kept on a force axis, a
+    # fit of the window's recent half alone is made too, and used for that axis when the whole
+    # window's fit leaves more than `drift_ratio` times its residual (sum of squares over that
+    # half, and above `change_floor`² per sample): a sinusoid whose frequency has moved within the
+    # window. 0: off. Measured (issue 14):
+    # the chirp of `drake-a1 cases beyond` 1.817 -> 0.730 (1000 x MSE of vx) with 1.3.
+    drift_ratio: float = 1.3
 
 
 @dataclass

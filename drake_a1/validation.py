@@ -147,6 +147,16 @@ def check_regressor(regressor: RegressorConfig, field: str = "regressor") -> Non
     _positive(f"{field}.adaptive_noise_time_constant", regressor.adaptive_noise_time_constant)
     _non_negative(f"{field}.adaptive_preview", regressor.adaptive_preview)
     _non_negative(f"{field}.adaptive_threshold", regressor.adaptive_threshold)
+    if regressor.adaptive_terms not in (1, 2):
+        _fail(f"{field}.adaptive_terms", regressor.adaptive_terms, "must be 1 or 2")
+    _non_negative(f"{field}.change_ratio", regressor.change_ratio)
+    for name in ("change_recent", "change_floor", "change_keep"):
+        _positive(f"{field}.{name}", getattr(regressor, name))
+    _non_negative(f"{field}.change_hold", regressor.change_hold)
+    _non_negative(f"{field}.drift_ratio", regressor.drift_ratio)
+    if regressor.change_ratio > 0 and regressor.change_recent >= regressor.window:
+        _fail(f"{field}.change_recent", regressor.change_recent,
+              f"must be below {field}.window = {regressor.window} (the rest of the window is its reference)")
 
 
 def check_sensor_noise(noise: SensorNoiseConfig, field: str = "sensor_noise") -> None:

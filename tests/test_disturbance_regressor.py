@@ -191,7 +191,9 @@ def test_adaptive_torques_are_the_fit_alone(body):
     # adds only to the forces), while the force the window has not caught up with is followed.
     def stepped_torque(t):
         return stepped(t) + (np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.5]) if t >= 11.0 else 0.0)
-    config = RegressorConfig(compensate_torque=True)
+    # (The change detection off: it would start the adaptive window over at the step, and the
+    # periodic one would not.)
+    config = RegressorConfig(compensate_torque=True, change_ratio=0.0)
     offsets = {}
     for mode in ("periodic", "adaptive"):
         regressor = DisturbanceRegressor(config, mode, body, DT, H)
@@ -245,3 +247,75 @@ def test_adaptive_gain_falls_with_the_measured_noise(body):
     # (less: its innovation variance also holds its own estimation error).
     assert spread["adaptive", 12.0] / spread["adaptive", 3.0] < 2.2
     assert spread["adaptive", 12.0] < 0.5 * spread["observer", 12.0]
+
+
+def two_frequencies(t):
+    """`wrench_at` plus 6 N at 1.0 Hz along x."""
+    return wrench_at(t) + np.array([6.0 * np.sin(2 * np.pi * 1.0 * t + 0.2), 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def test_adaptive_fits_a_second_sinusoid_where_two_act(body):
+    second = {}
+    for mode, config in (("adaptive", RegressorConfig()), ("single", RegressorConfig(adaptive_terms=1)),
+                         ("periodic", RegressorConfig())):
+        regressor = DisturbanceRegressor(config, "periodic" if mode == "periodic" else "adaptive", body, DT, H)
+        context, _ = drive(regressor, body, 12.0, wrench=two_frequencies)
+        second[mode] = regressor.get_second_term_output_port().Eval(context).reshape(6, 4)
+        if mode == "adaptive":
+            first = regressor.get_parameters_output_port().Eval(context).reshape(6, 4)
+            prediction = regressor.get_disturbance_output_port().Eval(context).reshape(H, 6)
+            now = context.get_time()
+    # The 15 N at 0.33 Hz in the first term, the 6 N at 1.0 Hz in the second, nothing on the other axes.
+    assert first[0, 1] == pytest.approx(15.0, rel=0.1) and first[0, 2] == pytest.approx(0.33, rel=0.02)
+    assert second["adaptive"][0, 1] == pytest.approx(6.0, rel=0.1)
+    assert second["adaptive"][0, 2] == pytest.approx(1.0, rel=0.02)
+    np.testing.assert_array_equal(second["adaptive"][1:], 0.0)
+    np.testing.assert_array_equal(second["single"], 0.0)
+    np.testing.assert_array_equal(second["periodic"], 0.0)
+    # Both in the forecast (over the preview; later steps hold its last value).
+    preview = int(round(RegressorConfig().adaptive_preview / DT))
+    times = now + (np.minimum(np.arange(H), preview - 1) + 0.5) * DT
+    np.testing.assert_allclose(prediction[:, 0], [two_frequencies(t)[0] for t in times], atol=1.0)
+
+
+def switched_off(t):
+    """15 N at 0.4 Hz along x until t = 11 s, nothing after."""
+    return np.array([15.0 * np.sin(2 * np.pi * 0.4 * t) if t < 11.0 else 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def test_a_change_starts_the_window_over(body):
+    config = RegressorConfig()
+    windows, amplitudes = {}, {}
+    for name, cfg in (("detecting", config), ("not", RegressorConfig(change_ratio=0.0))):
+        regressor = DisturbanceRegressor(cfg, "adaptive", body, DT, H)
+        trace = []
+        context, _ = drive(regressor, body, 13.0, wrench=switched_off, force_noise=1.0, trace=trace)
+        windows[name] = regressor.window_samples(context)[0]
+        amplitudes[name] = [p[0, 1] for p in trace]
+    # Without detection the window spans its 10 s; with it, it started over after the switch-off
+    # (within change_keep + change_recent of it) and the sinusoid is gone from the fit within 1.5 s.
+    assert windows["not"][-1] - windows["not"][0] > 9.9
+    assert windows["detecting"][0] > 11.0 - config.change_keep
+    assert windows["detecting"][0] < 11.0 + config.change_recent
+    after = int(round(12.5 / DT))
+    assert max(amplitudes["detecting"][after:]) == 0.0 and min(amplitudes["not"][after:]) > 5.0
+    # Before the switch-off, with the same noise (2 N on fx, about the trot's), nothing was taken for a change.
+    assert min(amplitudes["detecting"][int(round(4.0 / DT)):int(round(11.0 / DT))]) > 10.0
+
+
+def chirp(t):
+    """15 N along x, its frequency 0.3 Hz at t = 0 rising by 0.03 Hz/s."""
+    return np.array([15.0 * np.sin(2 * np.pi * (0.3 * t + 0.5 * 0.03 * t * t)), 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def test_a_drifting_frequency_is_fitted_from_the_recent_half(body):
+    frequencies = {}
+    for name, cfg in (("adaptive", RegressorConfig()), ("whole window", RegressorConfig(drift_ratio=0.0))):
+        regressor = DisturbanceRegressor(cfg, "adaptive", body, DT, H)
+        context, _ = drive(regressor, body, 12.0, wrench=chirp, force_noise=3.0)
+        frequencies[name] = regressor.get_parameters_output_port().Eval(context).reshape(6, 4)[0, 2]
+    # The instantaneous frequency averaged over the window's recent half (7 – 12 s) is 0.585 Hz, over
+    # the whole window (2 – 12 s) 0.51 Hz.
+    print(f"\nfitted frequencies {frequencies}")
+    assert frequencies["adaptive"] == pytest.approx(0.585, abs=0.03)
+    assert frequencies["whole window"] < 0.55

@@ -41,6 +41,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         - disturbance
         - parameters
         - residual
+        - second_term
 
     At every MPC tick (period ``mpc_period``):
 
@@ -73,6 +74,14 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     forecast over the first ``adaptive_preview`` s of the horizon only (rounded to whole steps, at
     least one), the later steps holding its last value.
 
+    Two more things in the adaptive mode (issue 14). With ``adaptive_terms`` 2 a second sinusoid
+    is fitted to what the first leaves on each axis where the first is kept, and kept where it is
+    significant in its turn (``second_term``); the fit's prediction is the sum. And an abrupt change
+    is looked for at every tick: where the fit's residual over the window's last ``change_recent``
+    s is ``change_ratio`` times (in mean square) what it is over the rest, on a force axis, the
+    window drops all but its last ``change_keep`` s and is summarised again, so that the fit after
+    a push starts, stops or changes frequency is of the samples after it.
+
     Outputs, computed from the fitted parameters in state and the current time:
 
     - ``disturbance`` (N × 6): the predicted wrench at the middle of each of the N MPC steps that
@@ -81,6 +90,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     - ``parameters`` (6 × 4): per axis (fx fy fz tx ty tz) offset, amplitude, frequency (Hz),
       phase (rad at t = 0); amplitude 0 where no sinusoid is kept.
     - ``residual`` (6): the latest raw sample ``w*``.
+    - ``second_term`` (6 × 4): the adaptive mode's second sinusoid per axis, laid out as
+      ``parameters`` with offset 0; zeros where none is kept and in the other modes.
 
     Warm-up: with no sample yet every output is zero; until the window holds
     ``min_fit_duration`` s of samples the periodic mode outputs the window mean (the static
@@ -130,14 +141,19 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._variance_gain = mpc_period / (config.adaptive_noise_time_constant + mpc_period)
         self._observer_gain = mpc_period / (config.observer_time_constant + mpc_period)
         self._parameters_index = self.DeclareDiscreteState(WRENCH_SIZE * PARAMETERS_PER_AXIS)
+        self._second_index = self.DeclareDiscreteState(WRENCH_SIZE * PARAMETERS_PER_AXIS)
+        self._last_change_index = self.DeclareDiscreteState(np.array([-np.inf]))  # when one was last declared, s
+        self._recent_samples = max(1, int(round(config.change_recent / mpc_period)))
         self._residual_index = self.DeclareDiscreteState(WRENCH_SIZE)
         self.DeclarePeriodicDiscreteUpdateEvent(mpc_period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
-        state_only = {self.discrete_state_ticket(self._parameters_index), self.time_ticket()}
+        state_only = {self.discrete_state_ticket(self._parameters_index),
+                      self.discrete_state_ticket(self._second_index), self.time_ticket()}
         self._disturbance_port = self.DeclareVectorOutputPort(
             "disturbance", horizon * WRENCH_SIZE, self._calc_disturbance, prerequisites_of_calc=state_only)
         self._parameters_port = self.DeclareStateOutputPort("parameters", self._parameters_index)
         self._residual_port = self.DeclareStateOutputPort("residual", self._residual_index)
+        self._second_port = self.DeclareStateOutputPort("second_term", self._second_index)
 
     def get_body_state_input_port(self):
         return self._body_port
@@ -156,6 +172,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
 
     def get_residual_output_port(self):
         return self._residual_port
+
+    def get_second_term_output_port(self):
+        return self._second_port
 
     def mode(self) -> str:
         return self._mode
@@ -186,21 +205,63 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         order = (np.arange(head - count, head)) % self._capacity
         return times[order], samples.reshape(self._capacity, WRENCH_SIZE)[order]
 
-    def _summarise(self, times: np.ndarray, samples: np.ndarray) -> np.ndarray:
-        """(6, 4) parameters of the window."""
+    def _summarise(self, times: np.ndarray, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The (6, 4) parameters of the window and the (6, 4) second sinusoid (adaptive mode), each
+        force axis whose frequency drifted (adaptive mode, `drift_ratio`) from the recent half."""
+        parameters, second = self._fit_window(times, samples)
+        ratio = self._config.drift_ratio
+        n = len(samples)
+        if self._mode != "adaptive" or ratio <= 0 or n < 2 * self._min_fit_samples or not np.any(parameters[:3, 1] > 0):
+            return parameters, second
+        half = n // 2
+        recent_parameters, recent_second = self._fit_window(times[half:], samples[half:])
+        whole_left = _left_squares(parameters, second, times[half:], samples[half:])
+        recent_left = _left_squares(recent_parameters, recent_second, times[half:], samples[half:])
+        floor = (n - half) * self._config.change_floor ** 2  # below it the whole fit is good enough
+        for axis in range(3):
+            if parameters[axis, 1] > 0 and whole_left[axis] > ratio * max(recent_left[axis], floor):
+                parameters[axis], second[axis] = recent_parameters[axis], recent_second[axis]
+        return parameters, second
+
+    def _fit_window(self, times: np.ndarray, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """`_summarise` of these samples, without the recent-half check."""
         parameters = np.zeros((WRENCH_SIZE, PARAMETERS_PER_AXIS))
+        second = np.zeros((WRENCH_SIZE, PARAMETERS_PER_AXIS))
         if len(samples) == 0:
-            return parameters
+            return parameters, second
         parameters[:, 0] = samples.mean(axis=0)
         if self._mode not in FITTING_MODES or len(samples) < self._min_fit_samples:
-            return parameters
+            return parameters, second
         cfg = self._config
-        fits = fit_sinusoids(times, samples[:, self._fit_axes], cfg.min_frequency, cfg.max_frequency,
-                             cfg.min_f_statistic)
+        low = cfg.min_frequency
+        if self._mode == "adaptive":
+            # At least one period within the window: on a window shorter than that (after a change,
+            # in the warm-up) a slow sinusoid can match a stretch of anything, and its forecast is
+            # then far off.
+            low = min(max(low, 1.0 / max(times[-1] - times[0], 1e-9)), cfg.max_frequency)
+        fits = fit_sinusoids(times, samples[:, self._fit_axes], low, cfg.max_frequency, cfg.min_f_statistic)
         for axis, fit in zip(self._fit_axes, fits):
             if fit.amplitude > 0:
                 parameters[axis] = fit.as_array()
-        return parameters
+        kept = [axis for axis in self._fit_axes if parameters[axis, 1] > 0]
+        if self._mode == "adaptive" and cfg.adaptive_terms > 1 and kept:
+            left = samples[:, kept] - _wrench_at(parameters, times)[:, kept]
+            for axis, fit in zip(kept, fit_sinusoids(times, left, low, cfg.max_frequency, cfg.min_f_statistic)):
+                if fit.amplitude > 0:
+                    second[axis] = fit.as_array()
+                    second[axis, 0] = 0.0  # the offset is the first term's
+        return parameters, second
+
+    def _changed(self, times: np.ndarray, samples: np.ndarray, parameters: np.ndarray, second: np.ndarray) -> bool:
+        """Whether the window's last `change_recent` s show an abrupt change on a force axis (see
+        the class docstring)."""
+        cfg = self._config
+        recent = self._recent_samples
+        if cfg.change_ratio <= 0 or len(samples) < max(self._min_fit_samples, 2 * recent):
+            return False
+        left = (samples - _wrench_at(parameters, times) - _wrench_at(second, times))[:, :3] ** 2
+        before = np.maximum(left[:-recent].mean(axis=0), cfg.change_floor ** 2)
+        return bool(np.any(left[-recent:].mean(axis=0) > cfg.change_ratio * before))
 
     def _update(self, context, discrete_state):
         start = time.perf_counter()
@@ -239,7 +300,16 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
             parameters = np.zeros((WRENCH_SIZE, PARAMETERS_PER_AXIS))
             parameters[:, 0] = discrete_state.get_value(self._observer_index)
         else:
-            parameters = self._summarise(*self._unpack_window(times, samples, ring[:]))
+            window = self._unpack_window(times, samples, ring[:])
+            parameters, second = self._summarise(*window)
+            last_change = discrete_state.get_mutable_value(self._last_change_index)
+            if (self._mode == "adaptive" and context.get_time() - last_change[0] >= self._config.change_hold
+                    and self._changed(*window, parameters, second)):
+                # The window starts over from its last change_keep s (the oldest slots are dropped).
+                ring.count = int(np.sum(window[0] >= window[0][-1] - self._config.change_keep))
+                last_change[0] = context.get_time()
+                parameters, second = self._summarise(*self._unpack_window(times, samples, ring[:]))
+            discrete_state.get_mutable_vector(self._second_index).SetFromVector(second.ravel())
             if self._mode == "adaptive":
                 added = _FORCE_AXES * self._shrunk(discrete_state.get_value(self._observer_index),
                                                    discrete_state.get_value(self._innovation_variance_index))
@@ -268,7 +338,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         # The parameters hold the fit + the filter term the last tick added.
         fit = np.array(discrete_state.get_value(self._parameters_index)).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS)
         fit[:, 0] -= discrete_state.get_value(self._added_index)
-        unexplained = sample - _wrench_at(fit, np.array([sample_time]))[0]
+        at = np.array([sample_time])
+        unexplained = (sample - _wrench_at(fit, at)[0]
+                       - _wrench_at(discrete_state.get_value(self._second_index), at)[0])
         innovation = unexplained - estimate
         first = variance <= 0.0
         variance += np.where(first, innovation ** 2, self._variance_gain * (innovation ** 2 - variance))
@@ -278,9 +350,18 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         if self._mode == "none":
             output.SetFromVector(np.zeros(self._horizon * WRENCH_SIZE))
             return
-        output.SetFromVector(_predicted_wrench(context.get_discrete_state(self._parameters_index).get_value(),
-                                               context.get_time(), self._horizon, self._dt, self._output_mask,
-                                               self._preview_steps))
+        now = context.get_time()
+        wrench = _predicted_wrench(context.get_discrete_state(self._parameters_index).get_value(), now,
+                                   self._horizon, self._dt, self._output_mask, self._preview_steps)
+        if self._mode == "adaptive":
+            wrench += _predicted_wrench(context.get_discrete_state(self._second_index).get_value(), now,
+                                        self._horizon, self._dt, self._output_mask, self._preview_steps)
+        output.SetFromVector(wrench)
+
+
+def _left_squares(parameters: np.ndarray, second: np.ndarray, times: np.ndarray, samples: np.ndarray) -> np.ndarray:
+    """(6,) the sum of squares per axis of what the two terms leave of `samples` (n, 6) at `times`."""
+    return np.sum((samples - _wrench_at(parameters, times) - _wrench_at(second, times)) ** 2, axis=0)
 
 
 def _predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: float, mask: np.ndarray,

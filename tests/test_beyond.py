@@ -1,0 +1,25 @@
+"""Closed loop, the suite "beyond" (issue 14): the adaptive estimator's second sinusoid and its
+recent-half fit against the plain observer, on the two cases they were built for (30 s each)."""
+
+import pytest
+
+from diagrams.cases import _beyond_scenario
+from diagrams.simulation import run_scenario
+
+
+def _vx(case: str, controller: str) -> float:
+    scenario = _beyond_scenario(case)
+    scenario.controller = controller
+    summary = run_scenario(scenario, progress_interval=0).summary
+    assert not summary.fell
+    return summary.mse_vx_x1000
+
+
+@pytest.mark.parametrize("case", ["two_freq", "chirp"])
+def test_adaptive_beats_the_observer_on_two_frequencies_and_a_chirp(case):
+    # The issue's bar: within 1.05 x the better of the observer and the periodic fit (the observer
+    # is the better one on both: 1.643 and 1.636, against the periodic fit's 3.902 and 4.537).
+    # One sinusoid and the whole window, as before, measured 1.804 and 2.107: this test failed.
+    adaptive, observer = _vx(case, "adaptive"), _vx(case, "observer")
+    print(f"\n{case}: adaptive {adaptive:.3f}, observer {observer:.3f}")
+    assert adaptive <= 1.05 * observer
