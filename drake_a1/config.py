@@ -183,6 +183,13 @@ class RegressorConfig:
     min_f_statistic: float = 25.0
     # Feed the estimated torques to the MPC too (False: forces only, torques still estimated).
     compensate_torque: bool = False
+    # Controller "adaptive": fit the torques too, and feed a torque axis's estimate to the MPC
+    # where its sinusoid is kept (significant), whatever compensate_torque says. Measured (issue
+    # 14): roll_torque of `drake-a1 cases beyond` 212.2 -> 64.8 (1000 x MSE of the roll rate;
+    # baseline 121.0), yaw_torque 9.262 -> 0.602 (yaw rate), and no change to 3 decimals
+    # undisturbed, at x 0.5 Hz and on the y push; with compensate_torque (every torque, always)
+    # 68.5 and 0.707, but the undisturbed planar error 1.074 -> 1.207.
+    adaptive_torque: bool = True
     # Controller "observer": time constant of the first-order low-pass of the residual samples, s
     # (its estimate is held constant over the horizon). Chosen by measurement on the planar error
     # (vx and vy) among 0.005, 0.013, 0.026, 0.05 and 0.1 s over seven cases of `drake-a1 cases`

@@ -319,3 +319,24 @@ def test_a_drifting_frequency_is_fitted_from_the_recent_half(body):
     print(f"\nfitted frequencies {frequencies}")
     assert frequencies["adaptive"] == pytest.approx(0.585, abs=0.03)
     assert frequencies["whole window"] < 0.55
+
+
+def rolling(t):
+    """`wrench_at` plus 2 N·m at 0.4 Hz about x."""
+    return wrench_at(t) + np.array([0.0, 0.0, 0.0, 2.0 * np.sin(2 * np.pi * 0.4 * t), 0.0, 0.0])
+
+
+def test_adaptive_feeds_a_torque_where_its_sinusoid_is_kept(body):
+    predictions = {}
+    for name, config in (("default", RegressorConfig()), ("off", RegressorConfig(adaptive_torque=False))):
+        regressor = DisturbanceRegressor(config, "adaptive", body, DT, H)
+        context, _ = drive(regressor, body, 12.0, wrench=rolling)
+        predictions[name] = regressor.get_disturbance_output_port().Eval(context).reshape(H, 6)
+        now = context.get_time()
+    preview = int(round(RegressorConfig().adaptive_preview / DT))
+    times = now + (np.minimum(np.arange(H), preview - 1) + 0.5) * DT
+    # The roll torque's sinusoid is kept and forecast; the constant 0.5 N·m about y (no sinusoid)
+    # and the zero about z are not fed; with adaptive_torque off no torque is.
+    np.testing.assert_allclose(predictions["default"][:, 3], [rolling(t)[3] for t in times], atol=0.1)
+    np.testing.assert_array_equal(predictions["default"][:, 4:], 0.0)
+    np.testing.assert_array_equal(predictions["off"][:, 3:], 0.0)

@@ -86,7 +86,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
 
     - ``disturbance`` (N × 6): the predicted wrench at the middle of each of the N MPC steps that
       start now, for `ConvexMpc`'s ``disturbance`` input (torque columns zero unless
-      ``compensate_torque``); zeros in mode ``none``.
+      ``compensate_torque``, or in the adaptive mode with ``adaptive_torque`` where the torque's
+      sinusoid is kept); zeros in mode ``none``.
     - ``parameters`` (6 × 4): per axis (fx fy fz tx ty tz) offset, amplitude, frequency (Hz),
       phase (rad at t = 0); amplitude 0 where no sinusoid is kept.
     - ``residual`` (6): the latest raw sample ``w*``.
@@ -113,7 +114,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._min_fit_samples = int(round(config.min_fit_duration / mpc_period))
         self._weights = np.asarray(config.residual_weights, dtype=float)
         self._inertia = np.ascontiguousarray(body.inertia, dtype=float)
-        self._fit_axes = range(WRENCH_SIZE if config.compensate_torque else 3)
+        # The adaptive mode's torques where significant (`adaptive_torque`): fitted, masked per tick.
+        self._significant_torques = mode == "adaptive" and config.adaptive_torque and not config.compensate_torque
+        self._fit_axes = range(WRENCH_SIZE if config.compensate_torque or self._significant_torques else 3)
         self._output_mask = np.array([1.0] * 3 + [1.0 if config.compensate_torque else 0.0] * 3)
         # The steps whose middles the disturbance output forecasts (the rest hold the last one).
         self._preview_steps = (max(1, int(round(config.adaptive_preview / mpc_period))) if mode == "adaptive"
@@ -205,16 +208,19 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         order = (np.arange(head - count, head)) % self._capacity
         return times[order], samples.reshape(self._capacity, WRENCH_SIZE)[order]
 
-    def _summarise(self, times: np.ndarray, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _summarise(self, times: np.ndarray, samples: np.ndarray, restarted: bool = False
+                   ) -> tuple[np.ndarray, np.ndarray]:
         """The (6, 4) parameters of the window and the (6, 4) second sinusoid (adaptive mode), each
-        force axis whose frequency drifted (adaptive mode, `drift_ratio`) from the recent half."""
-        parameters, second = self._fit_window(times, samples)
+        force axis whose frequency drifted (adaptive mode, `drift_ratio`) from the recent half.
+        `restarted`: the window has been started over after a change (adaptive mode)."""
+        periods = 1.0 if restarted else 0.5
+        parameters, second = self._fit_window(times, samples, periods)
         ratio = self._config.drift_ratio
         n = len(samples)
         if self._mode != "adaptive" or ratio <= 0 or n < 2 * self._min_fit_samples or not np.any(parameters[:3, 1] > 0):
             return parameters, second
         half = n // 2
-        recent_parameters, recent_second = self._fit_window(times[half:], samples[half:])
+        recent_parameters, recent_second = self._fit_window(times[half:], samples[half:], periods, range(3))
         whole_left = _left_squares(parameters, second, times[half:], samples[half:])
         recent_left = _left_squares(recent_parameters, recent_second, times[half:], samples[half:])
         floor = (n - half) * self._config.change_floor ** 2  # below it the whole fit is good enough
@@ -223,8 +229,10 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
                 parameters[axis], second[axis] = recent_parameters[axis], recent_second[axis]
         return parameters, second
 
-    def _fit_window(self, times: np.ndarray, samples: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """`_summarise` of these samples, without the recent-half check."""
+    def _fit_window(self, times: np.ndarray, samples: np.ndarray, periods: float, axes=None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """`_summarise` of these samples, without the recent-half check; in the adaptive mode only
+        frequencies of which `periods` periods fit in the window are searched."""
         parameters = np.zeros((WRENCH_SIZE, PARAMETERS_PER_AXIS))
         second = np.zeros((WRENCH_SIZE, PARAMETERS_PER_AXIS))
         if len(samples) == 0:
@@ -235,15 +243,16 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         cfg = self._config
         low = cfg.min_frequency
         if self._mode == "adaptive":
-            # At least one period within the window: on a window shorter than that (after a change,
-            # in the warm-up) a slow sinusoid can match a stretch of anything, and its forecast is
-            # then far off.
-            low = min(max(low, 1.0 / max(times[-1] - times[0], 1e-9)), cfg.max_frequency)
-        fits = fit_sinusoids(times, samples[:, self._fit_axes], low, cfg.max_frequency, cfg.min_f_statistic)
-        for axis, fit in zip(self._fit_axes, fits):
+            # Half a period within the window at least, a whole one after a change: on a window
+            # shorter than that a slow sinusoid can match a stretch of anything (after a change,
+            # the step the window still holds), and its forecast is then far off.
+            low = min(max(low, periods / max(times[-1] - times[0], 1e-9)), cfg.max_frequency)
+        axes = self._fit_axes if axes is None else axes  # (each axis's fit is of its own column alone)
+        fits = fit_sinusoids(times, samples[:, axes], low, cfg.max_frequency, cfg.min_f_statistic)
+        for axis, fit in zip(axes, fits):
             if fit.amplitude > 0:
                 parameters[axis] = fit.as_array()
-        kept = [axis for axis in self._fit_axes if parameters[axis, 1] > 0]
+        kept = [axis for axis in axes if parameters[axis, 1] > 0]
         if self._mode == "adaptive" and cfg.adaptive_terms > 1 and kept:
             left = samples[:, kept] - _wrench_at(parameters, times)[:, kept]
             for axis, fit in zip(kept, fit_sinusoids(times, left, low, cfg.max_frequency, cfg.min_f_statistic)):
@@ -301,14 +310,14 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
             parameters[:, 0] = discrete_state.get_value(self._observer_index)
         else:
             window = self._unpack_window(times, samples, ring[:])
-            parameters, second = self._summarise(*window)
             last_change = discrete_state.get_mutable_value(self._last_change_index)
+            parameters, second = self._summarise(*window, restarted=bool(np.isfinite(last_change[0])))
             if (self._mode == "adaptive" and context.get_time() - last_change[0] >= self._config.change_hold
                     and self._changed(*window, parameters, second)):
                 # The window starts over from its last change_keep s (the oldest slots are dropped).
                 ring.count = int(np.sum(window[0] >= window[0][-1] - self._config.change_keep))
                 last_change[0] = context.get_time()
-                parameters, second = self._summarise(*self._unpack_window(times, samples, ring[:]))
+                parameters, second = self._summarise(*self._unpack_window(times, samples, ring[:]), restarted=True)
             discrete_state.get_mutable_vector(self._second_index).SetFromVector(second.ravel())
             if self._mode == "adaptive":
                 added = _FORCE_AXES * self._shrunk(discrete_state.get_value(self._observer_index),
@@ -351,11 +360,14 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
             output.SetFromVector(np.zeros(self._horizon * WRENCH_SIZE))
             return
         now = context.get_time()
-        wrench = _predicted_wrench(context.get_discrete_state(self._parameters_index).get_value(), now,
-                                   self._horizon, self._dt, self._output_mask, self._preview_steps)
+        parameters = context.get_discrete_state(self._parameters_index).get_value()
+        mask = self._output_mask
+        if self._significant_torques:
+            mask = np.concatenate([mask[:3], (parameters.reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS)[3:, 1] > 0)])
+        wrench = _predicted_wrench(parameters, now, self._horizon, self._dt, mask, self._preview_steps)
         if self._mode == "adaptive":
             wrench += _predicted_wrench(context.get_discrete_state(self._second_index).get_value(), now,
-                                        self._horizon, self._dt, self._output_mask, self._preview_steps)
+                                        self._horizon, self._dt, mask, self._preview_steps)
         output.SetFromVector(wrench)
 
 
