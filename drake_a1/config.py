@@ -249,7 +249,7 @@ class RegressorConfig:
     # window's fit leaves more than `drift_ratio` times its residual (sum of squares over that
     # half, and above `change_floor`² per sample): a sinusoid whose frequency has moved within the
     # window. 0: off. Measured (issue 14):
-    # the chirp of `drake-a1 cases beyond` 1.817 -> 0.730 (1000 x MSE of vx) with 1.3.
+    # the chirp of `drake-a1 cases beyond` 1.817 -> 0.720 (1000 x MSE of vx) with 1.3.
     drift_ratio: float = 1.3
 
 

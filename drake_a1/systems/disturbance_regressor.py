@@ -74,13 +74,21 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     forecast over the first ``adaptive_preview`` s of the horizon only (rounded to whole steps, at
     least one), the later steps holding its last value.
 
-    Two more things in the adaptive mode (issue 14). With ``adaptive_terms`` 2 a second sinusoid
-    is fitted to what the first leaves on each axis where the first is kept, and kept where it is
-    significant in its turn (``second_term``); the fit's prediction is the sum. And an abrupt change
-    is looked for at every tick: where the fit's residual over the window's last ``change_recent``
-    s is ``change_ratio`` times (in mean square) what it is over the rest, on a force axis, the
-    window drops all but its last ``change_keep`` s and is summarised again, so that the fit after
-    a push starts, stops or changes frequency is of the samples after it.
+    The adaptive mode's fit differs from the periodic mode's (issue 14; each measured, README):
+
+    - Two sinusoids (``adaptive_terms`` 2): a second one is fitted to what the first leaves on each
+      axis where the first is kept, and kept where it is significant in its turn (``second_term``);
+      the fit's prediction is the sum.
+    - Abrupt changes: where the fit's residual over the window's last ``change_recent`` s is
+      ``change_ratio`` times (in mean square, the rest floored at ``change_floor``²) what it is
+      over the rest of the window, on a force axis, the window drops all but its last
+      ``change_keep`` s and is summarised again, so that the fit after a push starts, stops or
+      changes frequency is of the samples after it.
+    - Drift: a force axis whose whole-window fit leaves ``drift_ratio`` times the residual of a fit
+      of the window's recent half (over that half) takes the recent half's fit.
+    - Only frequencies of which half a period fits in the window are searched (a whole one once
+      the window has started over after a change).
+    - Torques (``adaptive_torque``): fitted, and fed to the MPC where their sinusoid is kept.
 
     Outputs, computed from the fitted parameters in state and the current time:
 
