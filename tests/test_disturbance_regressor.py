@@ -123,7 +123,11 @@ def test_mode_none_outputs_zeros_and_non_finite_samples_are_dropped(body):
 
 @pytest.mark.parametrize("changes, match", [({"window": 0.0}, "regressor.window"), ({"window": float("nan")}, "regressor.window"),
                                             ({"residual_weights": [1.0] * 6}, "regressor.residual_weights"),
-                                            ({"min_frequency": 3.0}, "regressor.max_frequency")])
+                                            ({"min_frequency": 3.0}, "regressor.max_frequency"),
+                                            ({"adaptive_terms": 3}, "regressor.adaptive_terms"),
+                                            ({"change_recent": 10.0}, "regressor.change_recent"),
+                                            ({"change_floor": 0.0}, "regressor.change_floor"),
+                                            ({"drift_ratio": -1.0}, "regressor.drift_ratio")])
 def test_bad_config_is_rejected(body, changes, match):
     with pytest.raises(ValueError, match=match):
         DisturbanceRegressor(RegressorConfig(**changes), "periodic", body, DT, H)

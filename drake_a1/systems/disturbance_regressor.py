@@ -229,8 +229,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
             return parameters, second
         half = n // 2
         recent_parameters, recent_second = self._fit_window(times[half:], samples[half:], periods, range(3))
-        whole_left = _left_squares(parameters, second, times[half:], samples[half:])
-        recent_left = _left_squares(recent_parameters, recent_second, times[half:], samples[half:])
+        whole_left = np.sum(_unexplained(parameters, second, times[half:], samples[half:]) ** 2, axis=0)
+        recent_left = np.sum(_unexplained(recent_parameters, recent_second, times[half:], samples[half:]) ** 2, axis=0)
         floor = (n - half) * self._config.change_floor ** 2  # below it the whole fit is good enough
         for axis in range(3):
             if parameters[axis, 1] > 0 and whole_left[axis] > ratio * max(recent_left[axis], floor):
@@ -276,7 +276,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         recent = self._recent_samples
         if cfg.change_ratio <= 0 or len(samples) < max(self._min_fit_samples, 2 * recent):
             return False
-        left = (samples - _wrench_at(parameters, times) - _wrench_at(second, times))[:, :3] ** 2
+        left = _unexplained(parameters, second, times, samples)[:, :3] ** 2
         before = np.maximum(left[:-recent].mean(axis=0), cfg.change_floor ** 2)
         return bool(np.any(left[-recent:].mean(axis=0) > cfg.change_ratio * before))
 
@@ -355,9 +355,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         # The parameters hold the fit + the filter term the last tick added.
         fit = np.array(discrete_state.get_value(self._parameters_index)).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS)
         fit[:, 0] -= discrete_state.get_value(self._added_index)
-        at = np.array([sample_time])
-        unexplained = (sample - _wrench_at(fit, at)[0]
-                       - _wrench_at(discrete_state.get_value(self._second_index), at)[0])
+        unexplained = _unexplained(fit, discrete_state.get_value(self._second_index), np.array([sample_time]),
+                                   sample[None])[0]
         innovation = unexplained - estimate
         first = variance <= 0.0
         variance += np.where(first, innovation ** 2, self._variance_gain * (innovation ** 2 - variance))
@@ -379,9 +378,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         output.SetFromVector(wrench)
 
 
-def _left_squares(parameters: np.ndarray, second: np.ndarray, times: np.ndarray, samples: np.ndarray) -> np.ndarray:
-    """(6,) the sum of squares per axis of what the two terms leave of `samples` (n, 6) at `times`."""
-    return np.sum((samples - _wrench_at(parameters, times) - _wrench_at(second, times)) ** 2, axis=0)
+def _unexplained(parameters: np.ndarray, second: np.ndarray, times: np.ndarray, samples: np.ndarray) -> np.ndarray:
+    """(n, 6) what the fit's two terms leave of `samples` (n, 6) at `times` (n,)."""
+    return samples - _wrench_at(parameters, times) - _wrench_at(second, times)
 
 
 def _predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: float, mask: np.ndarray,
