@@ -77,8 +77,8 @@ class Kernel:
 
 _FITTING = FITTING_MODES  # the controllers whose regressor fits sinusoids (mode = controller name)
 KERNELS = (
-    Kernel("drake_a1.srb_model", "_condensed_prediction", "f1 f3 f2 b2 f f f2", 1.8, group="prediction"),
-    Kernel("drake_a1.srb_model", "residual_wrench", "f1 f2 f1 f1 f f f2 f1", 1.3, group="prediction"),
+    Kernel("drake_a1.srb_model", "_condensed_prediction", "f1 f3 f2 b2 f f f2", 1.8),
+    Kernel("drake_a1.srb_model", "_residual_from_prediction", "f2 f2 f1 f1 f1 f1 f f f2 f1", 0.5),
     Kernel("drake_a1.leg_kinematics", "leg_kinematics_into", "f2 f2 f3 f2 f1 f1 f1 f4 f3 f3 f4 f3 f2 f3 f2 f f1 f1 i2 i2 i",
            1.4),
     Kernel("drake_a1.srb_model", "_condensed_cost", "f2 f2 f1 f1 b2 f f1 f1 f1 f", 1.3),

@@ -126,9 +126,11 @@ def _wrench_input_matrix_into(yaw, dt, mass, inertia_B_inv, Q) -> None:
             Q[r, 3 + k] = 0.5 * dt * dt * theta
 
 
-@njit(cache=True)
+_NO_WRENCH = np.zeros((1, 6))  # (read only by the kernels)
+
+
 def residual_wrench(x_prev, lever_arms, forces, x_now, dt, mass, inertia_B, weights) -> np.ndarray:
-    """w* (6,) of paper eq. 10 (compiled, for the regressor): the weighted least-squares wrench
+    """w* (6,) of paper eq. 10 (for the regressor): the weighted least-squares wrench
     ``argmin_w Σ_r weights_r (x_now − x_pred − Q_d w)_r²`` that explains the one-step residual of the
     model from `x_prev` under `forces` (12) on all feet at `lever_arms` (4, 3) (the yaw unwrapped).
 
@@ -136,22 +138,26 @@ def residual_wrench(x_prev, lever_arms, forces, x_now, dt, mass, inertia_B, weig
     normal equations are 0: with weights that leave whole blocks of rows out (the default leaves
     theta and p out) that is the least-norm answer, as forces and torques drive disjoint rows.
     NaN if a state is not finite.
+
+    Arrays: float64, C-ordered. The one-step prediction is the MPC's own compiled kernel, called
+    from here rather than from inside `_residual_from_prediction`: numba would otherwise compile
+    (and optimise) a second copy of it into that kernel, ~2 s of a cold start.
     """
     legs = lever_arms.shape[0]
+    S_x, S_u, c = _condensed_prediction(x_prev[2:3].copy(), lever_arms.reshape(1, legs, 3).copy(), _NO_WRENCH,
+                                        np.ones((1, legs), dtype=np.bool_), dt, mass, inertia_B)
+    return _residual_from_prediction(S_x, S_u, c, x_prev, forces, x_now, dt, mass, inertia_B, weights)
+
+
+@njit(cache=True)
+def _residual_from_prediction(S_x, S_u, c, x_prev, forces, x_now, dt, mass, inertia_B, weights) -> np.ndarray:
+    """`residual_wrench` from the one-step prediction ``S_x x_prev + S_u forces + c``."""
     result = np.empty(6)
     for i in range(STATE_SIZE):
         if not (math.isfinite(x_prev[i]) and math.isfinite(x_now[i])):
             for k in range(6):
                 result[k] = np.nan
             return result
-    yaws = np.empty(1)
-    yaws[0] = x_prev[2]
-    arms = np.empty((1, legs, 3))
-    for leg in range(legs):
-        for axis in range(3):
-            arms[0, leg, axis] = lever_arms[leg, axis]
-    S_x, S_u, c = _condensed_prediction(yaws, arms, np.zeros((1, 6)), np.ones((1, legs), dtype=np.bool_), dt, mass,
-                                        inertia_B)
     residual = np.empty(STATE_SIZE)
     for r in range(STATE_SIZE):
         predicted = c[r]
