@@ -76,25 +76,25 @@ class Kernel:
 
 
 _FITTING = FITTING_MODES  # the controllers whose regressor fits sinusoids (mode = controller name)
-KERNELS = (
-    Kernel("drake_a1.srb_model", "_condensed_prediction", "f1 f3 f2 b2 f f f2", 1.8),
-    Kernel("drake_a1.srb_model", "_residual_from_prediction", "f2 f2 f1 f1 f1 f1 f f f2 f1", 0.5),
+KERNELS = (  # seconds: measured one after another in one process, session 11
+    Kernel("drake_a1.srb_model", "_condensed_prediction", "f1 f3 f2 b2 f f f2", 3.4, group="prediction"),
+    Kernel("drake_a1.srb_model", "_residual_from_prediction", "f2 f2 f1 f1 f1 f1 f f f2 f1", 0.6, group="prediction"),
     Kernel("drake_a1.leg_kinematics", "leg_kinematics_into", "f2 f2 f3 f2 f1 f1 f1 f4 f3 f3 f4 f3 f2 f3 f2 f f1 f1 i2 i2 i",
-           1.4),
-    Kernel("drake_a1.srb_model", "_condensed_cost", "f2 f2 f1 f1 b2 f f1 f1 f1 f", 1.3),
-    Kernel("drake_a1.swing", "swing_targets", "f1 f2 f1 f1 f2 f1 f f f f2 f f f2 f2", 0.75, group="footholds"),
-    Kernel("drake_a1.swing", "planned_lever_arms", "f1 f2 b2 f1 f f f f2 f", 0.3, group="footholds"),
-    Kernel("drake_a1.systems.convex_mpc", "plan_references", "f f f b f1 f1 i f f f f", 0.55),
-    Kernel("drake_a1.systems.leg_controller", "leg_torques", "f1 f2 f2 f3 f2 i2 b1 f2 f2 f1 f1 f1 i2 f2 f1", 0.55),
-    Kernel("drake_a1.force_qp", "_unconstrained_minimiser", "f2 f1 f f f f", 0.35),
-    Kernel("drake_a1.systems.leg_controller", "swing_state", "f1 f1 f2 f1 f f2 b1 f1", 0.2),
-    Kernel("drake_a1.periodic_fit", "_refined_fit", "f1 f1 f f f f f f", 1.2, controllers=_FITTING),
-    Kernel("drake_a1.periodic_fit", "_window_statistics", "f1", 0.1, controllers=_FITTING),
-    Kernel("drake_a1.periodic_fit", "_band_peak", "f1 i f f f", 0.1, controllers=_FITTING),
+           2.8),
+    Kernel("drake_a1.srb_model", "_condensed_cost", "f2 f2 f1 f1 b2 f f1 f1 f1 f", 2.5),
+    Kernel("drake_a1.swing", "swing_targets", "f1 f2 f1 f1 f2 f1 f f f f2 f f f2 f2", 1.2, group="footholds"),
+    Kernel("drake_a1.swing", "planned_lever_arms", "f1 f2 b2 f1 f f f f2 f", 0.5, group="footholds"),
+    Kernel("drake_a1.systems.convex_mpc", "plan_references", "f f f b f1 f1 i f f f f", 0.9),
+    Kernel("drake_a1.systems.leg_controller", "leg_torques", "f1 f2 f2 f3 f2 i2 b1 f2 f2 f1 f1 f1 i2 f2 f1", 0.9),
+    Kernel("drake_a1.force_qp", "_unconstrained_minimiser", "f2 f1 f f f f", 0.6),
+    Kernel("drake_a1.systems.leg_controller", "swing_state", "f1 f1 f2 f1 f f2 b1 f1", 0.25),
+    Kernel("drake_a1.periodic_fit", "_refined_fit", "f1 f1 f f f f f f", 1.6, group="fit", controllers=_FITTING),
+    Kernel("drake_a1.periodic_fit", "_window_statistics", "f1", 0.2, group="fit", controllers=_FITTING),
+    Kernel("drake_a1.periodic_fit", "_band_peak", "f1 i f f f", 0.15, group="fit", controllers=_FITTING),
 )
 
 # What starting the helper costs before it compiles (Python, numpy, numba, the modules), s.
-_HELPER_START_SECONDS = 0.55
+_HELPER_START_SECONDS = 1.0
 _HELPER_TIMEOUT_SECONDS = 600.0
 _done: set[str] = set()  # the kernels this process has compiled or loaded
 
