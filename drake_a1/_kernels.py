@@ -3,9 +3,10 @@ when numba's on-disk cache lacks them.
 
 numba compiles a kernel at its first call; the first run after an install or a change of the code
 would spend ~10 s of one core there, most of it in numba's Python front end (the GIL: threads do
-not help). `compile_kernels` compiles the kernels a run calls from Python ahead of it, half of
-them in a helper process on the other core, which writes them to numba's cache for this process to
-load. Nested kernels are compiled with their callers. Anything the helper does not deliver (it
+not help). `compile_kernels` compiles the kernels a run calls from Python ahead of it, together with
+a helper process on the other core: each process takes the next kernel (the longest first) when it
+is free, and the helper writes its kernels to numba's cache for this process to load. Nested
+kernels are compiled with their callers. Anything the helper does not deliver (it
 failed, caching is off) is compiled here, so the helper is a speed-up, never a requirement.
 
 `KERNELS` lists each entry kernel with the argument types runs call it with (a test holds that a
@@ -16,8 +17,10 @@ from __future__ import annotations
 
 import importlib
 import logging
+import os
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from typing import Iterable
@@ -42,7 +45,7 @@ def _argument_type(spec: str):
 @dataclass(frozen=True)
 class Kernel:
     """An entry kernel: `module.name`, its argument types (space-separated `_argument_type` specs),
-    its compile time as measured on one core (s; only to share the work out), the kernels it goes
+    its compile time as measured on one core (s; only to take the longest first), the kernels it goes
     with (`group`: those that compile a nested kernel in common, so one process compiles them) and
     the controllers that call it (None: every run)."""
 
@@ -93,26 +96,30 @@ KERNELS = (  # seconds: measured one after another in one process, session 11
     Kernel("drake_a1.periodic_fit", "_band_peak", "f1 i f f f", 0.15, group="fit", controllers=_FITTING),
 )
 
-# What starting the helper costs before it compiles (Python, numpy, numba, the modules), s.
-_HELPER_START_SECONDS = 1.0
 _HELPER_TIMEOUT_SECONDS = 600.0
 _done: set[str] = set()  # the kernels this process has compiled or loaded
 
 
-def _share_out(pending: list[Kernel]) -> tuple[list[Kernel], list[Kernel]]:
-    """(here, helper): whole groups, the longest first, each to the side that finishes it first."""
+def _groups(pending: list[Kernel]) -> list[list[Kernel]]:
+    """The pending kernels in whole groups (those sharing a nested kernel), the longest first."""
     groups: dict[str, list[Kernel]] = {}
     for kernel in pending:
         groups.setdefault(kernel.group or kernel.name, []).append(kernel)
-    here, helper, load_here, load_helper = [], [], 0.0, _HELPER_START_SECONDS
-    for group in sorted(groups.values(), key=lambda g: -sum(k.seconds for k in g)):
-        if load_here <= load_helper:
-            here += group
-            load_here += sum(k.seconds for k in group)
-        else:
-            helper += group
-            load_helper += sum(k.seconds for k in group)
-    return here, helper
+    return sorted(groups.values(), key=lambda g: -sum(k.seconds for k in g))
+
+
+def _compile_claimed(groups: list[list[Kernel]], claims: str) -> None:
+    """Compiles each group that this process claims first, in order. A claim is the creation of
+    the file `claims`/<index>, which succeeds in one process only: the two processes share the
+    work out as they go (the longest first, each taking the next when it is free), so no estimate
+    of compile times and no head start of the helper has to be right."""
+    for index, group in enumerate(groups):
+        try:
+            os.close(os.open(os.path.join(claims, str(index)), os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+        except FileExistsError:
+            continue
+        for kernel in group:
+            kernel.compile()
 
 
 def compile_kernels(controllers: Iterable[str] | None = None, processes: int = 2) -> float:
@@ -126,27 +133,30 @@ def compile_kernels(controllers: Iterable[str] | None = None, processes: int = 2
         return 0.0
     start = time.perf_counter()
     pending = [kernel for kernel in needed if not kernel.cached()]
-    helper = None
     if pending:
-        here, there = _share_out(pending) if processes > 1 else (pending, [])
-        _compile_notice.announce(processes=2 if there else 1)
-        if there:
-            helper = subprocess.Popen([sys.executable, "-m", __name__, *(k.name for k in there)],
-                                      stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                      stderr=subprocess.PIPE)
-        try:
-            for kernel in here:
-                kernel.compile()
-            if helper is not None:
-                _, stderr = helper.communicate(timeout=_HELPER_TIMEOUT_SECONDS)
-                if helper.returncode != 0:
-                    _log.debug("the kernel helper failed (%d): %s", helper.returncode, stderr.decode(errors="replace"))
-        except BaseException as error:  # a timeout, or interrupted: no helper left behind
-            if helper is not None:
-                helper.kill()
-                helper.communicate()
-            if not isinstance(error, subprocess.TimeoutExpired):
-                raise
+        groups = _groups(pending)
+        shared = processes > 1 and len(groups) > 1
+        _compile_notice.announce(processes=2 if shared else 1)
+        with tempfile.TemporaryDirectory(prefix="drake_a1_kernels_") as claims:
+            helper = None
+            if shared:
+                names = [",".join(k.name for k in group) for group in groups]
+                helper = subprocess.Popen([sys.executable, "-m", __name__, claims, *names],
+                                          stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                          stderr=subprocess.PIPE)
+            try:
+                _compile_claimed(groups, claims)
+                if helper is not None:
+                    _, stderr = helper.communicate(timeout=_HELPER_TIMEOUT_SECONDS)
+                    if helper.returncode != 0:
+                        _log.debug("the kernel helper failed (%d): %s", helper.returncode,
+                                   stderr.decode(errors="replace"))
+            except BaseException as error:  # a timeout, or interrupted: no helper left behind
+                if helper is not None:
+                    helper.kill()
+                    helper.communicate()
+                if not isinstance(error, subprocess.TimeoutExpired):
+                    raise
     for kernel in needed:  # the helper's from the cache; anything it did not deliver compiles here
         kernel.compile()
         _done.add(kernel.name)
@@ -156,12 +166,11 @@ def compile_kernels(controllers: Iterable[str] | None = None, processes: int = 2
     return seconds
 
 
-def _main(names: list[str]) -> int:
+def _main(claims: str, groups: list[str]) -> int:
     by_name = {kernel.name: kernel for kernel in KERNELS}
-    for name in names:
-        by_name[name].compile()
+    _compile_claimed([[by_name[name] for name in group.split(",")] for group in groups], claims)
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(_main(sys.argv[1:]))
+    sys.exit(_main(sys.argv[1], sys.argv[2:]))

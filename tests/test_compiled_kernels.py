@@ -96,12 +96,27 @@ def test_a_failing_helper_only_costs_time(tmp_path):
     assert result["compiled"]
 
 
-def test_the_work_is_shared_out_by_whole_groups():
-    here, helper = kernels_module._share_out(list(kernels_module.KERNELS))
-    assert {k.name for k in here}.isdisjoint(k.name for k in helper)
-    assert len(here) + len(helper) == len(kernels_module.KERNELS)
-    for group in {k.group for k in kernels_module.KERNELS if k.group}:
-        assert len({id(side) for side in (here, helper) for k in side if k.group == group}) == 1, group
-    load_here = sum(k.seconds for k in here)
-    load_helper = kernels_module._HELPER_START_SECONDS + sum(k.seconds for k in helper)
-    assert abs(load_here - load_helper) <= max(k.seconds for k in kernels_module.KERNELS)
+def test_the_work_is_shared_out_by_whole_groups_the_longest_first():
+    groups = kernels_module._groups(list(kernels_module.KERNELS))
+    assert sorted(k.name for g in groups for k in g) == sorted(k.name for k in kernels_module.KERNELS)
+    for group in groups:
+        assert len({k.group or k.name for k in group}) == 1
+    loads = [sum(k.seconds for k in g) for g in groups]
+    assert loads == sorted(loads, reverse=True)
+
+
+class _Counted:
+    def __init__(self, name):
+        self.name, self.compiled = name, 0
+
+    def compile(self):
+        self.compiled += 1
+
+
+def test_a_group_is_compiled_by_the_process_that_claims_it_first(tmp_path):
+    groups = [[_Counted("a"), _Counted("b")], [_Counted("c")], [_Counted("d")]]
+    (tmp_path / "1").touch()  # the other process has taken the second group
+    kernels_module._compile_claimed(groups, str(tmp_path))
+    assert [[k.compiled for k in g] for g in groups] == [[1, 1], [0], [1]]
+    kernels_module._compile_claimed(groups, str(tmp_path))  # all claimed now: nothing more
+    assert [[k.compiled for k in g] for g in groups] == [[1, 1], [0], [1]]
