@@ -18,6 +18,7 @@ from pydrake.systems.analysis import SimulatorConfig
 # The allowed values of the string fields below (checked in `drake_a1.validation`).
 GAIT_KINDS = ("trot", "stand")
 SOLVERS = ("daqp", "osqp")
+FORCE_REFERENCES = ("zero", "weight", "equilibrium")
 TERM_KINDS = ("force", "torque")
 CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "adaptive")
 
@@ -27,6 +28,7 @@ CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "adaptive
 class WeightPreset:
     state_weights: tuple[float, ...]
     force_rate_weight: float  # 1/N²
+    force_reference: str  # what the force weight pulls the forces towards (`MpcConfig.force_reference`)
 
 
 WEIGHT_PRESETS = {
@@ -36,9 +38,11 @@ WEIGHT_PRESETS = {
     # baseline and the observer at the 0.3 → 0.7 m/s step). Those weights alone make the stand
     # rock in roll at 19 Hz, half the MPC's rate, growing to 3.9°: the force-rate weight (a quarter
     # of the force weight) damps that mode, to 0.01°. Chosen among ten state-weight sets (README).
-    "all_directions": WeightPreset((1.0, 1.0, 10.0, 20.0, 20.0, 50.0, 0.0, 0.0, 0.3, 2.0, 2.0, 0.1), 1e-5),
+    # The force weight pulls towards the forces that hold the robot against gravity and the
+    # forecast disturbance ("equilibrium", session 11), not towards 0 as the paper's does.
+    "all_directions": WeightPreset((1.0, 1.0, 10.0, 20.0, 20.0, 50.0, 0.0, 0.0, 0.3, 2.0, 2.0, 0.1), 1e-5, "equilibrium"),
     # The paper code's reference set, tuned for pushes and commands along x; Table 1's.
-    "paper": WeightPreset((0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1), 0.0),
+    "paper": WeightPreset((0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1), 0.0, "zero"),
 }
 
 
@@ -96,7 +100,7 @@ class MpcConfig:
     # Commanded height of the whole-robot centre of mass above the ground, m.
     body_height: float = 0.28
     # The named weight set (`WEIGHT_PRESETS`) that supplies `state_weights` when it is empty and
-    # `force_rate_weight` when it is None: "all_directions" (pushes and commands in every
+    # `force_rate_weight` and `force_reference` when they are None: "all_directions" (pushes and commands in every
     # direction) or "paper" (the paper code's reference set, tuned for x; `drake-a1 table1`
     # always uses it).
     preset: str = "all_directions"
@@ -105,6 +109,16 @@ class MpcConfig:
     state_weights: list[float] = field(default_factory=list)
     # Weight on every ground-reaction force component, 1/N². Reference: 4e-5.
     force_weight: float = 4e-5
+    # What the force weight pulls each stance force towards. "zero": |u|², the paper code's; over a
+    # finite horizon it cuts the late steps' forces, and the first step then pushes more than m g
+    # at the commanded height, so the robot settles high (the trot's CoM 1.25 cm above 0.28 m).
+    # "weight": |u − u_ref|² with u_ref each stance foot's equal share of the weight less the
+    # disturbance input's vertical force, (m g − f_z) / n_stance, per step (0.2809 m). And
+    # "equilibrium": the share of the whole force, −(m g + f) / n_stance, horizontal components
+    # included, so a forecast push is held over the whole horizon rather than given up towards its
+    # end (the same height; a disturbance's forecast counts for more: README, "Every direction").
+    # None: the preset's.
+    force_reference: str | None = None
     # Weight on the change of each force component of a foot that pushed at the previous tick
     # (first step of the horizon against the force then), 1/N². None: the preset's.
     force_rate_weight: float | None = None
@@ -135,6 +149,12 @@ class MpcConfig:
         if self.state_weights:
             return list(self.state_weights)
         return list(WEIGHT_PRESETS[self.preset].state_weights)  # the preset is checked by validation.check_mpc
+
+    def resolved_force_reference(self) -> str:
+        """`force_reference` if given, else that of `preset`."""
+        if self.force_reference is not None:
+            return self.force_reference
+        return WEIGHT_PRESETS[self.preset].force_reference
 
     def resolved_force_rate_weight(self) -> float:
         """`force_rate_weight` if given, else that of `preset`."""

@@ -19,7 +19,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_a1.clock import whole_ticks
-from drake_a1.config import (CONTROLLERS, GAIT_KINDS, SOLVERS, TERM_KINDS, WEIGHT_PRESETS, CommandConfig,
+from drake_a1.config import (CONTROLLERS, FORCE_REFERENCES, GAIT_KINDS, SOLVERS, TERM_KINDS, WEIGHT_PRESETS, CommandConfig,
                              CommandSegment, DisturbanceConfig, ForceTerm, GaitConfig, LegControlConfig, MpcConfig,
                              PayloadConfig, RegressorConfig, Scenario, SensorNoiseConfig)
 from drake_a1.srb_model import STATE_SIZE
@@ -107,6 +107,8 @@ def check_mpc(mpc: MpcConfig, field: str = "mpc") -> None:
     _positive(f"{field}.force_weight", mpc.force_weight)
     if mpc.force_rate_weight is not None:
         _non_negative(f"{field}.force_rate_weight", mpc.force_rate_weight)
+    if mpc.force_reference is not None:
+        check_one_of(f"{field}.force_reference", mpc.force_reference, FORCE_REFERENCES)
     _positive(f"{field}.friction", mpc.friction)
     _non_negative(f"{field}.fz_min", mpc.fz_min)
     _positive(f"{field}.fz_max", mpc.fz_max)

@@ -53,6 +53,12 @@ def test_protocol_trot_tracks_the_command(protocol):
     assert protocol.trunk_state[3, -1] == pytest.approx(9.9, abs=0.3)
 
 
+def test_protocol_trot_holds_the_commanded_height(protocol):
+    # The default force reference (the weight's share, not |u|²): the paper's cost settled the
+    # CoM 1.25 cm above the command (0.2925 m), this one 0.2809 m (measured).
+    assert protocol.summary.mean_com_height == pytest.approx(protocol.scenario.mpc.body_height, abs=0.004)
+
+
 @pytest.mark.parametrize("name, segment, index", [
     ("forward 1.0 m/s", CommandSegment(duration=10.0, vx=1.0), 9),
     ("lateral 0.3 m/s", CommandSegment(duration=10.0, vy=0.3), 10),

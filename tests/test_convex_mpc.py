@@ -61,15 +61,44 @@ def test_at_rest_on_four_feet_the_forces_carry_the_weight(a1, body, anchors):
     assert np.all(forces[:, 2] > 0.2 * weight / 4)
 
 
-def test_reference_force_weight_overshoots_the_first_step(a1, body, anchors):
-    # With R = 4e-5 the finite horizon trades the late steps' force cost against the state error:
-    # the first step pushes a few percent more than m g, the last ones less.
-    config, mpc = make_mpc(body, anchors)
+def test_the_paper_force_cost_overshoots_the_first_step(a1, body, anchors):
+    # With |u|² (the paper's, R = 4e-5) the finite horizon trades the late steps' force cost
+    # against the state error: the first step pushes a few percent more than m g, the last ones
+    # less, so the robot settles above the commanded height.
+    config, mpc = make_mpc(body, anchors, force_reference="zero")
     x, feet = rest_inputs(a1, config)
     forces, plan = solve(mpc, x, feet, np.ones((config.horizon, 4)))
     ratio = forces[:, 2].sum() / (body.mass * G)
     assert 1.01 < ratio < 1.10
     assert plan[-1, :, 2].sum() < 0.5 * body.mass * G
+
+
+@pytest.mark.parametrize("reference", ["weight", "equilibrium"])
+def test_a_force_reference_at_the_weight_carries_it_over_the_whole_horizon(a1, body, anchors, reference):
+    config, mpc = make_mpc(body, anchors, force_reference=reference)
+    x, feet = rest_inputs(a1, config)
+    forces, plan = solve(mpc, x, feet, np.ones((config.horizon, 4)))
+    weight = body.mass * G
+    assert forces[:, 2].sum() == pytest.approx(weight, rel=0.002)
+    np.testing.assert_allclose(plan[:, :, 2].sum(axis=1), weight, rtol=0.01)
+
+
+@pytest.mark.parametrize("reference, pushed_back", [("zero", 0.7), ("weight", 0.7), ("equilibrium", 0.95)])
+def test_the_equilibrium_reference_holds_a_forecast_push_over_the_whole_horizon(a1, body, anchors, reference,
+                                                                                pushed_back):
+    # A known 10 N push along +x over the horizon at R = 4e-5: only the equilibrium reference has
+    # the feet push back against it at every step (9.7 N or more, measured); the others give up on
+    # it towards the end (6 N at the last step).
+    config, mpc = make_mpc(body, anchors, force_reference=reference)
+    x, feet = rest_inputs(a1, config)
+    disturbance = np.zeros((config.horizon, 6))
+    disturbance[:, 0] = 10.0
+    _, plan = solve(mpc, x, feet, np.ones((config.horizon, 4)), disturbance=disturbance)
+    held = -plan[:, :, 0].sum(axis=1)
+    if reference == "equilibrium":
+        assert np.all(held > pushed_back * 10.0)
+    else:
+        assert held[-1] < pushed_back * 10.0
 
 
 def test_swing_feet_carry_no_force(a1, body, anchors):
