@@ -399,10 +399,17 @@ def _condensed_prediction(yaws, lever_arms, wrench, contact, dt, mass, inertia_B
     return S_x, S_u, c
 
 
+FORCE_REFERENCE_CODES = {"zero": 0, "weight": 1, "equilibrium": 2}  # `MpcConfig.force_reference`
+
+
 def condensed_cost(prediction: CondensedPrediction, yaws: np.ndarray, contact: np.ndarray, dt: float,
-                   x0: np.ndarray, x_ref: np.ndarray, state_weights: np.ndarray,
-                   force_weight: float) -> tuple[np.ndarray, np.ndarray]:
-    """H, g of ``Σ_i (x_i − x_ref,i)ᵀ W (x_i − x_ref,i) + force_weight |u|²  =  ½ uᵀHu + gᵀu + const``.
+                   x0: np.ndarray, x_ref: np.ndarray, state_weights: np.ndarray, force_weight: float,
+                   force_reference: str = "zero", wrench: np.ndarray | None = None,
+                   mass: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """H, g of ``Σ_i (x_i − x_ref,i)ᵀ W (x_i − x_ref,i) + force_weight |u − u_ref|²  =  ½ uᵀHu + gᵀu
+    + const``, u_ref 0 for `force_reference` "zero" (the paper's); else each stance foot of step i
+    carries an equal share of ``−(mass g + f_i)``, f_i the force of `wrench` (N, 6) at that step,
+    its vertical component only for "weight", all of it for "equilibrium" (`MpcConfig`).
 
     The same as ``H = 2 (S_uᵀ W S_u + force_weight I)``, ``g = 2 S_uᵀ W (S_x x0 + c − x_ref)`` over
     the whole horizon, computed from the transition matrices by a backward recursion: with
@@ -413,11 +420,14 @@ def condensed_cost(prediction: CondensedPrediction, yaws: np.ndarray, contact: n
         prediction: from `condensed_prediction` with the same yaws, contact and dt.
         x0: (12,) the state now. x_ref: (N, 12) desired x_1 .. x_N. state_weights: (12,) diagonal of W.
     """
+    code = FORCE_REFERENCE_CODES[force_reference]
+    wrench = np.zeros((contact.shape[0], 6)) if wrench is None else np.ascontiguousarray(wrench, dtype=np.float64)
     return _condensed_cost(prediction.S_x, prediction.S_u, prediction.c, np.ascontiguousarray(yaws, dtype=np.float64),
                            np.ascontiguousarray(contact, dtype=np.bool_), float(dt),
                            np.ascontiguousarray(x0, dtype=np.float64),
                            np.ascontiguousarray(x_ref, dtype=np.float64).ravel(),
-                           np.ascontiguousarray(state_weights, dtype=np.float64), float(force_weight))
+                           np.ascontiguousarray(state_weights, dtype=np.float64), float(force_weight), code, wrench,
+                           float(mass))
 
 
 @njit(cache=True)
@@ -431,7 +441,8 @@ def _transpose_transition(P: np.ndarray, Rz: np.ndarray, dt: float) -> None:
 
 
 @njit(cache=True)
-def _condensed_cost(S_x, S_u, c, yaws, contact, dt, x0, x_ref, weights, force_weight):
+def _condensed_cost(S_x, S_u, c, yaws, contact, dt, x0, x_ref, weights, force_weight, force_reference, wrench,
+                    mass):
     n = contact.shape[0]
     n_var = S_u.shape[1]
     # Column offsets of each step's stance forces.
@@ -485,6 +496,13 @@ def _condensed_cost(S_x, S_u, c, yaws, contact, dt, x0, x_ref, weights, force_we
             for r in range(STATE_SIZE):
                 total += S_u[first_row + r, col] * lam[r, 0]
             g[col] = 2.0 * total
+        if force_reference != 0:  # − 2 force_weight u_ref (its share of the held force, per foot)
+            for col in range(a, b):
+                axis = (col - a) % 3
+                if axis < 2 and force_reference == 1:
+                    continue
+                held = -(mass * GRAVITY[axis] + wrench[l, axis])
+                g[col] -= (2.0 * force_weight) * (held / ((b - a) // 3))
         for j in range(b):
             for r in range(STATE_SIZE):
                 s_rj = S_u[first_row + r, j]

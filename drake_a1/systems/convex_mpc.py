@@ -12,7 +12,7 @@ from pydrake.common.containers import namedview
 from drake_a1.config import MpcConfig, LegControlConfig
 from drake_a1.force_qp import ForceQp, ForceQpSettings
 from drake_a1.model import LEGS, RigidBodyParameters, model_geometry
-from drake_a1.srb_model import GRAVITY, STATE_SIZE, WRENCH_SIZE, condensed_cost, condensed_prediction
+from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, condensed_cost, condensed_prediction
 from drake_a1.swing import planned_lever_arms
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 from drake_a1.clock import tick_index
@@ -192,11 +192,9 @@ class ConvexMpc(WitnessFreeLeafSystem):
         prediction = condensed_prediction(x_ref[:, 2], lever_arms, wrench, contact, cfg.period, self._body.mass,
                                           self._body.inertia)
         hessian, gradient = condensed_cost(prediction, x_ref[:, 2], contact, cfg.period, x, x_ref,
-                                           self._state_weights, cfg.force_weight)
+                                           self._state_weights, cfg.force_weight, self._force_reference, wrench,
+                                           self._body.mass)
         mask = np.repeat(contact.ravel(), 3)
-        if self._force_reference != "zero":
-            _add_force_reference(gradient, mask, contact, wrench, self._body.mass, cfg.force_weight,
-                                 horizontal=self._force_reference == "equilibrium")
         if self._force_rate_weight > 0.0 and previous_forces is not None:
             _add_force_rate_cost(hessian, gradient, mask, np.asarray(previous_forces, dtype=float),
                                  self._force_rate_weight)
@@ -259,21 +257,6 @@ class ConvexMpc(WitnessFreeLeafSystem):
         discrete_state.get_mutable_vector(self._reference_index).SetFromVector(reference)
         if solved:  # a dropped tick is not a solve: not in solve_times
             self._solve_times.append(time.perf_counter() - start)
-
-
-def _add_force_reference(gradient: np.ndarray, mask: np.ndarray, contact: np.ndarray, wrench: np.ndarray,
-                         mass: float, weight: float, horizontal: bool) -> None:
-    """Turns the force term ``weight |u|²`` into ``weight |u − u_ref|²`` (in place; H and the
-    constant are unchanged): u_ref has each stance foot of a step carry an equal share of what holds
-    the robot against gravity and the disturbance input's force at that step, ``−(m g + f_i) /
-    n_stance,i``, its vertical component only unless `horizontal`."""
-    stance = contact.sum(axis=1)
-    held = -(mass * GRAVITY + wrench[:, :3])  # (N, 3)
-    if not horizontal:
-        held[:, :2] = 0.0
-    share = held / np.maximum(stance, 1)[:, None]
-    u_ref = np.broadcast_to(share[:, None, :], (contact.shape[0], contact.shape[1], 3))
-    gradient -= 2.0 * weight * u_ref.reshape(-1)[mask]
 
 
 def _add_force_rate_cost(hessian: np.ndarray, gradient: np.ndarray, mask: np.ndarray, previous: np.ndarray,
