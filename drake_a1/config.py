@@ -208,7 +208,9 @@ class RegressorConfig:
     # 14): roll_torque of `drake-a1 cases beyond` 212.2 -> 64.8 (1000 x MSE of the roll rate;
     # baseline 121.0), yaw_torque 9.262 -> 0.602 (yaw rate), and no change to 3 decimals
     # undisturbed, at x 0.5 Hz and on the y push; with compensate_torque (every torque, always)
-    # 68.5 and 0.707, but the undisturbed planar error 1.074 -> 1.207.
+    # 68.5 and 0.707, but the undisturbed planar error 1.074 -> 1.207. (Session 10, with the
+    # paper's |u|² force cost; with the default equilibrium reference, session 11: roll_torque 91.0
+    # against the baseline's 144.3, yaw_torque 0.596 against 9.304: the lower trot rolls more.)
     adaptive_torque: bool = True
     # Controller "observer": time constant of the first-order low-pass of the residual samples, s
     # (its estimate is held constant over the horizon). Chosen by measurement on the planar error
