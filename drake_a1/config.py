@@ -212,6 +212,14 @@ class RegressorConfig:
     # paper's |u|² force cost; with the default equilibrium reference, session 11: roll_torque 91.0
     # against the baseline's 144.3, yaw_torque 0.596 against 9.304: the lower trot rolls more.)
     adaptive_torque: bool = True
+    # Controller "adaptive": the F statistic a torque axis's sinusoid must reach to be kept (and so
+    # fed to the MPC), in place of min_f_statistic. The trot's own rocking makes the torque
+    # residuals noisy, so a 2 N·m roll torque reached 25 only 8 s into a run (noise alone stays
+    # below ~10). Measured (session 11, `drake-a1 cases beyond`): roll_torque 91.0 -> 66.5 (1000 x
+    # MSE of the roll rate; baseline 144.3), kept from 4.7 s; every other case of beyond, frequency,
+    # noise, lateral and none the same to 3 decimals but the y push's planar error 1.967 -> 1.971
+    # and the 45° push's 1.768 -> 1.770. (10: 57.4, but x 2 Hz 0.913 -> 0.933, planar 2.459 -> 2.662.)
+    adaptive_torque_f_statistic: float = 15.0
     # Controller "observer": time constant of the first-order low-pass of the residual samples, s
     # (its estimate is held constant over the horizon). Chosen by measurement on the planar error
     # (vx and vy) among 0.005, 0.013, 0.026, 0.05 and 0.1 s over seven cases of `drake-a1 cases`

@@ -144,6 +144,7 @@ def check_regressor(regressor: RegressorConfig, field: str = "regressor") -> Non
         _fail(f"{field}.max_frequency", regressor.max_frequency,
               f"must be above {field}.min_frequency = {regressor.min_frequency}")
     _non_negative(f"{field}.min_f_statistic", regressor.min_f_statistic)
+    _non_negative(f"{field}.adaptive_torque_f_statistic", regressor.adaptive_torque_f_statistic)
     _positive(f"{field}.observer_time_constant", regressor.observer_time_constant)
     _positive(f"{field}.adaptive_drift", regressor.adaptive_drift)
     _positive(f"{field}.adaptive_noise_time_constant", regressor.adaptive_noise_time_constant)

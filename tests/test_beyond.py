@@ -23,3 +23,18 @@ def test_adaptive_beats_the_observer_on_two_frequencies_and_a_chirp(case):
     adaptive, observer = _vx(case, "adaptive"), _vx(case, "observer")
     print(f"\n{case}: adaptive {adaptive:.3f}, observer {observer:.3f}")
     assert adaptive <= 1.05 * observer
+
+
+def test_adaptive_halves_the_roll_rate_error_of_a_roll_torque():
+    # The bar: ≤ 0.5 x the baseline's roll-rate error on roll_torque (2 N·m at 0.4 Hz
+    # about x). With the torques' sinusoid held to the forces' F threshold (25) it measured 91.0
+    # against the baseline's 144.3 (0.63 x): this test failed. With 15: 66.5.
+    runs = {}
+    for controller in ("adaptive", "baseline"):
+        scenario = _beyond_scenario("roll_torque")
+        scenario.controller = controller
+        runs[controller] = run_scenario(scenario, progress_interval=0).summary
+        assert not runs[controller].fell
+    adaptive, baseline = runs["adaptive"].mse_roll_rate_x1000, runs["baseline"].mse_roll_rate_x1000
+    print(f"\nroll_torque roll rate: adaptive {adaptive:.1f}, baseline {baseline:.1f}")
+    assert adaptive <= 0.5 * baseline

@@ -127,7 +127,9 @@ def test_mode_none_outputs_zeros_and_non_finite_samples_are_dropped(body):
                                             ({"adaptive_terms": 3}, "regressor.adaptive_terms"),
                                             ({"change_recent": 10.0}, "regressor.change_recent"),
                                             ({"change_floor": 0.0}, "regressor.change_floor"),
-                                            ({"drift_ratio": -1.0}, "regressor.drift_ratio")])
+                                            ({"drift_ratio": -1.0}, "regressor.drift_ratio"),
+                                            ({"adaptive_torque_f_statistic": -1.0},
+                                             "regressor.adaptive_torque_f_statistic")])
 def test_bad_config_is_rejected(body, changes, match):
     with pytest.raises(ValueError, match=match):
         DisturbanceRegressor(RegressorConfig(**changes), "periodic", body, DT, H)

@@ -88,7 +88,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
       of the window's recent half (over that half) takes the recent half's fit.
     - Only frequencies of which half a period fits in the window are searched (a whole one once
       the window has started over after a change).
-    - Torques (``adaptive_torque``): fitted, and fed to the MPC where their sinusoid is kept.
+    - Torques (``adaptive_torque``): fitted, and fed to the MPC where their sinusoid is kept, which
+      for a torque takes an F statistic of ``adaptive_torque_f_statistic`` (15) rather than 25.
 
     Outputs, computed from the fitted parameters in state and the current time:
 
@@ -256,18 +257,29 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
             # the step the window still holds), and its forecast is then far off.
             low = min(max(low, periods / max(times[-1] - times[0], 1e-9)), cfg.max_frequency)
         axes = self._fit_axes if axes is None else axes  # (each axis's fit is of its own column alone)
-        fits = fit_sinusoids(times, samples[:, axes], low, cfg.max_frequency, cfg.min_f_statistic)
-        for axis, fit in zip(axes, fits):
-            if fit.amplitude > 0:
-                parameters[axis] = fit.as_array()
+        for group, threshold in self._thresholds(axes):
+            for axis, fit in zip(group, fit_sinusoids(times, samples[:, group], low, cfg.max_frequency, threshold)):
+                if fit.amplitude > 0:
+                    parameters[axis] = fit.as_array()
         kept = [axis for axis in axes if parameters[axis, 1] > 0]
         if self._mode == "adaptive" and cfg.adaptive_terms > 1 and kept:
-            left = samples[:, kept] - _wrench_at(parameters, times)[:, kept]
-            for axis, fit in zip(kept, fit_sinusoids(times, left, low, cfg.max_frequency, cfg.min_f_statistic)):
-                if fit.amplitude > 0:
-                    second[axis] = fit.as_array()
-                    second[axis, 0] = 0.0  # the offset is the first term's
+            left = samples - _wrench_at(parameters, times)
+            for group, threshold in self._thresholds(kept):
+                for axis, fit in zip(group, fit_sinusoids(times, left[:, group], low, cfg.max_frequency, threshold)):
+                    if fit.amplitude > 0:
+                        second[axis] = fit.as_array()
+                        second[axis, 0] = 0.0  # the offset is the first term's
         return parameters, second
+
+    def _thresholds(self, axes: list[int]) -> list[tuple[list[int], float]]:
+        """The axes to fit in groups of one F-statistic threshold: in the adaptive mode the torques
+        take `adaptive_torque_f_statistic`, the forces (and every axis otherwise) `min_f_statistic`."""
+        cfg = self._config
+        if self._mode != "adaptive" or cfg.adaptive_torque_f_statistic == cfg.min_f_statistic:
+            return [(list(axes), cfg.min_f_statistic)]
+        forces, torques = [a for a in axes if a < 3], [a for a in axes if a >= 3]
+        return [(group, threshold) for group, threshold in
+                ((forces, cfg.min_f_statistic), (torques, cfg.adaptive_torque_f_statistic)) if group]
 
     def _changed(self, times: np.ndarray, samples: np.ndarray, parameters: np.ndarray, second: np.ndarray) -> bool:
         """Whether the window's last `change_recent` s show an abrupt change on a force axis (see
