@@ -15,10 +15,11 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
+from drake_a1.srb_model import FORCE_REFERENCES  # noqa: F401  (checked in validation, defined with the cost)
+
 # The allowed values of the string fields below (checked in `drake_a1.validation`).
 GAIT_KINDS = ("trot", "stand")
 SOLVERS = ("daqp", "osqp")
-FORCE_REFERENCES = ("zero", "weight", "equilibrium")
 TERM_KINDS = ("force", "torque")
 CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "adaptive")
 

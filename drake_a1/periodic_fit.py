@@ -261,29 +261,32 @@ def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: fl
 
 
 def fit_sinusoids(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: float,
-                  min_f_statistic: float = 25.0, zero_padding: int = 4) -> list[SinusoidFit]:
+                  min_f_statistic=25.0, zero_padding: int = 4) -> list[SinusoidFit]:
     """`fit_sinusoid` of each column of `samples` (n, k) at the same `times` (n,): the same fits,
-    with the checks of the window and the FFT call shared by the columns (the regressor's three
-    axes). A column with a non-finite sample drops it, as `fit_sinusoid` does, on its own."""
+    with the checks of the window and the FFT call shared by the columns (the regressor's axes).
+    `min_f_statistic`: one threshold, or one per column. A column with a non-finite sample drops
+    it, as `fit_sinusoid` does, on its own."""
     times = np.asarray(times, dtype=float)
     samples = np.asarray(samples, dtype=float)
     if samples.ndim != 2 or samples.shape[0] != times.shape[0]:
         raise ValueError(f"samples {samples.shape} must be (n, k) for {times.shape[0]} times")
     columns = np.ascontiguousarray(samples.T)
+    thresholds = np.broadcast_to(np.asarray(min_f_statistic, dtype=float), (columns.shape[0],))
     finite_times = np.isfinite(times)
     if finite_times.all() and np.isfinite(columns).all():
-        return _finite_fits(times, columns, f_min, f_max, min_f_statistic, zero_padding)
+        return _finite_fits(times, columns, f_min, f_max, thresholds, zero_padding)
     fits = []
-    for column in columns:
+    for column, threshold in zip(columns, thresholds):
         finite = finite_times & np.isfinite(column)
-        fits += _finite_fits(times[finite], column[finite].reshape(1, -1), f_min, f_max, min_f_statistic,
+        fits += _finite_fits(times[finite], column[finite].reshape(1, -1), f_min, f_max, threshold[None],
                              zero_padding)
     return fits
 
 
-def _finite_fits(times: np.ndarray, columns: np.ndarray, f_min: float, f_max: float, min_f_statistic: float,
+def _finite_fits(times: np.ndarray, columns: np.ndarray, f_min: float, f_max: float, thresholds: np.ndarray,
                  zero_padding: int) -> list[SinusoidFit]:
-    """The fits of the rows of `columns` (k, n), all finite, at `times` (n,)."""
+    """The fits of the rows of `columns` (k, n), all finite, at `times` (n,); `thresholds` (k,) the
+    F statistic each row's sinusoid must reach."""
     n = columns.shape[1]
     if n < MIN_SAMPLES:
         return [offset_only(column) for column in columns]
@@ -308,7 +311,7 @@ def _finite_fits(times: np.ndarray, columns: np.ndarray, f_min: float, f_max: fl
             fits[row] = SinusoidFit(offset=mean)
             continue
         offset, amplitude, frequency, phase, f_statistic, significant = _refined_fit(
-            times, columns[row], rss_offset, peak, dt, f_min, f_max, min_f_statistic)
+            times, columns[row], rss_offset, peak, dt, f_min, f_max, float(thresholds[row]))
         if not significant:
             fits[row] = SinusoidFit(offset=mean, f_statistic=float(f_statistic))
         else:

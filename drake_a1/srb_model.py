@@ -399,7 +399,9 @@ def _condensed_prediction(yaws, lever_arms, wrench, contact, dt, mass, inertia_B
     return S_x, S_u, c
 
 
-FORCE_REFERENCE_CODES = {"zero": 0, "weight": 1, "equilibrium": 2}  # `MpcConfig.force_reference`
+# What the force weight pulls the forces towards (`MpcConfig.force_reference`); the kernel takes
+# the index.
+FORCE_REFERENCES = ("zero", "weight", "equilibrium")
 
 
 def condensed_cost(prediction: CondensedPrediction, yaws: np.ndarray, contact: np.ndarray, dt: float,
@@ -420,7 +422,7 @@ def condensed_cost(prediction: CondensedPrediction, yaws: np.ndarray, contact: n
         prediction: from `condensed_prediction` with the same yaws, contact and dt.
         x0: (12,) the state now. x_ref: (N, 12) desired x_1 .. x_N. state_weights: (12,) diagonal of W.
     """
-    code = FORCE_REFERENCE_CODES[force_reference]
+    code = FORCE_REFERENCES.index(force_reference)
     wrench = np.zeros((contact.shape[0], 6)) if wrench is None else np.ascontiguousarray(wrench, dtype=np.float64)
     return _condensed_cost(prediction.S_x, prediction.S_u, prediction.c, np.ascontiguousarray(yaws, dtype=np.float64),
                            np.ascontiguousarray(contact, dtype=np.bool_), float(dt),

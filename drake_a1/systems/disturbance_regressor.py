@@ -126,6 +126,10 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         # The adaptive mode's torques where significant (`adaptive_torque`): fitted, masked per tick.
         self._significant_torques = mode == "adaptive" and config.adaptive_torque and not config.compensate_torque
         self._fit_axes = range(WRENCH_SIZE if config.compensate_torque or self._significant_torques else 3)
+        # The F statistic each axis's sinusoid must reach: the adaptive mode's torques their own.
+        self._f_thresholds = np.full(WRENCH_SIZE, config.min_f_statistic)
+        if mode == "adaptive":
+            self._f_thresholds[3:] = config.adaptive_torque_f_statistic
         self._output_mask = np.array([1.0] * 3 + [1.0 if config.compensate_torque else 0.0] * 3)
         # The steps whose middles the disturbance output forecasts (the rest hold the last one).
         self._preview_steps = (max(1, int(round(config.adaptive_preview / mpc_period))) if mode == "adaptive"
@@ -257,29 +261,18 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
             # the step the window still holds), and its forecast is then far off.
             low = min(max(low, periods / max(times[-1] - times[0], 1e-9)), cfg.max_frequency)
         axes = self._fit_axes if axes is None else axes  # (each axis's fit is of its own column alone)
-        for group, threshold in self._thresholds(axes):
-            for axis, fit in zip(group, fit_sinusoids(times, samples[:, group], low, cfg.max_frequency, threshold)):
-                if fit.amplitude > 0:
-                    parameters[axis] = fit.as_array()
+        fits = fit_sinusoids(times, samples[:, axes], low, cfg.max_frequency, self._f_thresholds[axes])
+        for axis, fit in zip(axes, fits):
+            if fit.amplitude > 0:
+                parameters[axis] = fit.as_array()
         kept = [axis for axis in axes if parameters[axis, 1] > 0]
         if self._mode == "adaptive" and cfg.adaptive_terms > 1 and kept:
-            left = samples - _wrench_at(parameters, times)
-            for group, threshold in self._thresholds(kept):
-                for axis, fit in zip(group, fit_sinusoids(times, left[:, group], low, cfg.max_frequency, threshold)):
-                    if fit.amplitude > 0:
-                        second[axis] = fit.as_array()
-                        second[axis, 0] = 0.0  # the offset is the first term's
+            left = samples[:, kept] - _wrench_at(parameters, times)[:, kept]
+            for axis, fit in zip(kept, fit_sinusoids(times, left, low, cfg.max_frequency, self._f_thresholds[kept])):
+                if fit.amplitude > 0:
+                    second[axis] = fit.as_array()
+                    second[axis, 0] = 0.0  # the offset is the first term's
         return parameters, second
-
-    def _thresholds(self, axes: list[int]) -> list[tuple[list[int], float]]:
-        """The axes to fit in groups of one F-statistic threshold: in the adaptive mode the torques
-        take `adaptive_torque_f_statistic`, the forces (and every axis otherwise) `min_f_statistic`."""
-        cfg = self._config
-        if self._mode != "adaptive" or cfg.adaptive_torque_f_statistic == cfg.min_f_statistic:
-            return [(list(axes), cfg.min_f_statistic)]
-        forces, torques = [a for a in axes if a < 3], [a for a in axes if a >= 3]
-        return [(group, threshold) for group, threshold in
-                ((forces, cfg.min_f_statistic), (torques, cfg.adaptive_torque_f_statistic)) if group]
 
     def _changed(self, times: np.ndarray, samples: np.ndarray, parameters: np.ndarray, second: np.ndarray) -> bool:
         """Whether the window's last `change_recent` s show an abrupt change on a force axis (see
