@@ -2,12 +2,22 @@
 when numba's on-disk cache lacks them.
 
 numba compiles a kernel at its first call; the first run after an install or a change of the code
-would spend ~10 s of one core there, most of it in numba's Python front end (the GIL: threads do
+would spend ~13 s of one core there, most of it in numba's Python front end (the GIL: threads do
 not help). `compile_kernels` compiles the kernels a run calls from Python ahead of it, together with
 a helper process on the other core: each process takes the next kernel (the longest first) when it
 is free, and the helper writes its kernels to numba's cache for this process to load. Nested
 kernels are compiled with their callers. Anything the helper does not deliver (it
 failed, caching is off) is compiled here, so the helper is a speed-up, never a requirement.
+
+The helper is a fork of this process where that is safe (Linux, Python < 3.12, no other Python
+thread running): it starts compiling at once, where a fresh interpreter would first spend ~0.6 s
+importing numba and the package. Elsewhere it is a fresh interpreter (`python -m drake_a1._kernels`).
+
+The kernels compile without LLVM's loop and SLP vectorizers: they are loops over 3-vectors and
+12-state rows that the vectorizers gain nothing on (`drake-a1 bench`, measured side by side: MPC
+tick and closed loop the same within the rounds' spread), and skipping them saves ~0.85 s of the
+~13 s. numba does not reorder floating-point arithmetic without fastmath, so the results are the
+same either way.
 
 `KERNELS` lists each entry kernel with the argument types runs call it with (a test holds that a
 run compiles nothing more); a call with other types is still correct, numba compiles it then.
@@ -15,16 +25,20 @@ run compiles nothing more); a call with other types is still correct, numba comp
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import logging
 import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from dataclasses import dataclass
 from typing import Iterable
 
+from numba import njit
+from numba.core import config as numba_config
 from numba.core import types
 from numba.core.registry import CPUDispatcher
 
@@ -75,7 +89,20 @@ class Kernel:
 
     def compile(self) -> None:
         """Compiles it, or loads it from the cache (what numba does at a first call)."""
-        self.dispatcher().compile(self.signature())
+        with _without_vectorizers():
+            self.dispatcher().compile(self.signature())
+
+
+@contextlib.contextmanager
+def _without_vectorizers():
+    """numba's LLVM loop and SLP vectorizers off for the compilations inside (see the module's doc);
+    numba reads both settings each time it builds a pass manager."""
+    saved = numba_config.LOOP_VECTORIZE, numba_config.SLP_VECTORIZE
+    numba_config.LOOP_VECTORIZE = numba_config.SLP_VECTORIZE = False
+    try:
+        yield
+    finally:
+        numba_config.LOOP_VECTORIZE, numba_config.SLP_VECTORIZE = saved
 
 
 _FITTING = FITTING_MODES  # the controllers whose regressor fits sinusoids (mode = controller name)
@@ -138,25 +165,15 @@ def compile_kernels(controllers: Iterable[str] | None = None, processes: int = 2
         shared = processes > 1 and len(groups) > 1
         _compile_notice.announce(processes=2 if shared else 1)
         with tempfile.TemporaryDirectory(prefix="drake_a1_kernels_") as claims:
-            helper = None
-            if shared:
-                names = [",".join(k.name for k in group) for group in groups]
-                helper = subprocess.Popen([sys.executable, "-m", __name__, claims, *names],
-                                          stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                          stderr=subprocess.PIPE)
+            helper = _Helper.start(groups, claims) if shared else None
             try:
                 _compile_claimed(groups, claims)
                 if helper is not None:
-                    _, stderr = helper.communicate(timeout=_HELPER_TIMEOUT_SECONDS)
-                    if helper.returncode != 0:
-                        _log.debug("the kernel helper failed (%d): %s", helper.returncode,
-                                   stderr.decode(errors="replace"))
-            except BaseException as error:  # a timeout, or interrupted: no helper left behind
+                    helper.wait(_HELPER_TIMEOUT_SECONDS)
+            except BaseException:  # interrupted: no helper left behind
                 if helper is not None:
                     helper.kill()
-                    helper.communicate()
-                if not isinstance(error, subprocess.TimeoutExpired):
-                    raise
+                raise
     for kernel in needed:  # the helper's from the cache; anything it did not deliver compiles here
         kernel.compile()
         _done.add(kernel.name)
@@ -166,9 +183,88 @@ def compile_kernels(controllers: Iterable[str] | None = None, processes: int = 2
     return seconds
 
 
+def _helper_work(groups: list[list[Kernel]], claims: str) -> None:
+    """What the helper does: compile the groups it claims first (into numba's cache)."""
+    _compile_claimed(groups, claims)
+
+
+def _can_fork() -> bool:
+    """Whether the helper may be a fork of this process: on Linux, before Python 3.12 (which deprecates
+    forking a process with threads, and numpy's BLAS has some), with no other Python thread running."""
+    return sys.platform.startswith("linux") and sys.version_info < (3, 12) and threading.active_count() == 1
+
+
+def _initialize_numba() -> None:
+    """numba's one-time set-up of its typing and LLVM contexts (~0.3 s), which a first compilation
+    does: by a tiny function, not cached."""
+    njit(lambda x: x + 1.0)(1.0)
+
+
+class _Helper:
+    """The helper process: a fork of this one where `_can_fork`, else a fresh interpreter. Its
+    failure is only logged (at debug level): whatever it did not deliver compiles here."""
+
+    def __init__(self, pid: int | None = None, process: subprocess.Popen | None = None):
+        self.pid, self.process = pid, process
+
+    @classmethod
+    def start(cls, groups: list[list[Kernel]], claims: str) -> "_Helper":
+        if _can_fork():
+            _initialize_numba()  # here, once, rather than in each of the two processes
+            pid = os.fork()
+            if pid == 0:  # the child: compile, then leave at once (no cleanup of the parent's state)
+                code = 1
+                try:
+                    devnull = os.open(os.devnull, os.O_WRONLY)
+                    os.dup2(devnull, 1)
+                    os.dup2(devnull, 2)
+                    _helper_work(groups, claims)
+                    code = 0
+                finally:
+                    os._exit(code)
+            return cls(pid=pid)
+        names = [",".join(k.name for k in group) for group in groups]
+        return cls(process=subprocess.Popen([sys.executable, "-m", __name__, claims, *names],
+                                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                            stderr=subprocess.PIPE))
+
+    def wait(self, timeout: float) -> None:
+        """Until the helper has finished (killed after `timeout` s)."""
+        if self.process is not None:
+            try:
+                _, stderr = self.process.communicate(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.kill()
+                return
+            if self.process.returncode != 0:
+                _log.debug("the kernel helper failed (%d): %s", self.process.returncode,
+                           stderr.decode(errors="replace"))
+            return
+        deadline = time.monotonic() + timeout
+        while True:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid != 0:
+                if os.waitstatus_to_exitcode(status) != 0:
+                    _log.debug("the kernel helper failed (%d)", os.waitstatus_to_exitcode(status))
+                return
+            if time.monotonic() > deadline:
+                self.kill()
+                return
+            time.sleep(0.005)
+
+    def kill(self) -> None:
+        if self.process is not None:
+            self.process.kill()
+            self.process.communicate()
+            return
+        with contextlib.suppress(ProcessLookupError, ChildProcessError):
+            os.kill(self.pid, 9)
+            os.waitpid(self.pid, 0)
+
+
 def _main(claims: str, groups: list[str]) -> int:
     by_name = {kernel.name: kernel for kernel in KERNELS}
-    _compile_claimed([[by_name[name] for name in group.split(",")] for group in groups], claims)
+    _helper_work([[by_name[name] for name in group.split(",")] for group in groups], claims)
     return 0
 
 

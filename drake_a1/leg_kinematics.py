@@ -22,6 +22,7 @@ from numba import njit
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex, RevoluteJoint
 
+from drake_a1._jit import nested_kernel
 from drake_a1.model import LEG_JOINTS, LEGS, TRUNK_BODY
 
 
@@ -107,7 +108,7 @@ class LegChains:
                          gravity=np.array(plant.gravity_field().gravity_vector(), dtype=float))
 
 
-@njit(cache=True)
+@nested_kernel
 def _axis_rotation(axis: np.ndarray, angle: float, R: np.ndarray) -> None:
     """R = the rotation by `angle` about the unit `axis` (Rodrigues)."""
     x, y, z = axis[0], axis[1], axis[2]
@@ -118,14 +119,14 @@ def _axis_rotation(axis: np.ndarray, angle: float, R: np.ndarray) -> None:
     R[2, 0], R[2, 1], R[2, 2] = t * x * z - s * y, t * y * z + s * x, c + t * z * z
 
 
-@njit(cache=True)
+@nested_kernel
 def _rotate(R: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
     """out = R v (3-vectors; `out` may not be `v`)."""
     for i in range(3):
         out[i] = R[i, 0] * v[0] + R[i, 1] * v[1] + R[i, 2] * v[2]
 
 
-@njit(cache=True)
+@nested_kernel
 def _compose(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> None:
     """out = A B (3 × 3; `out` may not be `A` or `B`)."""
     for i in range(3):
@@ -133,7 +134,7 @@ def _compose(A: np.ndarray, B: np.ndarray, out: np.ndarray) -> None:
             out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
 
 
-@njit(cache=True)
+@nested_kernel
 def _cross_into(a: np.ndarray, b0: float, b1: float, b2: float, out: np.ndarray) -> None:
     """out = a × b."""
     out[0] = a[1] * b2 - a[2] * b1

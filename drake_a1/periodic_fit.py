@@ -19,6 +19,8 @@ import math
 import numpy as np
 from numba import njit
 
+from drake_a1._jit import nested_kernel
+
 # Fewer samples than this give an offset-only fit.
 MIN_SAMPLES = 8
 
@@ -89,7 +91,7 @@ def _linear_fit(tau: np.ndarray, y: np.ndarray, omega: float, step: float = 0.0)
     return coefficients, rss
 
 
-@njit(cache=True)
+@nested_kernel
 def _refine_frequency(tau: np.ndarray, y: np.ndarray, low: float, high: float, xatol: float, step: float = 0.0,
                       max_iterations: int = 100) -> float:
     """The frequency in [low, high] (Hz) of the least residual of `_linear_fit` (`step` as there):
@@ -172,7 +174,7 @@ def _hann(n: int) -> np.ndarray:
     return np.hanning(n)
 
 
-@njit(cache=True)
+@nested_kernel
 def _f_statistic(rss_offset: float, rss: float, n: int) -> float:
     """F statistic of the three sinusoid parameters against an offset-only fit."""
     return ((rss_offset - rss) / 3.0) / max(rss / max(n - 4, 1), 1e-300)

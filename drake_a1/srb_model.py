@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from drake_a1._jit import nested_kernel
+
 # Sizes: the state [rpy, p, w, v] and the wrench [f, tau] of the single-rigid-body model, the
 # one definition of each (the systems' ports take theirs from here).
 STATE_SIZE = 12
@@ -278,7 +280,7 @@ def one_step_prediction(x: np.ndarray, lever_arms: np.ndarray, forces: np.ndarra
     return S_x @ x + S_u @ forces + c
 
 
-@njit(cache=True)
+@nested_kernel
 def _apply_transition(rows: np.ndarray, columns: int, Rz: np.ndarray, dt: float) -> None:
     """rows[:, :columns] ← A rows[:, :columns] for A = I + dt A_c (theta += dt R_zᵀ w, p += dt v)."""
     for k in range(columns):
@@ -304,7 +306,7 @@ def _inverse_3x3(M: np.ndarray, out: np.ndarray) -> None:
     out[2, 2] = (M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]) / det
 
 
-@njit(cache=True)
+@nested_kernel
 def _rotate_inertia(Rz: np.ndarray, inertia_B_inv: np.ndarray, out: np.ndarray) -> None:
     """out ← R_z I_B⁻¹ R_zᵀ (the inverse inertia in W)."""
     for r in range(3):
@@ -340,7 +342,7 @@ def _condensed_prediction(yaws, lever_arms, wrench, contact, dt, mass, inertia_B
     Rz = np.zeros((3, 3))
     inertia_W_inv = np.empty((3, 3))
     half_dt2 = 0.5 * dt * dt
-    first = 0
+    first = np.int64(0)  # (not the literal 0: numba would compile `_apply_transition` for Literal[int](0) too)
     for i in range(n):
         cy, sy = math.cos(yaws[i]), math.sin(yaws[i])
         Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1], Rz[2, 2] = cy, -sy, sy, cy, 1.0
@@ -432,7 +434,7 @@ def condensed_cost(prediction: CondensedPrediction, yaws: np.ndarray, contact: n
                            float(mass))
 
 
-@njit(cache=True)
+@nested_kernel
 def _transpose_transition(P: np.ndarray, Rz: np.ndarray, dt: float) -> None:
     """P ← Aᵀ P for A = I + dt A_c: the w rows gain dt R_z (theta rows), the v rows dt (p rows)."""
     for k in range(P.shape[1]):

@@ -13,17 +13,19 @@ import math
 import numpy as np
 from numba import njit
 
+from drake_a1._jit import nested_kernel
+
 GRAVITY = 9.81  # m/s²
 # Largest shift of a foothold from the hip's mid-stance position, m (per axis).
 MAX_FOOTHOLD_SHIFT = 0.3
 
 
-@njit(cache=True)
+@nested_kernel
 def _clip_shift(value: float) -> float:
     return min(max(value, -MAX_FOOTHOLD_SHIFT), MAX_FOOTHOLD_SHIFT)
 
 
-@njit(cache=True)
+@nested_kernel
 def _raibert_terms(p_z: float, yaw: float, v_x: float, v_y: float, command: np.ndarray,
                    gain: float) -> tuple[float, float, float, float]:
     """The parts of `raibert_footholds` shared by all feet: the commanded velocity in W now and the
@@ -38,7 +40,7 @@ def _raibert_terms(p_z: float, yaw: float, v_x: float, v_y: float, command: np.n
     return vx_now, vy_now, feedback_x, feedback_y
 
 
-@njit(cache=True)
+@nested_kernel
 def _raibert_foothold(p_x: float, p_y: float, yaw: float, yaw_rate: float, v_x: float, v_y: float, vx_now: float,
                       vy_now: float, feedback_x: float, feedback_y: float, t: float, stance_duration: float,
                       anchor_x: float, anchor_y: float) -> tuple[float, float]:
@@ -81,7 +83,7 @@ def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.
     return footholds
 
 
-@njit(cache=True)
+@nested_kernel
 def _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, stance_duration, gain, anchors_B, foot_height,
                             footholds) -> None:
     """`raibert_footholds` written into `footholds` (n, 3)."""
@@ -109,7 +111,7 @@ def swing_reference(p0: np.ndarray, pf: np.ndarray, phase: np.ndarray, duration:
     return position, velocity
 
 
-@njit(cache=True)
+@nested_kernel
 def _swing_reference_into(p0, pf, phase, duration, apex_height, position, velocity) -> None:
     """`swing_reference` written into `position` and `velocity` (n, 3)."""
     for i in range(p0.shape[0]):

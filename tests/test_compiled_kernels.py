@@ -47,8 +47,13 @@ _COLD_RUNS = r'''
 import json, sys
 from numba.core import event
 import drake_a1._kernels as kernels
-if sys.argv[1] == "failing-helper":
-    kernels.sys.executable = "/bin/false"  # the helper fails at once: everything compiles here
+if sys.argv[1] == "failing-helper":  # the helper (a fork) fails at once: everything compiles here
+    def fail(groups, claims):
+        raise RuntimeError("a failing helper")
+    kernels._helper_work = fail
+if sys.argv[1] == "failing-interpreter":  # the same, with the helper a fresh interpreter
+    kernels._can_fork = lambda: False
+    kernels.sys.executable = "/bin/false"
 kernels.compile_kernels()
 late = []
 
@@ -91,8 +96,9 @@ def test_the_kernels_compiled_ahead_are_all_a_run_compiles(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_failing_helper_only_costs_time(tmp_path):
-    result, _ = _cold("failing-helper", tmp_path)
+@pytest.mark.parametrize("mode", ["failing-helper", "failing-interpreter"])
+def test_a_failing_helper_only_costs_time(tmp_path, mode):
+    result, _ = _cold(mode, tmp_path)
     assert result["compiled"]
 
 
@@ -120,3 +126,27 @@ def test_a_group_is_compiled_by_the_process_that_claims_it_first(tmp_path):
     assert [[k.compiled for k in g] for g in groups] == [[1, 1], [0], [1]]
     kernels_module._compile_claimed(groups, str(tmp_path))  # all claimed now: nothing more
     assert [[k.compiled for k in g] for g in groups] == [[1, 1], [0], [1]]
+
+
+def test_the_kernels_compile_without_the_vectorizers_and_leave_numbas_settings_as_they_were():
+    from numba.core import config
+
+    before = config.LOOP_VECTORIZE, config.SLP_VECTORIZE
+    with kernels_module._without_vectorizers():
+        assert (config.LOOP_VECTORIZE, config.SLP_VECTORIZE) == (False, False)
+    assert (config.LOOP_VECTORIZE, config.SLP_VECTORIZE) == before
+    with pytest.raises(RuntimeError), kernels_module._without_vectorizers():
+        raise RuntimeError("a failed compilation")
+    assert (config.LOOP_VECTORIZE, config.SLP_VECTORIZE) == before
+
+
+def test_a_nested_kernel_is_not_callable_from_python_but_runs_inside_its_callers():
+    import numpy as np
+
+    from drake_a1 import srb_model
+
+    with pytest.raises(TypeError):
+        srb_model._rotate_inertia(np.eye(3), np.eye(3), np.empty((3, 3)))
+    prediction = srb_model.condensed_prediction(np.zeros(2), np.zeros((2, 4, 3)), np.zeros((2, 6)),
+                                                np.ones((2, 4), dtype=bool), 0.03, 12.0, np.eye(3))
+    assert np.all(np.isfinite(prediction.S_u))
