@@ -17,12 +17,13 @@ does sideways. The suites (issue 13):
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import math
 import os
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,6 +34,7 @@ from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, pr
 from drake_a1.systems.disturbance_regressor import estimates_at_ticks
 from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
+from diagrams._pool import local_pool
 
 _log = logging.getLogger(__name__)
 
@@ -151,19 +153,15 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     own = executor is None
     if own:
         compile_kernels(controllers)  # once, here, rather than in every worker
-    executor = executor or ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
     start, records = time.perf_counter(), []
-    try:
-        futures = [executor.submit(_run_case, *job) for job in jobs]
+    with local_pool(workers or os.cpu_count() or 1) if own else contextlib.nullcontext(executor) as pool:
+        futures = [pool.submit(_run_case, *job) for job in jobs]
         for done, future in enumerate(as_completed(futures), 1):
             record = future.result()
             records.append(record)
             (progress or _log.info)(f"[{done}/{len(jobs)}] {record['case']:<36} {record['controller']:<9} planar "
                                     f"{record['mse_planar_x1000']:.3f}{'  FELL' if record['fell'] else ''}  "
                                     f"({time.perf_counter() - start:.0f} s elapsed)")
-    finally:
-        if own:
-            executor.shutdown()
     order = {(name, controller): i for i, (name, _, controller, _) in enumerate(jobs)}
     return sorted(records, key=lambda r: order[(r["case"], r["controller"])])
 

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import logging
 import os
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from drake_a1.config import ForceTerm, Scenario, protocol_segments
 from drake_a1.systems.disturbance_regressor import estimates_at_ticks
 from drake_a1._kernels import compile_kernels
+from diagrams._pool import local_pool
 from diagrams.simulation import run_scenario
 
 _log = logging.getLogger(__name__)
@@ -168,10 +170,9 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
     own = executor is None
     if own:
         compile_kernels(controllers)  # once, here, rather than in every worker
-    executor = executor or ProcessPoolExecutor(max_workers=workers)
     base_yaml = None if base is None else yaml_dump_typed(base)
-    try:
-        futures = {executor.submit(_run_one, row, controller, base_yaml, None if npz_dir is None else str(npz_dir)):
+    with local_pool(workers) if own else contextlib.nullcontext(executor) as pool:
+        futures = {pool.submit(_run_one, row, controller, base_yaml, None if npz_dir is None else str(npz_dir)):
                    (row, controller) for row, controller in jobs}
         for done, future in enumerate(as_completed(futures), 1):
             run = future.result()
@@ -180,9 +181,6 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
             text = (f"[{done:2d}/{len(jobs)}] {run.row.label:<28} {run.controller:<9} {status}  "
                     f"({run.wall_time:.0f} s, {time.perf_counter() - start:.0f} s elapsed)")
             (progress or _log.info)(text)
-    finally:
-        if own:
-            executor.shutdown()
     table.wall_time = time.perf_counter() - start
     return table
 

@@ -43,12 +43,10 @@ import copy
 import logging
 import math
 import os
-import signal
 import sys
-import threading
 import time
 from collections.abc import Iterator, Sequence
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, Future, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -60,6 +58,7 @@ from tqdm.contrib.logging import logging_redirect_tqdm
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario
 from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
+from diagrams._pool import local_pool, signals_interrupt
 from diagrams.sweep_results import COLUMNS, EXPORT_FORMATS, SweepSummary, export_sweep, read_sweep, summarize_sweep
 from diagrams.sweep_store import STORE_SUFFIXES, SweepStore, sweep_fingerprint
 
@@ -190,17 +189,11 @@ def _run_planned(store: SweepStore, jobs: list, cases: list, controllers: Sequen
     start = time.perf_counter()
     own = executor is None and bool(jobs)
     errors: list[str] = []
-    with _signals_interrupt():
+    with signals_interrupt():
         if own:
             compile_kernels(controllers)  # once, here, rather than in every worker
-            executor = ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, initializer=_worker_signals)
-        stopped = True
-        try:
-            _run_jobs(executor, jobs, duration, base_yaml, store, total, skipped, progress, errors)
-            stopped = False
-        finally:
-            if own:
-                _shut_down(executor, stop_workers=stopped)
+        with local_pool(workers or os.cpu_count() or 1) if own else contextlib.nullcontext(executor) as pool:
+            _run_jobs(pool, jobs, duration, base_yaml, store, total, skipped, progress, errors)
     report = SweepReport(output=output, runs=total, skipped=skipped, completed=len(jobs),
                          wall_time=time.perf_counter() - start, errors=len(errors),
                          first_error=errors[0] if errors else "")
@@ -213,46 +206,6 @@ def _plan(output: Path, rows: list[dict], cases: list[SweepScenario], controller
     """The (case, controller) runs not done yet: not in the store, or stored with an error."""
     done = _done_runs(output, rows, cases)
     return [(case, controller) for case in cases for controller in controllers if (case.index, controller) not in done]
-
-
-@contextlib.contextmanager
-def _signals_interrupt() -> Iterator[None]:
-    """SIGTERM raises KeyboardInterrupt, as SIGINT does, for the duration (main thread only), so
-    that either stops the workers and leaves the store consistent."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt(f"signal {signum}")
-
-    previous = signal.signal(signal.SIGTERM, interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
-def _worker_signals() -> None:
-    """In each worker: SIGTERM kills it (not this module's KeyboardInterrupt, which the pool would
-    catch as a run's error and carry on), SIGINT is the parent's to handle (Ctrl+C reaches the
-    whole process group)."""
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _shut_down(executor: ProcessPoolExecutor, stop_workers: bool) -> None:
-    """Shuts the pool down; on an interruption its worker processes are stopped, not waited for."""
-    processes = list((getattr(executor, "_processes", None) or {}).values())
-    executor.shutdown(wait=not stop_workers, cancel_futures=True)
-    if stop_workers:
-        for process in processes:
-            process.terminate()
-        for process in processes:
-            process.join(timeout=5)
-            if process.is_alive():
-                process.kill()
-                process.join(timeout=5)
 
 
 def _check_sweep(cases: list[SweepScenario], controllers: Sequence[str], duration: float, base: Scenario,

@@ -1,4 +1,7 @@
-"""Shared fixtures: a finalized A1 plant and its derived parameters."""
+"""Shared fixtures: a finalized A1 plant and its derived parameters; whether a process group lives on."""
+
+import os
+import time
 
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
@@ -22,3 +25,21 @@ def body(a1):
 @pytest.fixture(scope="session")
 def anchors(a1):
     return nominal_foot_positions_in_trunk(*a1)
+
+
+def _session_alive_after(session: int, seconds: float) -> bool:
+    """Whether a process of the session (its process group) is still there after `seconds`."""
+    deadline = time.monotonic() + seconds
+    while True:
+        try:
+            os.killpg(session, 0)
+        except ProcessLookupError:
+            return False
+        if time.monotonic() > deadline:
+            return True
+        time.sleep(0.2)
+
+
+@pytest.fixture
+def session_alive_after():
+    return _session_alive_after

@@ -205,7 +205,7 @@ def test_every_run_raising_exits_non_zero(tmp_path, monkeypatch, capsys):
         raise RuntimeError("SAP's Hessian is not finite")
 
     monkeypatch.setattr(diagrams.simulation, "run_scenario", run_scenario)
-    monkeypatch.setattr(diagrams.sweep, "ProcessPoolExecutor", lambda max_workers, **_: ImmediateExecutor())
+    monkeypatch.setattr(diagrams.sweep, "local_pool", lambda workers: contextlib.nullcontext(ImmediateExecutor()))
     output = tmp_path / "sweep.sqlite"
     assert main(["sweep", "-n", "1", "--controllers", "baseline", "--duration", "2", "--no-progress",
                  "--output", str(output)]) == 1
@@ -402,21 +402,8 @@ def test_two_sweeps_on_one_store_store_each_run_once(tmp_path, uninterrupted):
     assert_same_rows(read_sweep(output), uninterrupted)
 
 
-def session_alive_after(session: int, seconds: float) -> bool:
-    """Whether a process of the session (its process group) is still there after `seconds`."""
-    deadline = time.monotonic() + seconds
-    while True:
-        try:
-            os.killpg(session, 0)
-        except ProcessLookupError:
-            return False
-        if time.monotonic() > deadline:
-            return True
-        time.sleep(0.2)
-
-
 @pytest.mark.parametrize("to_the_group", [False, True], ids=["to the sweep", "to its process group"])
-def test_sigterm_stops_the_workers_and_keeps_the_store(tmp_path, to_the_group):
+def test_sigterm_stops_the_workers_and_keeps_the_store(tmp_path, to_the_group, session_alive_after):
     output = tmp_path / "sweep.sqlite"
     # Runs of 20 s (about 6 s of wall time), so that a worker left to finish its run would outlive the
     # check by seconds.
