@@ -29,6 +29,7 @@ import contextlib
 import importlib
 import logging
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -258,7 +259,7 @@ class _Helper:
             self.process.communicate()
             return
         with contextlib.suppress(ProcessLookupError, ChildProcessError):
-            os.kill(self.pid, 9)
+            os.kill(self.pid, signal.SIGKILL)
             os.waitpid(self.pid, 0)
 
 

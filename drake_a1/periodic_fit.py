@@ -263,7 +263,7 @@ def fit_sinusoid(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: fl
 
 
 def fit_sinusoids(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: float,
-                  min_f_statistic=25.0, zero_padding: int = 4) -> list[SinusoidFit]:
+                  min_f_statistic: float | np.ndarray = 25.0, zero_padding: int = 4) -> list[SinusoidFit]:
     """`fit_sinusoid` of each column of `samples` (n, k) at the same `times` (n,): the same fits,
     with the checks of the window and the FFT call shared by the columns (the regressor's axes).
     `min_f_statistic`: one threshold, or one per column. A column with a non-finite sample drops

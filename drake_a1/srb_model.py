@@ -404,6 +404,7 @@ def _condensed_prediction(yaws, lever_arms, wrench, contact, dt, mass, inertia_B
 # What the force weight pulls the forces towards (`MpcConfig.force_reference`); the kernel takes
 # the index.
 FORCE_REFERENCES = ("zero", "weight", "equilibrium")
+_ZERO_REFERENCE, _WEIGHT_REFERENCE = FORCE_REFERENCES.index("zero"), FORCE_REFERENCES.index("weight")
 
 
 def condensed_cost(prediction: CondensedPrediction, yaws: np.ndarray, contact: np.ndarray, dt: float,
@@ -500,10 +501,10 @@ def _condensed_cost(S_x, S_u, c, yaws, contact, dt, x0, x_ref, weights, force_we
             for r in range(STATE_SIZE):
                 total += S_u[first_row + r, col] * lam[r, 0]
             g[col] = 2.0 * total
-        if force_reference != 0:  # − 2 force_weight u_ref (its share of the held force, per foot)
+        if force_reference != _ZERO_REFERENCE:  # − 2 force_weight u_ref (its share of the held force, per foot)
             for col in range(a, b):
                 axis = (col - a) % 3
-                if axis < 2 and force_reference == 1:
+                if axis < 2 and force_reference == _WEIGHT_REFERENCE:  # the vertical share only
                     continue
                 held = -(mass * GRAVITY[axis] + wrench[l, axis])
                 g[col] -= (2.0 * force_weight) * (held / ((b - a) // 3))
