@@ -257,6 +257,32 @@ class RegressorConfig:
     # trot's own mismatch is most of the error (undisturbed 0.617 against 0.554; x at 0.2 Hz 0.665
     # against 0.616, the observer's 0.617).
     adaptive_threshold: float = 0.0
+    # Controller "adaptive": samples (in s of window) needed before a sinusoid is fitted, in place of
+    # min_fit_duration. Its band starts at the frequency of which half a period fits in the window
+    # (and the F test still guards), so a short window risks no slow spurious fit; until the fit
+    # starts, its filter alone follows the force, which against a fast one lags (the observer's
+    # weakness; in a 15 s run of the sweep the first 2 s were most of the error at 1.5 Hz and up).
+    # Chosen among 0.5, 0.75 and 1.0 s (session 13, README "The sweep share"): 57, 56 and 54 of the
+    # sweep's 60 scenarios within 1.05 x the better of the observer and the periodic fit (filter
+    # withheld from all three forces at >= 0.8 Hz), 56 and 55 with the final rule at 0.5 and 0.75 s;
+    # but at 0.5 s two_freq of `beyond` 0.687 -> 0.771 (1000 x MSE of vx: an early fit to 0.5 s of
+    # data) and roll_torque 66.5 -> 68.8.
+    adaptive_min_fit_duration: float = 0.75
+    # Controller "adaptive": the filter's term is withheld from a force axis whose fit keeps a
+    # sinusoid of adaptive_filter_max_frequency (Hz) or above, and from all three where that
+    # sinusoid's amplitude is adaptive_filter_min_amplitude (N) or more (`DisturbanceRegressor`).
+    # A max frequency above max_frequency: never withheld. Chosen by measurement (session 13,
+    # README "The sweep share"): 0.8 Hz against 0.5 and 1.2 Hz: the same sweep share (56 of 60 with
+    # the term withheld from all three forces); with 1.2 Hz the case x 1.2 Hz 0.828 against 0.777
+    # (1000 x MSE of vx) and scenario 2 lost; 0.5 Hz better at 0.5 and 0.8 Hz (0.694 against
+    # 0.715, 0.752 against 0.786) but worse on `beyond` (chirp 0.838 against 0.707, two_freq 0.732
+    # against 0.687, freq_step after the step 1.262 against 1.129). The amplitude: withheld from its own axis alone (no amplitude), 53 of 60;
+    # from all three whatever the amplitude, 56 of 60, but after the switch-off of `beyond` 0.860
+    # against issue 14's bar of 0.824 (the trot's own sideways sway, 1.8 N, fitted at the band's
+    # edge on the window started over after the change, withheld the x filter); 2.5 N: 55 of 60
+    # and 0.809 (lost: scenario 2, a 2 N push at 0.92 Hz).
+    adaptive_filter_max_frequency: float = 0.8
+    adaptive_filter_min_amplitude: float = 2.5
     # Controller "adaptive": how many sinusoids per axis (1 or 2). The second is fitted to what the
     # first leaves, only where the first is kept, and kept only where its own F statistic (its three
     # parameters against the one-sinusoid fit: a nested F test) reaches min_f_statistic. Measured

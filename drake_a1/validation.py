@@ -150,6 +150,9 @@ def check_regressor(regressor: RegressorConfig, field: str = "regressor") -> Non
     _positive(f"{field}.adaptive_noise_time_constant", regressor.adaptive_noise_time_constant)
     _non_negative(f"{field}.adaptive_preview", regressor.adaptive_preview)
     _non_negative(f"{field}.adaptive_threshold", regressor.adaptive_threshold)
+    _non_negative(f"{field}.adaptive_min_fit_duration", regressor.adaptive_min_fit_duration)
+    _non_negative(f"{field}.adaptive_filter_max_frequency", regressor.adaptive_filter_max_frequency)
+    _non_negative(f"{field}.adaptive_filter_min_amplitude", regressor.adaptive_filter_min_amplitude)
     if regressor.adaptive_terms not in (1, 2):
         _fail(f"{field}.adaptive_terms", regressor.adaptive_terms, "must be 1 or 2")
     _non_negative(f"{field}.change_ratio", regressor.change_ratio)

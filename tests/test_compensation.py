@@ -7,6 +7,7 @@ from drake_a1.config import CONTROLLERS, ForceTerm, Scenario, protocol_segments
 from diagrams.cases import suite_cases
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario
 from diagrams.simulation import run_scenario
+from diagrams.sweep import sweep_run_scenario, sweep_scenario
 
 
 def estimate_at(result, t):
@@ -109,3 +110,13 @@ def test_the_lateral_push_is_rejected_with_the_default_weights():
     assert planar["oracle"] <= 3.0
     assert planar["adaptive"] <= 1.3 * planar["oracle"]
     assert planar["adaptive"] <= 1.05 * min(planar["periodic"], planar["observer"])
+
+
+def test_adaptive_leads_on_the_planar_error_of_a_fast_sweep_push():
+    # Scenario 8 of the sweep (seed 0): 19 N at 1.6 Hz, nearly along −x, 15 s at 0.3 m/s: one of
+    # the scenarios the adaptive estimator lost before it started its fit sooner and withheld its
+    # filter against a fast sinusoid (issue 13; planar 5.219 against the periodic fit's 2.674).
+    planar = run_controllers("sweep scenario 8", sweep_run_scenario(sweep_scenario(0, 8), "baseline"),
+                             ("periodic", "observer", "adaptive"), "mse_planar_x1000")
+    assert planar["adaptive"] <= 1.05 * min(planar["periodic"], planar["observer"])
+

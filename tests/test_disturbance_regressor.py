@@ -129,7 +129,10 @@ def test_mode_none_outputs_zeros_and_non_finite_samples_are_dropped(body):
                                             ({"change_floor": 0.0}, "regressor.change_floor"),
                                             ({"drift_ratio": -1.0}, "regressor.drift_ratio"),
                                             ({"adaptive_torque_f_statistic": -1.0},
-                                             "regressor.adaptive_torque_f_statistic")])
+                                             "regressor.adaptive_torque_f_statistic"),
+                                            ({"adaptive_min_fit_duration": -0.5}, "regressor.adaptive_min_fit_duration"),
+                                            ({"adaptive_filter_max_frequency": float("inf")},
+                                             "regressor.adaptive_filter_max_frequency")])
 def test_bad_config_is_rejected(body, changes, match):
     with pytest.raises(ValueError, match=match):
         DisturbanceRegressor(RegressorConfig(**changes), "periodic", body, DT, H)
@@ -307,6 +310,57 @@ def test_a_change_starts_the_window_over(body):
     assert max(amplitudes["detecting"][after:]) == 0.0 and min(amplitudes["not"][after:]) > 5.0
     # Before the switch-off, with the same noise (2 N on fx, about the trot's), nothing was taken for a change.
     assert min(amplitudes["detecting"][int(round(4.0 / DT)):int(round(11.0 / DT))]) > 10.0
+
+
+def fast_then_stepped(t):
+    """12 N at 1.5 Hz along x, and 8 N along y from t = 6 s."""
+    return np.array([12.0 * np.sin(2 * np.pi * 1.5 * t), 8.0 if t >= 6.0 else 0.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def test_adaptive_fits_sooner_than_the_periodic_mode(body):
+    # 1.1 s in: past adaptive_min_fit_duration (0.75 s), not min_fit_duration (1.5 s).
+    fits = {}
+    for mode in ("periodic", "adaptive"):
+        regressor = DisturbanceRegressor(RegressorConfig(), mode, body, DT, H)
+        context, _ = drive(regressor, body, 1.1, wrench=fast_then_stepped)
+        fits[mode] = regressor.get_parameters_output_port().Eval(context).reshape(6, 4)[0]
+    assert fits["periodic"][1] == 0.0
+    assert fits["adaptive"][1] == pytest.approx(12.0, rel=0.05) and fits["adaptive"][2] == pytest.approx(1.5, abs=0.05)
+
+
+def test_adaptive_withholds_its_filter_while_a_fast_sinusoid_is_kept(body):
+    # The 1.5 Hz sinusoid along x (12 N) is kept, so the filter's term is withheld from every force
+    # axis: 0.3 s after the 8 N step along y the estimate of fy is the window mean's
+    # (8 N × 0.3 s / 6.3 s), against the whole step with the filter fed. (The change detection
+    # off: it would start the window over at the step.)
+    offsets = {}
+    for name, limit in (("withheld", RegressorConfig().adaptive_filter_max_frequency), ("fed", 100.0)):
+        config = RegressorConfig(change_ratio=0.0, adaptive_filter_max_frequency=limit)
+        regressor = DisturbanceRegressor(config, "adaptive", body, DT, H)
+        context, _ = drive(regressor, body, 6.3, wrench=fast_then_stepped)
+        parameters = regressor.get_parameters_output_port().Eval(context).reshape(6, 4)
+        assert parameters[0, 1] == pytest.approx(12.0, rel=0.05), name
+        offsets[name] = parameters[1, 0]
+    assert offsets["withheld"] == pytest.approx(8.0 * 0.3 / 6.3, abs=0.3)
+    assert offsets["fed"] == pytest.approx(8.0, abs=0.5)
+
+
+def test_a_small_fast_sinusoid_withholds_the_filter_on_its_own_axis_only(body):
+    # 2 N at 1.5 Hz along y (below adaptive_filter_min_amplitude, 2.5 N; the size of the trot's own
+    # sway) and the 8 N step along x at 6 s: the filter still follows the step along x, while along
+    # y the offset is the fit's alone.
+    def small_fast(t):
+        return np.array([8.0 if t >= 6.0 else 0.0, 2.0 * np.sin(2 * np.pi * 1.5 * t), 0.0, 0.0, 0.0, 0.0])
+    config = RegressorConfig(change_ratio=0.0)
+    regressor = DisturbanceRegressor(config, "adaptive", body, DT, H)
+    context, _ = drive(regressor, body, 6.3, wrench=small_fast)
+    parameters = regressor.get_parameters_output_port().Eval(context).reshape(6, 4)
+    assert 0.0 < parameters[1, 1] < config.adaptive_filter_min_amplitude and parameters[1, 2] >= 0.8
+    assert parameters[0, 0] == pytest.approx(8.0, abs=0.5)
+    fit = DisturbanceRegressor(config, "periodic", body, DT, H)
+    fit_context, _ = drive(fit, body, 6.3, wrench=small_fast)
+    assert parameters[1, 0] == pytest.approx(fit.get_parameters_output_port().Eval(fit_context).reshape(6, 4)[1, 0],
+                                             abs=1e-9)
 
 
 def chirp(t):

@@ -69,7 +69,14 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     ``q = drift² dt`` — the steady-state gain of that filter. A quiet axis is followed within a
     tick or two, a noisy one (sensor noise, the lateral sway of the trot) slowly. ``e`` of the
     three forces is added to the fit's offset in ``parameters`` (shrunk towards 0 by ``adaptive_threshold`` times its
-    spread under noise alone, if that is set) and held over the horizon. The term added is kept in
+    spread under noise alone, if that is set) and held over the horizon, except on an axis whose fit
+    keeps a sinusoid of ``adaptive_filter_max_frequency`` or above: there the fit alone is fed (the
+    filter runs on, unfed). Against a sinusoid that fast, a term held over the 0.4 s horizon and
+    lagging what it follows feeds back more error than it removes. Where that sinusoid is of
+    ``adaptive_filter_min_amplitude`` or more, the term is withheld from all three forces: a force
+    has one direction, and its weaker components, below the F test, carry the same frequency. (A
+    smaller one may be the trot's own sideways sway at the stride frequency, which a short window
+    fits at the band's edge; it should not switch the other axes' filters off.) The term added is kept in
     state, so that the next tick's innovation subtracts exactly what was added. The fit's sinusoid is
     forecast over the first ``adaptive_preview`` s of the horizon only (rounded to whole steps, at
     least one), the later steps holding its last value.
@@ -87,7 +94,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     - Drift: a force axis whose whole-window fit leaves ``drift_ratio`` times the residual of a fit
       of the window's recent half (over that half) takes the recent half's fit.
     - Only frequencies of which half a period fits in the window are searched (a whole one once
-      the window has started over after a change).
+      the window has started over after a change), and so the fit may start sooner: after
+      ``adaptive_min_fit_duration`` s of samples, not ``min_fit_duration``.
     - Torques (``adaptive_torque``): fitted, and fed to the MPC where their sinusoid is kept, which
       for a torque takes an F statistic of ``adaptive_torque_f_statistic`` (15) rather than 25.
 
@@ -105,7 +113,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
 
     Warm-up: with no sample yet every output is zero; until the window holds
     ``min_fit_duration`` s of samples the periodic mode outputs the window mean (the static
-    estimate). Outputs are always finite.
+    estimate; the adaptive mode for ``adaptive_min_fit_duration`` s, the mean plus its filter's
+    term). Outputs are always finite.
     """
 
     def __init__(self, config: RegressorConfig, mode: str, body: RigidBodyParameters, mpc_period: float,
@@ -120,7 +129,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._dt = mpc_period
         self._horizon = horizon
         self._capacity = max(1, int(round(config.window / mpc_period)))
-        self._min_fit_samples = int(round(config.min_fit_duration / mpc_period))
+        min_fit = config.adaptive_min_fit_duration if mode == "adaptive" else config.min_fit_duration
+        self._min_fit_samples = int(round(min_fit / mpc_period))
         self._weights = np.asarray(config.residual_weights, dtype=float)
         self._inertia = np.ascontiguousarray(body.inertia, dtype=float)
         # The adaptive mode's torques where significant (`adaptive_torque`): fitted, masked per tick.
@@ -335,10 +345,22 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
             if self._mode == "adaptive":
                 added = _FORCE_AXES * self._shrunk(discrete_state.get_value(self._observer_index),
                                                    discrete_state.get_value(self._innovation_variance_index))
+                added[:3] = np.where(self._withheld(parameters), 0.0, added[:3])
                 parameters[:, 0] += added
                 discrete_state.get_mutable_vector(self._added_index).SetFromVector(added)
         discrete_state.get_mutable_vector(self._parameters_index).SetFromVector(parameters.ravel())
         self._update_times.append(time.perf_counter() - start)
+
+    def _withheld(self, parameters: np.ndarray) -> np.ndarray:
+        """(3,) the force axes from which the adaptive mode withholds its filter's term: each whose
+        fit keeps a sinusoid of ``adaptive_filter_max_frequency`` or above, and all three where one
+        such sinusoid is of ``adaptive_filter_min_amplitude`` or more."""
+        cfg = self._config
+        forces = parameters[:3]
+        fast = (forces[:, 1] > 0) & (forces[:, 2] >= cfg.adaptive_filter_max_frequency)
+        if np.any(fast & (forces[:, 1] >= cfg.adaptive_filter_min_amplitude)):
+            fast[:] = True
+        return fast
 
     def _gain(self, variance: np.ndarray) -> np.ndarray:
         return np.minimum(1.0, np.sqrt(self._drift_variance / np.maximum(variance, 1e-12)))
