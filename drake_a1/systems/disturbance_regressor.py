@@ -95,7 +95,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
       of the window's recent half (over that half) takes the recent half's fit.
     - Only frequencies of which half a period fits in the window are searched (a whole one once
       the window has started over after a change), and so the fit may start sooner: after
-      ``adaptive_min_fit_duration`` s of samples, not ``min_fit_duration``.
+      ``adaptive_min_fit_duration`` s of samples, not ``min_fit_duration`` (the change and drift
+      checks, which wait for as many samples and twice as many, start sooner with it).
     - Torques (``adaptive_torque``): fitted, and fed to the MPC where their sinusoid is kept, which
       for a torque takes an F statistic of ``adaptive_torque_f_statistic`` (15) rather than 25.
 
