@@ -276,11 +276,11 @@ class RegressorConfig:
     # the term withheld from all three forces); with 1.2 Hz the case x 1.2 Hz 0.828 against 0.777
     # (1000 x MSE of vx) and scenario 2 lost; 0.5 Hz better at 0.5 and 0.8 Hz (0.694 against
     # 0.715, 0.752 against 0.786) but worse on `beyond` (chirp 0.838 against 0.707, two_freq 0.732
-    # against 0.687, freq_step after the step 1.262 against 1.129). The amplitude: withheld from its own axis alone (no amplitude), 53 of 60;
-    # from all three whatever the amplitude, 56 of 60, but after the switch-off of `beyond` 0.860
-    # against issue 14's bar of 0.824 (the trot's own sideways sway, 1.8 N, fitted at the band's
-    # edge on the window started over after the change, withheld the x filter); 2.5 N: 55 of 60
-    # and 0.809 (lost: scenario 2, a 2 N push at 0.92 Hz).
+    # against 0.687, freq_step after the step 1.262 against 1.129). The amplitude: withheld from
+    # its own axis alone (no amplitude), 53 of 60; from all three whatever the amplitude, 56 of 60,
+    # but after the switch-off of `beyond` 0.860 against issue 14's bar of 0.824 (the trot's own
+    # sideways sway, 1.8 N, fitted at the band's edge on the window started over after the change,
+    # withheld the x filter); 2.5 N: 55 of 60 and 0.809 (lost: scenario 2, a 2 N push at 0.92 Hz).
     adaptive_filter_max_frequency: float = 0.8
     adaptive_filter_min_amplitude: float = 2.5
     # Controller "adaptive": how many sinusoids per axis (1 or 2). The second is fitted to what the

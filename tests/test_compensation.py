@@ -119,4 +119,3 @@ def test_adaptive_leads_on_the_planar_error_of_a_fast_sweep_push():
     planar = run_controllers("sweep scenario 8", sweep_run_scenario(sweep_scenario(0, 8), "baseline"),
                              ("periodic", "observer", "adaptive"), "mse_planar_x1000")
     assert planar["adaptive"] <= 1.05 * min(planar["periodic"], planar["observer"])
-

@@ -130,9 +130,12 @@ def test_mode_none_outputs_zeros_and_non_finite_samples_are_dropped(body):
                                             ({"drift_ratio": -1.0}, "regressor.drift_ratio"),
                                             ({"adaptive_torque_f_statistic": -1.0},
                                              "regressor.adaptive_torque_f_statistic"),
-                                            ({"adaptive_min_fit_duration": -0.5}, "regressor.adaptive_min_fit_duration"),
+                                            ({"adaptive_min_fit_duration": -0.5},
+                                             "regressor.adaptive_min_fit_duration"),
                                             ({"adaptive_filter_max_frequency": float("inf")},
-                                             "regressor.adaptive_filter_max_frequency")])
+                                             "regressor.adaptive_filter_max_frequency"),
+                                            ({"adaptive_filter_min_amplitude": -1.0},
+                                             "regressor.adaptive_filter_min_amplitude")])
 def test_bad_config_is_rejected(body, changes, match):
     with pytest.raises(ValueError, match=match):
         DisturbanceRegressor(RegressorConfig(**changes), "periodic", body, DT, H)
