@@ -55,9 +55,12 @@ def leg_controller(scenario: Scenario, station: QuadrupedStation) -> LegControll
 def disturbance_regressor(scenario: Scenario, station: QuadrupedStation) -> DisturbanceRegressor:
     """The default estimator: the paper's regressor, compensating for the controllers that are its
     modes (``static``, ``periodic``, ``observer``, ``adaptive``; for the others it still estimates,
-    for the logs, and its ``disturbance`` is zero)."""
+    for the logs, and its ``disturbance`` is zero). It is told the stride when the gait is a trot
+    (the adaptive mode's stride profile, `RegressorConfig.adaptive_stride_profile`)."""
     mode = scenario.controller if scenario.controller in REGRESSOR_MODES else "none"
-    return DisturbanceRegressor(scenario.regressor, mode, station.body, scenario.mpc.period, scenario.mpc.horizon)
+    stride = scenario.gait.period if scenario.gait.kind == "trot" else None
+    return DisturbanceRegressor(scenario.regressor, mode, station.body, scenario.mpc.period, scenario.mpc.horizon,
+                                stride_period=stride)
 
 
 @dataclass(frozen=True)

@@ -283,6 +283,19 @@ class RegressorConfig:
     # withheld the x filter); 2.5 N: 55 of 60 and 0.809 (lost: scenario 2, a 2 N push at 0.92 Hz).
     adaptive_filter_max_frequency: float = 0.8
     adaptive_filter_min_amplitude: float = 2.5
+    # Controller "adaptive": the trot's own stride-locked mismatch, per force axis (fx, fy, fz), an
+    # option (default off). In an undisturbed trot the stance pair and the tick within the stance
+    # explain 91 / 92 / 100 % of the variance of the residual's fx / fy / fz, and the fast filter
+    # chases that pattern a tick late. With a gain g on an axis, the mean of the filter's input at
+    # each MPC tick of the stride is learned (once a stride, p += g (u - p); 0.1 is a time constant
+    # of 10 strides, 4.7 s) and taken out of its input, less its mean over the stride, so that a
+    # static mismatch or a push still reaches the filter; it is not fed forward. Needs the stride
+    # (`DisturbanceRegressor`'s `stride_period`). A trade, as measured (session 14, 1000 x MSE, 30 s;
+    # README "The method"): 0.1 on fy takes the undisturbed protocol's vy from 0.553 to 0.422 and
+    # its planar error from 1.107 to 0.996, x at 0.2 Hz planar 2.566 -> 2.336, but vx 0.554 -> 0.574
+    # and 0.611 -> 0.636: the sway fed back helps the forward speed. Undisturbed vx 0.574 is over
+    # issue 13's bar (1.02 x the observer's 0.551), so it is not the default.
+    adaptive_stride_profile: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     # Controller "adaptive": how many sinusoids per axis (1 or 2). The second is fitted to what the
     # first leaves, only where the first is kept, and kept only where its own F statistic (its three
     # parameters against the one-sinusoid fit: a nested F test) reaches min_f_statistic. Measured

@@ -49,6 +49,11 @@ def _finite(field: str, value) -> None:
         _fail(field, value, "must be a finite number")
 
 
+def _unit_interval(field: str, value) -> None:
+    if not (_is_number(value) and 0.0 <= value <= 1.0):
+        _fail(field, value, "must be a number in [0, 1]")
+
+
 def _whole_at_least(field: str, value, lowest: int) -> None:
     if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= lowest):
         _fail(field, value, f"must be a whole number ≥ {lowest}")
@@ -153,6 +158,7 @@ def check_regressor(regressor: RegressorConfig, field: str = "regressor") -> Non
     _non_negative(f"{field}.adaptive_min_fit_duration", regressor.adaptive_min_fit_duration)
     _non_negative(f"{field}.adaptive_filter_max_frequency", regressor.adaptive_filter_max_frequency)
     _non_negative(f"{field}.adaptive_filter_min_amplitude", regressor.adaptive_filter_min_amplitude)
+    _vector(f"{field}.adaptive_stride_profile", regressor.adaptive_stride_profile, 3, _unit_interval)
     if regressor.adaptive_terms not in (1, 2):
         _fail(f"{field}.adaptive_terms", regressor.adaptive_terms, "must be 1 or 2")
     _non_negative(f"{field}.change_ratio", regressor.change_ratio)

@@ -119,3 +119,21 @@ def test_adaptive_leads_on_the_planar_error_of_a_fast_sweep_push():
     planar = run_controllers("sweep scenario 8", sweep_run_scenario(sweep_scenario(0, 8), "baseline"),
                              ("periodic", "observer", "adaptive"), "mse_planar_x1000")
     assert planar["adaptive"] <= 1.05 * min(planar["periodic"], planar["observer"])
+
+
+def test_the_stride_profile_takes_the_sway_off_the_undisturbed_lateral_error():
+    # The option `adaptive_stride_profile` on fy (off by default): the filter no longer chases the
+    # trot's stride-locked sideways sway, so undisturbed the lateral error is lower (measured
+    # session 14: vy 0.553 -> 0.422); its price, vx 0.554 -> 0.574, is why it is an option.
+    case = next(c for c in suite_cases("none") if c.name == "no disturbance")
+    scenario = case.scenario
+    scenario.controller = "adaptive"
+    figures = {}
+    for name, gains in (("default", [0.0, 0.0, 0.0]), ("profile", [0.0, 0.1, 0.0])):
+        scenario.regressor.adaptive_stride_profile = gains
+        summary = run_scenario(scenario, progress_interval=0).summary
+        assert not summary.fell, name
+        figures[name] = (summary.mse_vy_x1000, summary.mse_planar_x1000, summary.mse_vx_x1000)
+    print(f"\nundisturbed, 1000 x MSE (vy, planar, vx): {figures}")
+    assert figures["profile"][0] < 0.9 * figures["default"][0]
+    assert figures["profile"][1] < figures["default"][1]

@@ -135,7 +135,11 @@ def test_mode_none_outputs_zeros_and_non_finite_samples_are_dropped(body):
                                             ({"adaptive_filter_max_frequency": float("inf")},
                                              "regressor.adaptive_filter_max_frequency"),
                                             ({"adaptive_filter_min_amplitude": -1.0},
-                                             "regressor.adaptive_filter_min_amplitude")])
+                                             "regressor.adaptive_filter_min_amplitude"),
+                                            ({"adaptive_stride_profile": [0.0, 1.5, 0.0]},
+                                             r"regressor.adaptive_stride_profile\[1\]"),
+                                            ({"adaptive_stride_profile": [0.0, 0.1]},
+                                             "regressor.adaptive_stride_profile")])
 def test_bad_config_is_rejected(body, changes, match):
     with pytest.raises(ValueError, match=match):
         DisturbanceRegressor(RegressorConfig(**changes), "periodic", body, DT, H)
@@ -403,3 +407,49 @@ def test_adaptive_feeds_a_torque_where_its_sinusoid_is_kept(body):
     np.testing.assert_allclose(predictions["default"][:, 3], [rolling(t)[3] for t in times], atol=0.1)
     np.testing.assert_array_equal(predictions["default"][:, 4:], 0.0)
     np.testing.assert_array_equal(predictions["off"][:, 3:], 0.0)
+
+
+STRIDE_TICKS = 18  # the trot's 0.468 s cycle in MPC ticks
+
+
+def stride_locked(t):
+    """A 1.5 N square wave along y locked to the stride (as the trot's own sway, one stance pair
+    against the other), and a 4 N push along y from t = 10 s."""
+    tick = int(np.floor(t / DT + 1e-6))
+    sway = 1.5 if tick % STRIDE_TICKS < STRIDE_TICKS // 2 else -1.5
+    return np.array([0.0, sway + (4.0 if t >= 10.0 else 0.0), 0.0, 0.0, 0.0, 0.0])
+
+
+def test_the_stride_profile_keeps_the_filter_off_the_stride_locked_sway(body):
+    # The filter's fy term (the fy offset: no sinusoid is fitted, so that the filter alone is seen)
+    # swings with the sway when it is fed all of it; with the stride profile learned (gain 0.2 a
+    # stride, ~2.3 s) it holds still, and the push that is not locked to the stride still reaches
+    # it within 0.5 s.
+    config = RegressorConfig(change_ratio=0.0, min_f_statistic=1e12, adaptive_stride_profile=[0.0, 0.2, 0.0])
+    spread, after = {}, {}
+    for name, stride in (("profile", STRIDE_TICKS * DT), ("none", None)):
+        regressor = DisturbanceRegressor(config, "adaptive", body, DT, H, stride_period=stride)
+        trace = []
+        drive(regressor, body, 10.5, wrench=stride_locked, force_noise=0.2, trace=trace)
+        fy = np.array([p[1] for p in trace])
+        assert np.all(fy[:, 1] == 0.0), name
+        spread[name] = np.std(fy[int(round(7.0 / DT)):int(round(10.0 / DT)), 0])
+        after[name] = fy[-1, 0]
+    print(f"\nfy offset spread over [7, 10] s {spread}, at 10.5 s {after}")
+    assert spread["profile"] < 0.4 * spread["none"]
+    # Half a second after the push: the push is in the estimate (were it taken for the stride's
+    # pattern, the offset would be its window mean, 0.2 N), the sway's ±1.5 N is not (fed it, 5.5).
+    assert after["profile"] == pytest.approx(4.0, abs=1.0)
+    assert after["none"] > 5.0
+    # Without the stride the config's gains do nothing.
+    plain = DisturbanceRegressor(config, "adaptive", body, DT, H)
+    default = DisturbanceRegressor(RegressorConfig(change_ratio=0.0, adaptive_stride_profile=[0.0, 0.0, 0.0]),
+                                   "adaptive", body, DT, H, stride_period=STRIDE_TICKS * DT)
+    ends = [drive(r, body, 3.0, wrench=stride_locked, force_noise=1.0)[0] for r in (plain, default)]
+    np.testing.assert_array_equal(plain.get_parameters_output_port().Eval(ends[0]),
+                                  default.get_parameters_output_port().Eval(ends[1]))
+
+
+def test_the_stride_must_be_whole_mpc_periods(body):
+    with pytest.raises(ValueError, match="stride_period"):
+        DisturbanceRegressor(RegressorConfig(), "adaptive", body, DT, H, stride_period=0.47)

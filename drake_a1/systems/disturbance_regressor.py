@@ -9,11 +9,12 @@ import numpy as np
 from pydrake.common.containers import namedview
 from pydrake.systems.framework import BasicVector
 
+from drake_a1.clock import tick_index
 from drake_a1.config import RegressorConfig
 from drake_a1.model import LEGS, RigidBodyParameters
 from drake_a1.periodic_fit import fit_sinusoids
 from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, residual_wrench
-from drake_a1.validation import check_regressor
+from drake_a1.validation import check_regressor, check_whole_multiple
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
 MODES = ("none", "static", "periodic", "observer", "adaptive")
@@ -81,6 +82,15 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     forecast over the first ``adaptive_preview`` s of the horizon only (rounded to whole steps, at
     least one), the later steps holding its last value.
 
+    The stride profile (``adaptive_stride_profile``, per force axis, off by default; only given
+    ``stride_period``, the gait cycle, a whole number of MPC periods). Much of what the fit leaves in a trot is the
+    trot's own mismatch locked to the stride: the same at the same tick of every cycle. The filter
+    would chase it and feed it back a tick late. So per MPC tick k of the stride the mean of the
+    filter's input ``u = w* − fit(t)`` is learned, ``p_k += g (u − p_k)`` once a stride, and
+    ``p_k − mean(p)`` is taken out of the filter's input at that tick: the filter is left the
+    stride-locked pattern's mean (a static mismatch) and everything not locked to the stride, a
+    push of any other frequency among it. The profile is in state and is not fed forward.
+
     The adaptive mode's fit differs from the periodic mode's (issue 14; each measured, README):
 
     - Two sinusoids (``adaptive_terms`` 2): a second one is fitted to what the first leaves on each
@@ -112,6 +122,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     - ``second_term`` (6 × 4): the adaptive mode's second sinusoid per axis, laid out as
       ``parameters`` with offset 0; zeros where none is kept and in the other modes.
 
+    Constructor: ``config``, ``mode`` (one of `MODES`), the body whose model the residual is of,
+    ``mpc_period`` (s), ``horizon`` (steps), ``stride_period`` (s; None: no stride profile).
+
     Warm-up: with no sample yet every output is zero; until the window holds
     ``min_fit_duration`` s of samples the periodic mode outputs the window mean (the static
     estimate; the adaptive mode for ``adaptive_min_fit_duration`` s, the mean plus its filter's
@@ -119,11 +132,17 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     """
 
     def __init__(self, config: RegressorConfig, mode: str, body: RigidBodyParameters, mpc_period: float,
-                 horizon: int):
+                 horizon: int, stride_period: float | None = None):
         super().__init__()
         if mode not in MODES:
             raise ValueError(f"regressor mode {mode!r} is not one of {MODES}")
         check_regressor(config)
+        # The stride profile's bins: one per MPC tick of the gait cycle (a whole number of them).
+        self._stride_ticks = (1 if stride_period is None
+                              else check_whole_multiple("stride_period", stride_period, "mpc_period", mpc_period))
+        self._stride_gains = np.zeros(3)
+        if mode == "adaptive" and stride_period is not None:
+            self._stride_gains = np.asarray(config.adaptive_stride_profile, dtype=float)
         self._config = config
         self._mode = mode
         self._body = body
@@ -164,6 +183,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._observer_index = self.DeclareDiscreteState(WRENCH_SIZE)
         self._innovation_variance_index = self.DeclareDiscreteState(WRENCH_SIZE)
         self._added_index = self.DeclareDiscreteState(WRENCH_SIZE)  # the filter term in `parameters`
+        # The adaptive mode's stride profile: per MPC tick of the stride, the mean filter input of the forces.
+        self._stride_profile_index = self.DeclareDiscreteState(self._stride_ticks * 3)
         self._drift_variance = config.adaptive_drift ** 2 * mpc_period
         self._variance_gain = mpc_period / (config.adaptive_noise_time_constant + mpc_period)
         self._observer_gain = mpc_period / (config.observer_time_constant + mpc_period)
@@ -317,7 +338,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
                 ring.count, ring.head = min(int(ring.count) + 1, self._capacity), (head + 1) % self._capacity
                 discrete_state.get_mutable_vector(self._residual_index).SetFromVector(sample)
                 if self._mode == "adaptive":
-                    self._track_unexplained(discrete_state, times[head], sample)
+                    self._track_unexplained(discrete_state, times[head], sample,
+                                            tick_index(times[head], self._dt))
                 else:
                     # The observer: a first-order low-pass of the samples (time constant
                     # observer_time_constant, discretised at the MPC period).
@@ -376,8 +398,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         spread = np.sqrt(gain * np.maximum(variance, 0.0) / (2.0 - gain))
         return np.sign(estimate) * np.maximum(0.0, np.abs(estimate) - k * spread)
 
-    def _track_unexplained(self, discrete_state, sample_time: float, sample: np.ndarray) -> None:
-        """The adaptive mode's Kalman step on ``w* − fit(t)`` (see the class docstring)."""
+    def _track_unexplained(self, discrete_state, sample_time: float, sample: np.ndarray, tick: int) -> None:
+        """The adaptive mode's Kalman step on ``w* − fit(t)`` less the stride profile (see the class
+        docstring); `tick`: the MPC tick the sample's interval starts at."""
         estimate = discrete_state.get_mutable_value(self._observer_index)
         variance = discrete_state.get_mutable_value(self._innovation_variance_index)
         # The parameters hold the fit + the filter term the last tick added.
@@ -385,6 +408,12 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         fit[:, 0] -= discrete_state.get_value(self._added_index)
         unexplained = _unexplained(fit, discrete_state.get_value(self._second_index), np.array([sample_time]),
                                    sample[None])[0]
+        if np.any(self._stride_gains > 0):
+            profile = discrete_state.get_mutable_value(self._stride_profile_index).reshape(self._stride_ticks, 3)
+            here = profile[tick % self._stride_ticks]  # a view: updated in place
+            seen = unexplained[:3].copy()
+            unexplained[:3] -= here - profile.mean(axis=0)
+            here += self._stride_gains * (seen - here)
         innovation = unexplained - estimate
         first = variance <= 0.0
         variance += np.where(first, innovation ** 2, self._variance_gain * (innovation ** 2 - variance))
