@@ -102,11 +102,15 @@ def _beyond_scenario(name: str) -> Scenario:
     return load_scenario(path)
 
 
-def _direction(scenario: Scenario) -> np.ndarray:
-    """The unit direction of the case's first force term (x without one): what the plots project on."""
-    terms = [term for term in scenario.disturbance.terms if term.kind == "force"]
+def _direction(scenario: Scenario) -> tuple[str, np.ndarray]:
+    """What the plots project on: ("force", the unit direction of the case's first force term), or
+    ("torque", that of its first torque term) for a case with torques only; ("force", x) without
+    any term."""
+    kinds = [term.kind for term in scenario.disturbance.terms]
+    kind = "torque" if kinds and "force" not in kinds else "force"
+    terms = [term for term in scenario.disturbance.terms if term.kind == kind]
     direction = np.asarray(terms[0].direction if terms else [1.0, 0.0, 0.0], dtype=float)
-    return direction / np.linalg.norm(direction)
+    return kind, direction / np.linalg.norm(direction)
 
 
 def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool = False) -> dict:
@@ -118,12 +122,15 @@ def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool 
     summary = result.summary
     record = {"case": name, "controller": controller} | {key: getattr(summary, key) for key in RECORD_KEYS[2:]}
     if keep_series:
-        # Along the case's direction, every 20 ms: the applied force, and the estimator's estimate
-        # (offset + sinusoid of each force axis, at its ticks).
-        direction, step = _direction(scenario), max(1, int(round(0.02 / scenario.leg_control.period)))
+        # Along the case's direction, every 20 ms: the applied force (or torque), and the
+        # estimator's estimate (offset + sinusoid of each axis, and the second sinusoid where
+        # kept, at its ticks).
+        (kind, direction), step = _direction(scenario), max(1, int(round(0.02 / scenario.leg_control.period)))
+        rows = slice(0, 3) if kind == "force" else slice(3, 6)
         t = result.regressor_times
-        estimate = estimates_at_ticks(result.parameters, t)[:3].T @ direction
-        record["series"] = {"times": result.times[::step], "applied": (result.disturbance[:3].T @ direction)[::step],
+        estimate = estimates_at_ticks(result.parameters, t, result.second_term)[rows].T @ direction
+        record["series"] = {"kind": kind, "times": result.times[::step],
+                            "applied": (result.disturbance[rows].T @ direction)[::step],
                             "estimate_times": t, "estimate": estimate}
     return record
 
@@ -198,8 +205,9 @@ _ESTIMATORS = {"static": "tab:orange", "periodic": "tab:green", "observer": "tab
 
 
 def plot_cases(records: list[dict], directory: str | Path) -> Path:
-    """`estimates.png` in `directory`: per case, the applied force along its direction and each
-    estimator's estimate of it (records from `run_cases(..., keep_series=True)`)."""
+    """`estimates.png` in `directory`: per case, the applied force along its direction (the torque
+    about its axis, for a case with torques only) and each estimator's estimate of it (records
+    from `run_cases(..., keep_series=True)`)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -209,15 +217,17 @@ def plot_cases(records: list[dict], directory: str | Path) -> Path:
     fig, axes = plt.subplots(len(names), 1, figsize=(11, 2.4 * len(names)), sharex=True, squeeze=False)
     for ax, name in zip(axes[:, 0], names):
         mine = {r["controller"]: r for r in records if r["case"] == name and "series" in r}
+        kind = "force"
         if mine:
             series = next(iter(mine.values()))["series"]
+            kind = series.get("kind", "force")
             ax.plot(series["times"], series["applied"], "k", lw=1.2, label="applied")
         for controller, color in _ESTIMATORS.items():
             if controller in mine:
                 series = mine[controller]["series"]
                 ax.plot(series["estimate_times"], series["estimate"], color=color, lw=0.9, label=f"{controller} estimate")
         ax.set_title(name, fontsize=9)
-        ax.set_ylabel("force (N)")
+        ax.set_ylabel("torque (N·m)" if kind == "torque" else "force (N)")
         ax.legend(loc="upper left", fontsize=7, ncol=4)
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("t (s)")

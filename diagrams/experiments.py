@@ -99,7 +99,7 @@ class TableRun:
     applied_fx: np.ndarray
     estimate_times: np.ndarray
     parameters_fx: np.ndarray  # (4, m): offset, amplitude, frequency, phase of the fx estimate
-    estimated_fx: np.ndarray  # (m,) the regressor's fx estimate now (offset + sinusoid at t)
+    estimated_fx: np.ndarray  # (m,) the regressor's fx estimate now (offset + sinusoid(s) at t)
 
 
 def _run_one(row: PaperRow, controller: str, base_yaml: str | None, npz_dir: str | None) -> TableRun:
@@ -112,7 +112,7 @@ def _run_one(row: PaperRow, controller: str, base_yaml: str | None, npz_dir: str
     step = max(1, int(round(0.02 / (result.times[1] - result.times[0])))) if len(result.times) > 1 else 1
     p = result.parameters[0:4]
     t_est = result.regressor_times
-    estimated = estimates_at_ticks(result.parameters, t_est)[0]
+    estimated = estimates_at_ticks(result.parameters, t_est, result.second_term)[0]
     s = result.summary
     return TableRun(row=row, controller=controller, mse=s.mse_vx_x1000, segment_mse=s.segment_mse_vx_x1000,
                     fell=s.fell, fell_at=s.fell_at, wall_time=s.wall_time, times=result.times[::step],

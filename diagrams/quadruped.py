@@ -122,7 +122,7 @@ class QuadrupedHandles:
 # `VelocityCommand.value_at` is the same signal), nor the wrench of a source that offers it as a
 # function of time (`wrench_at`): each logger is one more system the Simulator visits at every step.
 LOGGED_SIGNALS = {"state": "legs", "forces": "legs", "wrench": "legs", "actuation": "plant", "parameters": "mpc",
-                  "residual": "mpc"}
+                  "second_term": "mpc", "residual": "mpc"}
 
 
 def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,

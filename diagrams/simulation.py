@@ -58,6 +58,10 @@ class RunResult:
     mpc_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     regressor_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     leg_controller_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    # (24, m) the adaptive mode's second sinusoid per axis at the same ticks, laid out as
+    # `parameters` with offset 0 (zeros in the other modes); empty when the estimator offers none.
+    # The estimate is the sum of both (`estimates_at_ticks`).
+    second_term: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def save_npz(self, filename: str | Path) -> Path:
         """Writes the logs to `filename` (numpy adds ".npz" when it lacks it) and returns the path written."""
@@ -68,7 +72,8 @@ class RunResult:
                             body_state=self.body_state, forces=self.forces, actuation=self.actuation,
                             actuation_times=self.actuation_times, contact=self.contact,
                             disturbance=self.disturbance, regressor_times=self.regressor_times,
-                            parameters=self.parameters, residual=self.residual, plant_states=self.plant_states)
+                            parameters=self.parameters, second_term=self.second_term, residual=self.residual,
+                            plant_states=self.plant_states)
         return path
 
 
@@ -224,6 +229,7 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
                      actuation=actuation, actuation_times=actuation_times,
                      contact=contact, disturbance=_disturbance(handles, context, times),
                      regressor_times=regressor_times, parameters=parameters,
+                     second_term=_logged(handles, context, "second_term", 0, 0)[1],
                      residual=_logged(handles, context, "residual", 0, 0)[1], plant_states=states, summary=summary,
                      mpc_update_times=_or_empty(solve_times), regressor_update_times=_or_empty(estimator_times),
                      leg_controller_update_times=_or_empty(diagnostic(handles.leg_controller, "update_times")))

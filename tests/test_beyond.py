@@ -1,18 +1,24 @@
 """Closed loop, the suite "beyond" (issue 14): the adaptive estimator's second sinusoid and its
 recent-half fit against the plain observer, on the two cases they were built for (30 s each)."""
 
+import numpy as np
 import pytest
 
+from drake_a1.systems.disturbance_regressor import estimates_at_ticks
 from diagrams.cases import _beyond_scenario
 from diagrams.simulation import run_scenario
 
 
-def _vx(case: str, controller: str) -> float:
+def _run(case: str, controller: str):
     scenario = _beyond_scenario(case)
     scenario.controller = controller
-    summary = run_scenario(scenario, progress_interval=0).summary
-    assert not summary.fell
-    return summary.mse_vx_x1000
+    result = run_scenario(scenario, progress_interval=0)
+    assert not result.summary.fell
+    return result
+
+
+def _vx(case: str, controller: str) -> float:
+    return _run(case, controller).summary.mse_vx_x1000
 
 
 @pytest.mark.parametrize("case", ["two_freq", "chirp"])
@@ -20,9 +26,21 @@ def test_adaptive_beats_the_observer_on_two_frequencies_and_a_chirp(case):
     # The issue's bar: within 1.05 x the better of the observer and the periodic fit (the observer
     # is the better one on both: 1.643 and 1.636, against the periodic fit's 3.902 and 4.537).
     # One sinusoid and the whole window, as before, measured 1.804 and 2.107: this test failed.
-    adaptive, observer = _vx(case, "adaptive"), _vx(case, "observer")
+    run = _run(case, "adaptive")
+    adaptive, observer = run.summary.mse_vx_x1000, _vx(case, "observer")
     print(f"\n{case}: adaptive {adaptive:.3f}, observer {observer:.3f}")
     assert adaptive <= 1.05 * observer
+    if case == "two_freq":
+        # The logged estimate is the estimator's: with its second sinusoid (8 N at 1.0 Hz) it
+        # follows the applied fx over the last 15 s, without it it misses that sinusoid.
+        t = run.regressor_times
+        late = t >= 15.0
+        applied = np.interp(t, run.times, run.disturbance[0])
+        assert run.second_term.shape == run.parameters.shape
+        errors = {name: np.sqrt(np.mean((estimates_at_ticks(run.parameters, t, second)[0] - applied)[late] ** 2))
+                  for name, second in (("both", run.second_term), ("first", None))}
+        print(f"rms error of the fx estimate over [15, 30] s, N: {errors}")
+        assert errors["both"] < 0.5 * errors["first"]
 
 
 def test_adaptive_halves_the_roll_rate_error_of_a_roll_torque():

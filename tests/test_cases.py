@@ -7,8 +7,9 @@ import sys
 
 import numpy as np
 import pytest
+from pydrake.common.yaml import yaml_dump_typed
 
-from diagrams.cases import RECORD_KEYS, SUITES, cases_markdown, run_cases, suite_cases, write_cases
+from diagrams.cases import RECORD_KEYS, SUITES, _run_case, cases_markdown, run_cases, suite_cases, write_cases
 
 
 def test_the_suites_hold_the_cases_the_issue_names():
@@ -91,3 +92,14 @@ def test_the_plot_shows_the_applied_force_and_the_estimates(tmp_path):
     assert abs(series["estimate"][-1] - (-10.0)) < 3.0  # the observer has found it by 2 s
     path = plot_cases(records, tmp_path)
     assert path.name == "estimates.png" and path.stat().st_size > 10_000
+
+
+def test_a_torque_case_plots_its_torque():
+    # yaw_torque has a torque term only (3 N·m about z at 0.5 Hz): its series is that torque and
+    # the estimate of it, not a force along x (which would be zero applied).
+    case = next(c for c in suite_cases("beyond") if c.name == "yaw_torque")
+    case.scenario.duration = 1.0
+    record = _run_case(case.name, yaml_dump_typed(case.scenario), "baseline", keep_series=True)
+    series = record["series"]
+    assert series["kind"] == "torque"
+    assert np.max(np.abs(series["applied"])) == pytest.approx(3.0, abs=0.1)

@@ -450,12 +450,20 @@ def _predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: flo
     return np.where(np.isfinite(wrench), wrench, 0.0).ravel()
 
 
-def estimates_at_ticks(parameters: np.ndarray, times: np.ndarray) -> np.ndarray:
+def estimates_at_ticks(parameters: np.ndarray, times: np.ndarray, second_term: np.ndarray | None = None
+                       ) -> np.ndarray:
     """(6, m) the estimate of each axis at each of `times` (m,), from the ``parameters`` logged at
-    those ticks ((24, m), as `parameters` is laid out): ``offset + amplitude sin(2 pi f t + phase)``."""
-    offset, amplitude, frequency, phase = np.asarray(parameters).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS, -1
+    those ticks ((24, m), as `parameters` is laid out): ``offset + amplitude sin(2 pi f t + phase)``,
+    plus the ``second_term`` logged at the same ticks (the adaptive mode's second sinusoid) when it
+    is given and not empty."""
+    def at(logged):
+        offset, amplitude, frequency, phase = np.asarray(logged).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS, -1
                                                                          ).transpose(1, 0, 2)
-    return offset + amplitude * np.sin(2 * np.pi * frequency * np.asarray(times) + phase)
+        return offset + amplitude * np.sin(2 * np.pi * frequency * np.asarray(times) + phase)
+    estimate = at(parameters)
+    if second_term is not None and np.size(second_term) > 0:
+        estimate = estimate + at(second_term)
+    return estimate
 
 
 def _wrench_at(parameters: np.ndarray, times: np.ndarray) -> np.ndarray:
