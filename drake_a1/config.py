@@ -252,10 +252,11 @@ class RegressorConfig:
     # Controller "adaptive": the filter's estimate reaches the MPC shrunk towards 0 by this many
     # times its spread under noise alone (sign(e) max(0, |e| − k σ_e)), so that a residual that is
     # only the trot's own mismatch is not fed back. 0 (the default): unshrunk. A trade-off, as
-    # measured: 1.0 takes the 60-scenario sweep from 65 % to 93 % of its scenarios within 1.05 ×
-    # the better of the observer and the periodic fit on the planar error, and costs vx where the
-    # trot's own mismatch is most of the error (undisturbed 0.617 against 0.554; x at 0.2 Hz 0.665
-    # against 0.616, the observer's 0.617).
+    # measured in session 10: 1.0 took the 60-scenario sweep from 65 % to 93 % of its scenarios
+    # within 1.05 × the better of the observer and the periodic fit on the planar error, and cost vx
+    # where the trot's own mismatch is most of the error (undisturbed 0.617 against 0.554; x at
+    # 0.2 Hz 0.665 against 0.616, the observer's 0.617). Since session 13 (the sooner fit and the
+    # withheld filter) the default itself is at 92 % (README, "The sweep share").
     adaptive_threshold: float = 0.0
     # Controller "adaptive": samples (in s of window) needed before a sinusoid is fitted, in place of
     # min_fit_duration. Its band starts at the frequency of which half a period fits in the window
