@@ -83,13 +83,14 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     least one), the later steps holding its last value.
 
     The stride profile (``adaptive_stride_profile``, per force axis, off by default; only given
-    ``stride_period``, the gait cycle, a whole number of MPC periods). Much of what the fit leaves in a trot is the
-    trot's own mismatch locked to the stride: the same at the same tick of every cycle. The filter
-    would chase it and feed it back a tick late. So per MPC tick k of the stride the mean of the
-    filter's input ``u = w* − fit(t)`` is learned, ``p_k += g (u − p_k)`` once a stride, and
-    ``p_k − mean(p)`` is taken out of the filter's input at that tick: the filter is left the
-    stride-locked pattern's mean (a static mismatch) and everything not locked to the stride, a
-    push of any other frequency among it. The profile is in state and is not fed forward.
+    ``stride_period``, the gait cycle, a whole number of MPC periods). Much of what the fit leaves
+    in a trot is the trot's own mismatch locked to the stride: the same at the same tick of every
+    cycle. The filter would chase it and feed it back a tick late. So per MPC tick k of the stride
+    the mean of the filter's input ``u = w* − fit(t)`` is learned, ``p_k += g (u − p_k)`` once a
+    stride, and ``p_k − mean(p)`` is taken out of the filter's input at that tick: the filter is
+    left the stride-locked pattern's mean (a static mismatch) and everything not locked to the
+    stride (a push at a multiple of the stride's frequency, 2.14 Hz for the trot, would be taken
+    for it). The profile is in state and is not fed forward.
 
     The adaptive mode's fit differs from the periodic mode's (issue 14; each measured, README):
 
@@ -455,13 +456,13 @@ def estimates_at_ticks(parameters: np.ndarray, times: np.ndarray, second_term: n
     """(6, m) the estimate of each axis at each of `times` (m,), from the ``parameters`` logged at
     those ticks ((24, m), as `parameters` is laid out): ``offset + amplitude sin(2 pi f t + phase)``,
     plus the ``second_term`` logged at the same ticks (the adaptive mode's second sinusoid) when it
-    is given and not empty."""
+    is given and of the same shape (an estimator without one logs none)."""
     def at(logged):
         offset, amplitude, frequency, phase = np.asarray(logged).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS, -1
                                                                          ).transpose(1, 0, 2)
         return offset + amplitude * np.sin(2 * np.pi * frequency * np.asarray(times) + phase)
     estimate = at(parameters)
-    if second_term is not None and np.size(second_term) > 0:
+    if second_term is not None and np.shape(second_term) == np.shape(parameters):
         estimate = estimate + at(second_term)
     return estimate
 
