@@ -141,9 +141,9 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         # The stride profile's bins: one per MPC tick of the gait cycle (a whole number of them).
         self._stride_ticks = (1 if stride_period is None
                               else check_whole_multiple("stride_period", stride_period, "mpc_period", mpc_period))
-        self._stride_gains = np.zeros(3)
-        if mode == "adaptive" and stride_period is not None:
-            self._stride_gains = np.asarray(config.adaptive_stride_profile, dtype=float)
+        self._stride_gains = np.asarray(config.adaptive_stride_profile, dtype=float)
+        self._stride_profiled = (mode == "adaptive" and stride_period is not None
+                                 and bool(np.any(self._stride_gains > 0)))
         self._config = config
         self._mode = mode
         self._body = body
@@ -409,7 +409,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         fit[:, 0] -= discrete_state.get_value(self._added_index)
         unexplained = _unexplained(fit, discrete_state.get_value(self._second_index), np.array([sample_time]),
                                    sample[None])[0]
-        if np.any(self._stride_gains > 0):
+        if self._stride_profiled:
             profile = discrete_state.get_mutable_value(self._stride_profile_index).reshape(self._stride_ticks, 3)
             here = profile[tick % self._stride_ticks]  # a view: updated in place
             seen = unexplained[:3].copy()
