@@ -2,190 +2,37 @@
 
 from __future__ import annotations
 
+import copy
 import json
 import logging
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.solvers import MathematicalProgram, OsqpSolver, SolverOptions
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 from threadpoolctl import threadpool_limits
 
-from drake_a1.config import MpcConfig, Scenario
-from drake_a1.force_qp import friction_pyramid, ForceQpSettings
-from drake_a1.model import A1Indices, nominal_foot_positions_in_trunk, nominal_positions, whole_body_parameters
-from drake_a1.systems.convex_mpc import ConvexMpc
-from drake_a1.systems.gait_scheduler import GaitScheduler
-from drake_a1.leg_kinematics import LegChains, body_states
+from drake_a1.config import Scenario
+from drake_a1.model import nominal_positions, standing_torques
+from drake_a1.leg_kinematics import LegChains
 from diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
-from diagrams.quadruped import build_quadruped_diagram
+from diagrams.mpc_replay import mpc_figures, stats_ms
 from diagrams.station import add_a1_plant, connect_plant_inputs, output_names, periodic_force_source
 from diagrams.simulation import RunResult, run_scenario
 
 _log = logging.getLogger(__name__)
 
 
-def _stats_ms(seconds) -> dict:
-    ms = 1e3 * np.asarray(seconds, dtype=float)
-    return {"median_ms": float(np.median(ms)), "p99_ms": float(np.percentile(ms, 99)), "count": int(len(ms))}
+class _Stepped:
+    """A simulator advanced a stretch at a time by the caller, with its wall time."""
 
-
-@dataclass
-class MpcInputs:
-    """The MPC's inputs at one tick of a recorded run."""
-
-    time: float
-    body_state: np.ndarray
-    feet: np.ndarray
-    contact: np.ndarray
-    command: np.ndarray
-    disturbance: np.ndarray
-
-
-def recorded_mpc_inputs(result: RunResult, horizon: int) -> list[MpcInputs]:
-    """Rebuilds the MPC's inputs at every MPC tick of a run from its logged plant states.
-
-    The logger samples the state after the plant's update at each tick (1 ms on from what the MPC
-    read at that tick), and the disturbance input is the true wrench (the oracle's), so the replay
-    is a faithful workload, not a bit-exact rerun of the closed loop."""
-    scenario = result.scenario
-    diagram, handles = build_quadruped_diagram(scenario)
-    chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
-    gait = GaitScheduler(scenario.gait, scenario.mpc.period, horizon)
-    source = handles.disturbance_source
-    states = result.plant_states
-    ticks = np.round(np.arange(0.0, result.times[-1], scenario.mpc.period) / (result.times[1] - result.times[0]))
-    inputs = []
-    for k in ticks.astype(int):
-        t = result.times[k]
-        body, _, feet = body_states(states[:, k], *chains)
-        n, _ = gait.tick(t)
-        times = t + (np.arange(horizon) + 0.5) * scenario.mpc.period
-        inputs.append(MpcInputs(t, body, feet,
-                                gait.contact_at(np.arange(n, n + horizon)).astype(float).ravel(),
-                                handles.command.value_at(t), source.wrench_at(times).ravel()))
-    return inputs
-
-
-def project_mpc_path(mpc: ConvexMpc):
-    """The project's MPC update (reference, condensing, QP) as a function of one tick's inputs,
-    run in sequence over the ticks: returns (wall time of the update, s; the first-step forces)."""
-    context = mpc.CreateDefaultContext()
-    state = mpc.AllocateDiscreteVariables()
-
-    def tick(inputs: MpcInputs) -> tuple[float, np.ndarray]:
-        context.SetTime(inputs.time)
-        mpc.get_body_state_input_port().FixValue(context, inputs.body_state)
-        mpc.get_foot_positions_input_port().FixValue(context, inputs.feet)
-        mpc.get_contact_horizon_input_port().FixValue(context, inputs.contact)
-        mpc.get_command_input_port().FixValue(context, inputs.command)
-        mpc.get_disturbance_input_port().FixValue(context, inputs.disturbance)
-        start = time.perf_counter()
-        mpc.CalcForcedDiscreteVariableUpdate(context, state)
-        seconds = time.perf_counter() - start
-        context.SetDiscreteState(state)
-        return seconds, np.array(mpc.get_forces_output_port().Eval(context))
-
-    return tick
-
-
-def mathematical_program_path(mpc: ConvexMpc, config: MpcConfig):
-    """The straightforward pydrake path, as a function of one tick's inputs like `project_mpc_path`:
-    the same condensed QP (the project's condensing, `ConvexMpc.build_qp`) written as a
-    `MathematicalProgram` built afresh every tick and solved by Drake's `OsqpSolver`."""
-    solver = OsqpSolver()
-    # OSQP's tolerance is the loosest that agrees with the project's exact (active-set) solution
-    # within 1e-3 N on these ticks (1e-6 gave 2e-3 N); no polishing (it prints from C at every solve).
-    options = SolverOptions()
-    for name, value in (("eps_abs", 1e-7), ("eps_rel", 1e-7), ("polishing", 0), ("max_iter", 10000)):
-        options.SetOption(OsqpSolver.id(), name, value)
-    rows, lower, upper = friction_pyramid(ForceQpSettings(config.friction, config.fz_min, config.fz_max, 1e-6, 4000))
-    reference = np.zeros(4)
-    previous = np.zeros(12)  # the forces of the previous tick (the force-rate term), as in the MPC's state
-
-    def tick(inputs: MpcInputs) -> tuple[float, np.ndarray]:
-        nonlocal reference, previous
-        start = time.perf_counter()
-        contact = inputs.contact.reshape(config.horizon, 4) > 0.5
-        H, g, mask, reference = mpc.build_qp(reference, inputs.body_state, inputs.feet.reshape(4, 3), contact,
-                                             inputs.command, inputs.disturbance.reshape(config.horizon, 6), previous)
-        scale = 1.0 / np.mean(np.diag(H))  # the same cost scaling as the project's solvers
-        prog = MathematicalProgram()
-        u = prog.NewContinuousVariables(len(g), "u")
-        prog.AddQuadraticCost(H * scale, g * scale, u, is_convex=True)
-        for foot in range(len(u) // 3):
-            prog.AddLinearConstraint(rows, lower, upper, u[3 * foot:3 * foot + 3])
-        result = solver.Solve(prog, None, options)
-        solution = np.zeros(len(mask))
-        solution[mask] = result.GetSolution(u)
-        previous = solution[:12]
-        return time.perf_counter() - start, solution[:12]
-
-    return tick
-
-
-def time_paths(paths: dict, inputs: list[MpcInputs], block: int = 50) -> dict[str, tuple[list[float], np.ndarray]]:
-    """Runs every path over the ticks in order, interleaved by blocks: `block` ticks of each path
-    in turn (the order rotating from block to block), so that a drift of the machine's speed
-    reaches all paths alike while each runs as it would alone (tick after tick; interleaving
-    single ticks would let the slow path evict the fast one's data from the caches at every tick).
-    Returns, per path, its per-tick wall times and its (n, 12) forces."""
-    names = list(paths)
-    times = {name: [] for name in names}
-    forces = {name: [] for name in names}
-    for b, first in enumerate(range(0, len(inputs), block)):
-        for name in names[b % len(names):] + names[:b % len(names)]:
-            for inputs_k in inputs[first:first + block]:
-                seconds, f = paths[name](inputs_k)
-                times[name].append(seconds)
-                forces[name].append(f)
-    return {name: (times[name], np.array(forces[name])) for name in names}
-
-
-def time_project_mpc(mpc: ConvexMpc, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
-    """Per-tick wall time and forces of the project's MPC update alone (`project_mpc_path`)."""
-    return time_paths({"project": project_mpc_path(mpc)}, inputs)["project"]
-
-
-def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
-    """Per-tick wall time and forces of the `MathematicalProgram` path alone (`mathematical_program_path`)."""
-    return time_paths({"program": mathematical_program_path(mpc, config)}, inputs)["program"]
-
-
-class PlantAlone:
-    """The scenario's plant stepping with its torques held at the standing values (same contact
-    settings, no controllers): the reference that the closed loop's real-time factor is set against."""
-
-    def __init__(self, scenario: Scenario):
-        builder = DiagramBuilder()
-        plant, _, model_instance = add_a1_plant(builder, scenario)
-        q = nominal_positions(plant, model_instance)
-        context = plant.CreateDefaultContext()
-        plant.SetPositions(context, q)
-        indices = A1Indices.from_plant(plant, model_instance)
-        gravity = plant.CalcGravityGeneralizedForces(context)
-        weight = whole_body_parameters(plant, model_instance).mass * 9.81 / 4
-        tau = np.zeros(plant.num_actuators())
-        for leg, frame in enumerate(indices.foot_frames):
-            J = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3),
-                                                        plant.world_frame(), plant.world_frame())
-            tau[indices.actuation_indices[leg]] = (-J[:, indices.velocity_indices[leg]].T @ [0, 0, weight]
-                                                   - gravity[indices.velocity_indices[leg]])
-        source = builder.AddSystem(ConstantVectorSource(tau))
-        builder.Connect(source.get_output_port(), plant.get_actuation_input_port(model_instance))
-        self._diagram = builder.Build()
-        self._simulator = Simulator(self._diagram)
-        ApplySimulatorConfig(scenario.simulator_config, self._simulator)
-        plant.SetPositions(plant.GetMyMutableContextFromRoot(self._simulator.get_mutable_context()), q)
-        self._simulator.Initialize()
-        self.simulated = 0.0
-        self.wall = 0.0
+    _simulator: Simulator
+    simulated: float = 0.0
+    wall: float = 0.0
 
     def step(self, duration: float) -> None:
         """Simulates `duration` more seconds and adds them and their wall time to the totals."""
@@ -199,14 +46,33 @@ class PlantAlone:
         return self.simulated / self.wall
 
 
-def torque_replay(result: RunResult) -> tuple[float, float]:
+class PlantAlone(_Stepped):
+    """The scenario's plant stepping with its torques held at the standing values (same contact
+    settings, no controllers): the reference that the closed loop's real-time factor is set against."""
+
+    def __init__(self, scenario: Scenario):
+        builder = DiagramBuilder()
+        plant, _, model_instance = add_a1_plant(builder, scenario)
+        source = builder.AddSystem(ConstantVectorSource(standing_torques(plant, model_instance)))
+        builder.Connect(source.get_output_port(), plant.get_actuation_input_port(model_instance))
+        self._diagram = builder.Build()
+        self._simulator = Simulator(self._diagram)
+        ApplySimulatorConfig(scenario.simulator_config, self._simulator)
+        plant.SetPositions(plant.GetMyMutableContextFromRoot(self._simulator.get_mutable_context()),
+                           nominal_positions(plant, model_instance))
+        self._simulator.Initialize()
+
+
+def torque_replay(result: RunResult, plant_settings: dict | None = None) -> tuple[float, float]:
     """The run's plant, under its disturbance, replaying the run's logged torques open loop.
 
     Returns the real-time factor and the largest difference of the replayed plant states from the
     run's (0 when the replay is exact: the same steps on the same inputs). This is what the plant
-    itself costs on the closed loop's trajectory, trotting, without the controllers.
+    itself costs on the closed loop's trajectory, trotting, without the controllers. With
+    `plant_settings` (`plant_config` fields) the plant steps on those settings instead (the replay
+    is then not exact: the same torques on other physics).
     """
-    scenario = result.scenario
+    scenario = result.scenario if plant_settings is None else with_plant_settings(result.scenario, plant_settings)
     builder = DiagramBuilder()
     plant, _, model_instance = add_a1_plant(builder, scenario)
     disturbance = builder.AddSystem(periodic_force_source(scenario, plant, model_instance))
@@ -232,6 +98,62 @@ def torque_replay(result: RunResult) -> tuple[float, float]:
     states = logger.FindLog(simulator.get_context()).data()
     n = min(states.shape[1], result.plant_states.shape[1])
     return duration / wall, float(np.max(np.abs(states[:, :n] - result.plant_states[:, :n])))
+
+
+# The plant settings the closed loop is compared with: Drake's own defaults (MultibodyPlantConfig's
+# discrete approximation and time step), with the package's point contact.
+REFERENCE_PLANT = {"discrete_contact_approximation": "lagged", "time_step": 0.001}
+# The fastest plant settings there are (for the floor the closed loop is set against).
+FASTEST_PLANT = {"discrete_contact_approximation": "tamsi", "time_step": 0.002}
+
+
+def with_plant_settings(scenario: Scenario, settings: dict) -> Scenario:
+    """A copy of `scenario` with these `plant_config` fields."""
+    changed = copy.deepcopy(scenario)
+    for name, value in settings.items():
+        setattr(changed.plant_config, name, value)
+    return changed
+
+
+class SteppedRun(_Stepped):
+    """A closed-loop run advanced a simulated second at a time by the caller (to take turns with
+    another run); `result()` collects it as `run_scenario` would."""
+
+    def __init__(self, scenario: Scenario):
+        from diagrams.simulation import _start
+
+        self.scenario = scenario
+        self._simulator, self._handles = _start(scenario, None, record=False)
+
+    def result(self) -> RunResult:
+        from diagrams.simulation import _collect
+
+        chains = LegChains.from_plant(self._handles.plant, self._handles.model_instance).arrays()
+        return _collect(self.scenario, self._handles, self._simulator.get_context(), self.wall, chains)
+
+
+def beside_reference(scenario: Scenario) -> tuple[RunResult, RunResult]:
+    """The closed loop of `scenario` and the same on the `REFERENCE_PLANT` settings, taking turns a
+    simulated second each; returns (run, reference run)."""
+    reference = SteppedRun(with_plant_settings(scenario, REFERENCE_PLANT))
+    run = run_scenario(scenario, progress_interval=0, between_seconds=lambda: reference.step(1.0))
+    return run, reference.result()
+
+
+def time_shares(result: RunResult, replay_realtime_factor: float) -> dict:
+    """Where a simulated second of the closed loop goes, s: the plant (its replay of the run's
+    torques, `torque_replay`), the leg controller, the MPC and the estimator (their updates' own
+    timers), and the rest: the Simulator's own work (event times and dispatch, the loggers, the
+    ports between the blocks, pydrake's calls into Python). Each with its fraction of the whole."""
+    duration = result.summary.duration
+    seconds = {"plant": 1.0 / replay_realtime_factor,
+               "leg_controller": float(np.sum(result.leg_controller_update_times)) / duration,
+               "mpc": float(np.sum(result.mpc_update_times)) / duration,
+               "estimator": float(np.sum(result.regressor_update_times)) / duration}
+    total = result.summary.wall_time / duration
+    seconds["simulator_and_the_rest"] = total - sum(seconds.values())
+    return {"per_simulated_second_s": total,
+            "parts": {name: {"s": value, "fraction": value / total} for name, value in seconds.items()}}
 
 
 def interleaved_ratio(scenario: Scenario) -> tuple[RunResult, PlantAlone]:
@@ -266,22 +188,38 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
         progress(f"closed loop against the plant alone again ({k + 1} of {ratio_runs}) ...")
         again, again_plant = interleaved_ratio(scenario)
         ratios.append(again.summary.realtime_factor / again_plant.realtime_factor())
-    progress("plant replaying the closed loop's torques (30 s) ...")
+    progress("plant replaying the closed loop's torques (30 s), on its settings and on the fastest ...")
     replay_rtf, replay_difference = torque_replay(result)
+    fastest_rtf, _ = torque_replay(result, FASTEST_PLANT)
+    progress("the closed loop beside the same on Drake's default plant settings "
+             f"({_settings(REFERENCE_PLANT)}), taking turns second by second ...")
+    beside, reference = beside_reference(scenario)
     figures = {
         "closed_loop": {"realtime_factor": result.summary.realtime_factor, "wall_s": result.summary.wall_time,
                         "mse_vx_x1000": result.summary.mse_vx_x1000},
         "plant_alone": {"realtime_factor": plant.realtime_factor(), "simulated_s": plant.simulated},
         "plant_replaying_the_trot": {"realtime_factor": replay_rtf, "max_state_difference": replay_difference},
-        "leg_controller": _stats_ms(result.leg_controller_update_times),
-        "regressor_periodic_10s_window": _stats_ms(result.regressor_update_times),
+        "plant_replaying_the_trot_fastest": {"realtime_factor": fastest_rtf, "settings": FASTEST_PLANT},
+        "plant_settings": {"discrete_contact_approximation": scenario.plant_config.discrete_contact_approximation,
+                           "time_step": scenario.plant_config.time_step},
+        "beside_reference": {"settings": REFERENCE_PLANT,
+                             "realtime_factor": beside.summary.realtime_factor,
+                             "reference_realtime_factor": reference.summary.realtime_factor,
+                             "speedup": beside.summary.realtime_factor / reference.summary.realtime_factor,
+                             "mse_vx_x1000": beside.summary.mse_vx_x1000,
+                             "reference_mse_vx_x1000": reference.summary.mse_vx_x1000,
+                             "fell": beside.summary.fell, "reference_fell": reference.summary.fell},
+        "time_shares": time_shares(result, replay_rtf),
+        "leg_controller": stats_ms(result.leg_controller_update_times),
+        "regressor_periodic_10s_window": stats_ms(result.regressor_update_times),
     }
     closed = figures["closed_loop"]
     closed["ratio_to_plant_alone"] = ratios[0]
     closed["ratio_to_plant_replaying_the_trot"] = closed["realtime_factor"] / replay_rtf
+    closed["ratio_to_plant_replaying_the_trot_fastest"] = closed["realtime_factor"] / fastest_rtf
     closed["ratio_runs"] = ratios
     closed["ratio_median"] = float(np.median(ratios))
-    figures["mpc"] = {f"h{horizon}": _mpc_figures(result, horizon, progress) for horizon in (16, 10)}
+    figures["mpc"] = {f"h{horizon}": mpc_figures(result, horizon, progress) for horizon in (16, 10)}
     for workers in table1_workers:
         progress(f"table1 with {workers} worker(s) ...")
         start = time.perf_counter()
@@ -290,36 +228,6 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     if output is not None:
         Path(output).write_text(json.dumps(figures, indent=2))
     return figures
-
-
-def _mpc_figures(result: RunResult, horizon: int, progress) -> dict:
-    """The MPC paths replayed over the recorded run's ticks at `horizon`: their timings and agreement."""
-    progress(f"MPC replay, horizon {horizon} ...")
-    scenario = result.scenario
-    _, handles = build_quadruped_diagram(scenario)
-    body = whole_body_parameters(handles.plant, handles.model_instance)
-    anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
-
-    def mpc_of(c: MpcConfig) -> ConvexMpc:
-        return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
-
-    config = MpcConfig(**{**scenario.mpc.__dict__, "horizon": horizon})
-    inputs = recorded_mpc_inputs(result, horizon)
-    osqp_config = MpcConfig(**{**config.__dict__, "solver": "osqp"})
-    with threadpool_limits(limits=1, user_api="blas"):
-        timed = time_paths({"project": project_mpc_path(mpc_of(config)),
-                            "osqp": project_mpc_path(mpc_of(osqp_config)),
-                            "program": mathematical_program_path(mpc_of(config), config)}, inputs)
-    (project_times, project_forces), (osqp_times, _), (program_times, program_forces) = (
-        timed["project"], timed["osqp"], timed["program"])
-    difference = np.abs(project_forces - program_forces)
-    return {
-        "project_daqp": _stats_ms(project_times), "project_osqp_workspace": _stats_ms(osqp_times),
-        "mathematical_program_osqp": _stats_ms(program_times),
-        "speedup_median": float(np.median(program_times) / np.median(project_times)),
-        "max_force_difference_N": float(np.max(difference)),
-        "max_relative_difference": float(np.max(difference) / max(np.max(np.abs(program_forces)), 1e-9)),
-    }
 
 
 def format_benchmark(figures: dict) -> str:
@@ -351,7 +259,26 @@ def format_benchmark(figures: dict) -> str:
     lines.append(f"| real-time factor, plant replaying the closed loop's torques | {replay['realtime_factor']:.2f} | | "
                  f"the closed loop is {closed['ratio_to_plant_replaying_the_trot']:.2f} × this; states differ by "
                  f"{replay['max_state_difference']:.0e} |")
+    fastest = figures["plant_replaying_the_trot_fastest"]
+    lines.append(f"| real-time factor, plant replaying those torques on the fastest settings "
+                 f"({_settings(fastest['settings'])}) | {fastest['realtime_factor']:.2f} | | the closed loop is "
+                 f"{closed['ratio_to_plant_replaying_the_trot_fastest']:.2f} × this |")
+    beside = figures["beside_reference"]
+    lines.append(f"| real-time factor, closed loop on {_settings(figures['plant_settings'])} beside "
+                 f"{_settings(beside['settings'])} (Drake's default), second by second "
+                 f"| {beside['realtime_factor']:.2f} against {beside['reference_realtime_factor']:.2f} | | "
+                 f"**{beside['speedup']:.2f} ×**; 1000 × MSE vx {beside['mse_vx_x1000']:.3f} against "
+                 f"{beside['reference_mse_vx_x1000']:.3f} |")
+    shares = figures["time_shares"]
+    parts = ", ".join(f"{name.replace('_', ' ')} {100 * part['fraction']:.0f} %"
+                      for name, part in shares["parts"].items())
+    lines.append(f"| a simulated second of the closed loop | {1e3 * shares['per_simulated_second_s']:.0f} ms | | "
+                 f"{parts} |")
     for key, value in figures.items():
         if key.startswith("table1_wall_s_"):
             lines.append(f"| `drake-a1 table1`, {key.split('_')[3]} worker(s) | {value:.0f} s | | {len(PAPER_TABLE1) * len(TABLE1_CONTROLLERS)} runs of 30 s |")
     return "\n".join(lines)
+
+
+def _settings(settings: dict) -> str:
+    return f"{settings['discrete_contact_approximation']}, {1e3 * settings['time_step']:g} ms"

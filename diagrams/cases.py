@@ -137,18 +137,24 @@ def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool 
 
 def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, executor: Executor | None = None,
               duration: float | None = None, progress=None, keep_series: bool = False,
-              preset: str | None = None) -> list[dict]:
+              preset: str | None = None, scenario_text: str | None = None) -> list[dict]:
     """Runs every case of `suite` with every controller, in parallel; returns the records
     (RECORD_KEYS), case by case in the suite's order, controllers in the given order.
 
     `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s), `preset`
-    its MPC weight set (`drake_a1.config.WEIGHT_PRESETS`).
+    its MPC weight set (`drake_a1.config.WEIGHT_PRESETS`), `scenario_text` YAML applied on top of each
+    case (e.g. ``"{regressor: {observer_time_constant: 0.05}}"``; the case's disturbance, command and
+    duration are the case's unless it sets them).
     `keep_series` adds to each record a "series" of the applied force and the estimate (for
     `plot_cases`)."""
     cases = suite_cases(suite)
     for controller in controllers:
         if controller not in CONTROLLERS:
             raise ValueError(f"controller = {controller!r}: must be one of {', '.join(CONTROLLERS)}")
+    if scenario_text:
+        from drake_a1.config import load_scenario
+
+        cases = [Case(case.name, load_scenario(scenario_text=scenario_text, defaults=case.scenario)) for case in cases]
     for case in cases:
         if duration is not None:
             case.scenario.duration = duration

@@ -171,6 +171,8 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=float, default=None, help="override each case's 30 s, for a quick look")
     parser.add_argument("--preset", choices=WEIGHT_PRESETS, default=None,
                         help="the MPC's weight set for every case (default: the Scenario's, all_directions)")
+    parser.add_argument("--scenario_text", default=None,
+                        help='YAML applied on top of each case, e.g. "{regressor: {observer_time_constant: 0.05}}"')
     parser.add_argument("--plot", action="store_true",
                         help="also write estimates.png: each case's applied force and the estimates of it")
 
@@ -184,7 +186,7 @@ def cases_from_args(args: argparse.Namespace) -> int:
     try:
         records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
                             duration=args.duration, progress=lambda line: print(line, flush=True),
-                            keep_series=args.plot, preset=args.preset)
+                            keep_series=args.plot, preset=args.preset, scenario_text=args.scenario_text)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
@@ -218,6 +220,34 @@ def bench_from_args(args: argparse.Namespace) -> int:
     print()
     print(format_benchmark(figures))
     print(f"\nwrote {args.json}")
+    return 0
+
+
+def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
+    from diagrams.contact_study import APPROXIMATIONS, TIME_STEPS
+
+    parser.add_argument("--approximations", nargs="+", choices=APPROXIMATIONS, default=list(APPROXIMATIONS),
+                        help=f"Drake's discrete contact approximations to compare (default: {' '.join(APPROXIMATIONS)})")
+    parser.add_argument("--time-steps", nargs="+", type=float, default=list(TIME_STEPS), metavar="SECONDS",
+                        help=f"plant time steps, s (default: {' '.join(f'{h:g}' for h in TIME_STEPS)})")
+    parser.add_argument("--scenarios", nargs="+", default=None, metavar="NAME",
+                        help="only these of the study's scenarios (default: all; see diagrams/contact_study.py)")
+    parser.add_argument("--out", type=Path, default=Path("contact"),
+                        help="directory for contact.md and contact.json (default: ./contact)")
+
+
+def contact_from_args(args: argparse.Namespace) -> int:
+    """Runs the contact study and prints and writes its tables."""
+    logging.basicConfig(level=logging.WARNING, format="%(message)s")
+    from diagrams.contact_study import contact_markdown, run_contact_study, write_contact_study
+
+    out = check_output_directory(args.out)
+    study = run_contact_study(args.approximations, args.time_steps, args.scenarios,
+                              progress=lambda line: print(line, flush=True))
+    print()
+    print(contact_markdown(study))
+    for path in write_contact_study(study, out):
+        print(f"wrote {path}")
     return 0
 
 
@@ -314,6 +344,10 @@ def main(argv: list[str] | None = None) -> int:
     bench = commands.add_parser("bench", help="time the MPC, regressor, leg controller and closed loop")
     add_bench_arguments(bench)
     bench.set_defaults(handler=bench_from_args)
+    contact = commands.add_parser("contact", help="compare Drake's contact approximations and time steps: "
+                                                  "speed, tracking, foot slip, penetration, a drop test")
+    add_contact_arguments(contact)
+    contact.set_defaults(handler=contact_from_args)
     sweep = commands.add_parser("sweep", help="run seeded random disturbances with several controllers; "
                                               "resumable, on local processes or a Dask cluster")
     add_sweep_arguments(sweep)

@@ -17,7 +17,7 @@ from pydrake.geometry import SceneGraph
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
-from pydrake.multibody.tree import ModelInstanceIndex, SpatialInertia
+from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex, SpatialInertia
 from pydrake.systems.framework import Context
 
 LEGS = ("FR", "FL", "RR", "RL")
@@ -197,3 +197,20 @@ def nominal_foot_positions_in_trunk(plant: MultibodyPlant, model_instance: Model
     trunk_frame = plant.GetBodyByName(TRUNK_BODY, model_instance).body_frame()
     indices = A1Indices.from_plant(plant, model_instance)
     return np.array([frame.CalcPose(context, trunk_frame).translation() for frame in indices.foot_frames])
+
+
+def standing_torques(plant: MultibodyPlant, model_instance: ModelInstanceIndex) -> np.ndarray:
+    """Actuation (plant actuator order, N·m) that holds the nominal pose standing: each foot
+    pushing down with a quarter of the whole robot's weight, each leg's own weight cancelled."""
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, nominal_positions(plant, model_instance))
+    indices = A1Indices.from_plant(plant, model_instance)
+    gravity = plant.CalcGravityGeneralizedForces(context)
+    weight = whole_body_parameters(plant, model_instance).mass * 9.81 / len(LEGS)
+    tau = np.zeros(plant.num_actuators())
+    for leg, frame in enumerate(indices.foot_frames):
+        J = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3),
+                                                    plant.world_frame(), plant.world_frame())
+        rows = indices.velocity_indices[leg]
+        tau[indices.actuation_indices[leg]] = -J[:, rows].T @ [0.0, 0.0, weight] - gravity[rows]
+    return tau

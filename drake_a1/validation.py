@@ -303,6 +303,9 @@ def check_plant_config(config: MultibodyPlantConfig, field: str = "plant_config"
                                    "contact_model", "penetration_allowance", "stiction_tolerance")
                  if name in message]
         where = f"{field}.{named[0]}" if named else field
+        if config.discrete_contact_approximation == "tamsi" and "tamsi" in message.lower():
+            message += (" (this Drake has no TAMSI solver, which Drake's releases after 1.51 drop: choose "
+                        "another, e.g. --scenario_text \"{plant_config: {discrete_contact_approximation: sap}}\")")
         raise ValueError(f"{where}: {message}") from None
 
 

@@ -9,8 +9,8 @@ import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from threadpoolctl import threadpool_limits
 
-from diagrams.benchmark import (interleaved_ratio, recorded_mpc_inputs, run_benchmark, time_mathematical_program,
-                                time_project_mpc, torque_replay)
+from diagrams.benchmark import interleaved_ratio, run_benchmark, torque_replay
+from diagrams.mpc_replay import recorded_mpc_inputs, time_mathematical_program, time_project_mpc
 from diagrams.experiments import PAPER_TABLE1, protocol_scenario
 from diagrams.quadruped import build_quadruped_diagram, set_standing_state
 from diagrams.simulation import run_scenario

@@ -103,3 +103,21 @@ def test_a_torque_case_plots_its_torque():
     series = record["series"]
     assert series["kind"] == "torque"
     assert np.max(np.abs(series["applied"])) == pytest.approx(3.0, abs=0.1)
+
+
+def test_scenario_text_applies_to_every_case_and_keeps_the_cases_own_disturbance():
+    # A time constant of 1 s against 0.026 s: the same observer low-passes its residual 40 x more,
+    # so over the second second its estimate of the constant push moves far less; the push itself
+    # is each case's own.
+    fast, slow = (run_cases("none", controllers=("observer",), workers=1, duration=2.0, progress=lambda line: None,
+                            keep_series=True, scenario_text=text)
+                  for text in (None, "{regressor: {observer_time_constant: 1.0}}"))
+    spread = []
+    for records in (fast, slow):
+        series = next(r for r in records if r["case"] == "x constant -10 N")["series"]
+        np.testing.assert_allclose(series["applied"], -10.0)
+        late = np.asarray(series["estimate_times"]) >= 1.0
+        spread.append(np.std(np.diff(np.asarray(series["estimate"])[late])))
+    assert spread[1] < 0.2 * spread[0]
+    with pytest.raises(ValueError, match="bogus"):
+        run_cases("none", controllers=("observer",), duration=2.0, scenario_text="{bogus: 1}")

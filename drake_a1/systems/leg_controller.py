@@ -49,7 +49,10 @@ class LegController(WitnessFreeLeafSystem):
     swing foot. With ``gravity_compensation`` every leg also cancels its own weight
     (``− tau_g``), which the MPC's whole-robot mass already counts. Torques are saturated at the actuators' effort
     limits. The update runs every ``period`` s at an offset of half a period, so that it reads an MPC
-    solution computed at the same MPC tick.
+    solution computed at the same MPC tick; with the plant stepping once a period (the default, 2 ms)
+    it also falls between two plant steps, so it reads the state the next step starts from and its
+    torques act from that step on (at a plant step of its own, it would read that step's state and
+    act a step later).
 
     Per tick the plant is not called at all: the feet, their Jacobians, the legs' gravity torques
     and the CoM come in closed form from the chain read off the plant at construction

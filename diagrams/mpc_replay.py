@@ -1,0 +1,178 @@
+"""The MPC's ticks of a recorded run replayed through each solver path on the same inputs, timed
+(for `drake-a1 bench`)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.solvers import MathematicalProgram, OsqpSolver, SolverOptions
+from threadpoolctl import threadpool_limits
+
+from drake_a1.config import MpcConfig
+from drake_a1.force_qp import friction_pyramid, ForceQpSettings
+from drake_a1.model import nominal_foot_positions_in_trunk, whole_body_parameters
+from drake_a1.systems.convex_mpc import ConvexMpc
+from drake_a1.systems.gait_scheduler import GaitScheduler
+from drake_a1.leg_kinematics import LegChains, body_states
+from diagrams.quadruped import build_quadruped_diagram
+from diagrams.simulation import RunResult
+
+
+def stats_ms(seconds) -> dict:
+    ms = 1e3 * np.asarray(seconds, dtype=float)
+    return {"median_ms": float(np.median(ms)), "p99_ms": float(np.percentile(ms, 99)), "count": int(len(ms))}
+
+
+@dataclass
+class MpcInputs:
+    """The MPC's inputs at one tick of a recorded run."""
+
+    time: float
+    body_state: np.ndarray
+    feet: np.ndarray
+    contact: np.ndarray
+    command: np.ndarray
+    disturbance: np.ndarray
+
+
+def recorded_mpc_inputs(result: RunResult, horizon: int) -> list[MpcInputs]:
+    """Rebuilds the MPC's inputs at every MPC tick of a run from its logged plant states.
+
+    The logger samples the state after the plant's update at each tick (1 ms on from what the MPC
+    read at that tick), and the disturbance input is the true wrench (the oracle's), so the replay
+    is a faithful workload, not a bit-exact rerun of the closed loop."""
+    scenario = result.scenario
+    diagram, handles = build_quadruped_diagram(scenario)
+    chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
+    gait = GaitScheduler(scenario.gait, scenario.mpc.period, horizon)
+    source = handles.disturbance_source
+    states = result.plant_states
+    ticks = np.round(np.arange(0.0, result.times[-1], scenario.mpc.period) / (result.times[1] - result.times[0]))
+    inputs = []
+    for k in ticks.astype(int):
+        t = result.times[k]
+        body, _, feet = body_states(states[:, k], *chains)
+        n, _ = gait.tick(t)
+        times = t + (np.arange(horizon) + 0.5) * scenario.mpc.period
+        inputs.append(MpcInputs(t, body, feet,
+                                gait.contact_at(np.arange(n, n + horizon)).astype(float).ravel(),
+                                handles.command.value_at(t), source.wrench_at(times).ravel()))
+    return inputs
+
+
+def project_mpc_path(mpc: ConvexMpc):
+    """The project's MPC update (reference, condensing, QP) as a function of one tick's inputs,
+    run in sequence over the ticks: returns (wall time of the update, s; the first-step forces)."""
+    context = mpc.CreateDefaultContext()
+    state = mpc.AllocateDiscreteVariables()
+
+    def tick(inputs: MpcInputs) -> tuple[float, np.ndarray]:
+        context.SetTime(inputs.time)
+        mpc.get_body_state_input_port().FixValue(context, inputs.body_state)
+        mpc.get_foot_positions_input_port().FixValue(context, inputs.feet)
+        mpc.get_contact_horizon_input_port().FixValue(context, inputs.contact)
+        mpc.get_command_input_port().FixValue(context, inputs.command)
+        mpc.get_disturbance_input_port().FixValue(context, inputs.disturbance)
+        start = time.perf_counter()
+        mpc.CalcForcedDiscreteVariableUpdate(context, state)
+        seconds = time.perf_counter() - start
+        context.SetDiscreteState(state)
+        return seconds, np.array(mpc.get_forces_output_port().Eval(context))
+
+    return tick
+
+
+def mathematical_program_path(mpc: ConvexMpc, config: MpcConfig):
+    """The straightforward pydrake path, as a function of one tick's inputs like `project_mpc_path`:
+    the same condensed QP (the project's condensing, `ConvexMpc.build_qp`) written as a
+    `MathematicalProgram` built afresh every tick and solved by Drake's `OsqpSolver`."""
+    solver = OsqpSolver()
+    # OSQP's tolerance is the loosest that agrees with the project's exact (active-set) solution
+    # within 1e-3 N on these ticks (1e-6 gave 2e-3 N); no polishing (it prints from C at every solve).
+    options = SolverOptions()
+    for name, value in (("eps_abs", 1e-7), ("eps_rel", 1e-7), ("polishing", 0), ("max_iter", 10000)):
+        options.SetOption(OsqpSolver.id(), name, value)
+    rows, lower, upper = friction_pyramid(ForceQpSettings(config.friction, config.fz_min, config.fz_max, 1e-6, 4000))
+    reference = np.zeros(4)
+    previous = np.zeros(12)  # the forces of the previous tick (the force-rate term), as in the MPC's state
+
+    def tick(inputs: MpcInputs) -> tuple[float, np.ndarray]:
+        nonlocal reference, previous
+        start = time.perf_counter()
+        contact = inputs.contact.reshape(config.horizon, 4) > 0.5
+        H, g, mask, reference = mpc.build_qp(reference, inputs.body_state, inputs.feet.reshape(4, 3), contact,
+                                             inputs.command, inputs.disturbance.reshape(config.horizon, 6), previous)
+        scale = 1.0 / np.mean(np.diag(H))  # the same cost scaling as the project's solvers
+        prog = MathematicalProgram()
+        u = prog.NewContinuousVariables(len(g), "u")
+        prog.AddQuadraticCost(H * scale, g * scale, u, is_convex=True)
+        for foot in range(len(u) // 3):
+            prog.AddLinearConstraint(rows, lower, upper, u[3 * foot:3 * foot + 3])
+        result = solver.Solve(prog, None, options)
+        solution = np.zeros(len(mask))
+        solution[mask] = result.GetSolution(u)
+        previous = solution[:12]
+        return time.perf_counter() - start, solution[:12]
+
+    return tick
+
+
+def time_paths(paths: dict, inputs: list[MpcInputs], block: int = 50) -> dict[str, tuple[list[float], np.ndarray]]:
+    """Runs every path over the ticks in order, interleaved by blocks: `block` ticks of each path
+    in turn (the order rotating from block to block), so that a drift of the machine's speed
+    reaches all paths alike while each runs as it would alone (tick after tick; interleaving
+    single ticks would let the slow path evict the fast one's data from the caches at every tick).
+    Returns, per path, its per-tick wall times and its (n, 12) forces."""
+    names = list(paths)
+    times = {name: [] for name in names}
+    forces = {name: [] for name in names}
+    for b, first in enumerate(range(0, len(inputs), block)):
+        for name in names[b % len(names):] + names[:b % len(names)]:
+            for inputs_k in inputs[first:first + block]:
+                seconds, f = paths[name](inputs_k)
+                times[name].append(seconds)
+                forces[name].append(f)
+    return {name: (times[name], np.array(forces[name])) for name in names}
+
+
+def time_project_mpc(mpc: ConvexMpc, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
+    """Per-tick wall time and forces of the project's MPC update alone (`project_mpc_path`)."""
+    return time_paths({"project": project_mpc_path(mpc)}, inputs)["project"]
+
+
+def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[MpcInputs]) -> tuple[list[float], np.ndarray]:
+    """Per-tick wall time and forces of the `MathematicalProgram` path alone (`mathematical_program_path`)."""
+    return time_paths({"program": mathematical_program_path(mpc, config)}, inputs)["program"]
+
+
+
+def mpc_figures(result: RunResult, horizon: int, progress) -> dict:
+    """The MPC paths replayed over the recorded run's ticks at `horizon`: their timings and agreement."""
+    progress(f"MPC replay, horizon {horizon} ...")
+    scenario = result.scenario
+    _, handles = build_quadruped_diagram(scenario)
+    body = whole_body_parameters(handles.plant, handles.model_instance)
+    anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
+
+    def mpc_of(c: MpcConfig) -> ConvexMpc:
+        return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
+
+    config = MpcConfig(**{**scenario.mpc.__dict__, "horizon": horizon})
+    inputs = recorded_mpc_inputs(result, horizon)
+    osqp_config = MpcConfig(**{**config.__dict__, "solver": "osqp"})
+    with threadpool_limits(limits=1, user_api="blas"):
+        timed = time_paths({"project": project_mpc_path(mpc_of(config)),
+                            "osqp": project_mpc_path(mpc_of(osqp_config)),
+                            "program": mathematical_program_path(mpc_of(config), config)}, inputs)
+    (project_times, project_forces), (osqp_times, _), (program_times, program_forces) = (
+        timed["project"], timed["osqp"], timed["program"])
+    difference = np.abs(project_forces - program_forces)
+    return {
+        "project_daqp": stats_ms(project_times), "project_osqp_workspace": stats_ms(osqp_times),
+        "mathematical_program_osqp": stats_ms(program_times),
+        "speedup_median": float(np.median(program_times) / np.median(project_times)),
+        "max_force_difference_N": float(np.max(difference)),
+        "max_relative_difference": float(np.max(difference) / max(np.max(np.abs(program_forces)), 1e-9)),
+    }
