@@ -102,9 +102,28 @@ def torque_replay(result: RunResult, plant_settings: dict | None = None) -> tupl
 
 # The plant settings the closed loop is compared with: Drake's own defaults (MultibodyPlantConfig's
 # discrete approximation and time step), with the package's point contact.
-REFERENCE_PLANT = {"discrete_contact_approximation": "lagged", "time_step": 0.001}
-# The fastest plant settings there are (for the floor the closed loop is set against).
+REFERENCE_PLANT = {"discrete_contact_approximation": "lagged", "time_step": 0.001, "sap_near_rigid_threshold": 1.0}
+# The fastest plant settings there are (for the floor the closed loop is set against): TAMSI, which
+# fails to converge on some hard runs where SAP's convex solvers do not (`drake-a1 contact`).
 FASTEST_PLANT = {"discrete_contact_approximation": "tamsi", "time_step": 0.002}
+# The plant replaying the closed loop's torques on each of these too, for what each setting costs.
+REPLAY_SETTINGS = {"Drake's default": REFERENCE_PLANT,
+                   "similar, 2 ms": {"discrete_contact_approximation": "similar", "time_step": 0.002,
+                                     "sap_near_rigid_threshold": 1.0},
+                   "fastest": FASTEST_PLANT}
+
+
+def replay_costs(result: RunResult, rounds: int = 3) -> dict:
+    """The plant replaying `result`'s torques on its own settings and on each of `REPLAY_SETTINGS`,
+    taking turns for `rounds` rounds: per setting, the median real-time factor and the wall time
+    of a simulated second, s."""
+    settings = {"default": None, **REPLAY_SETTINGS}
+    factors = {name: [] for name in settings}
+    for _ in range(rounds):
+        for name, plant_settings in settings.items():
+            factors[name].append(torque_replay(result, plant_settings)[0])
+    return {name: {"settings": settings[name], "realtime_factor": float(np.median(values)),
+                   "per_simulated_second_s": 1.0 / float(np.median(values))} for name, values in factors.items()}
 
 
 def with_plant_settings(scenario: Scenario, settings: dict) -> Scenario:
@@ -190,7 +209,8 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
         ratios.append(again.summary.realtime_factor / again_plant.realtime_factor())
     progress("plant replaying the closed loop's torques (30 s), on its settings and on the fastest ...")
     replay_rtf, replay_difference = torque_replay(result)
-    fastest_rtf, _ = torque_replay(result, FASTEST_PLANT)
+    costs = replay_costs(result)
+    fastest_rtf = costs["fastest"]["realtime_factor"]
     progress("the closed loop beside the same on Drake's default plant settings "
              f"({_settings(REFERENCE_PLANT)}), taking turns second by second ...")
     beside, reference = beside_reference(scenario)
@@ -200,6 +220,7 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
         "plant_alone": {"realtime_factor": plant.realtime_factor(), "simulated_s": plant.simulated},
         "plant_replaying_the_trot": {"realtime_factor": replay_rtf, "max_state_difference": replay_difference},
         "plant_replaying_the_trot_fastest": {"realtime_factor": fastest_rtf, "settings": FASTEST_PLANT},
+        "plant_replay_costs": costs,
         "plant_settings": {"discrete_contact_approximation": scenario.plant_config.discrete_contact_approximation,
                            "time_step": scenario.plant_config.time_step},
         "beside_reference": {"settings": REFERENCE_PLANT,
@@ -263,6 +284,8 @@ def format_benchmark(figures: dict) -> str:
     lines.append(f"| real-time factor, plant replaying those torques on the fastest settings "
                  f"({_settings(fastest['settings'])}) | {fastest['realtime_factor']:.2f} | | the closed loop is "
                  f"{closed['ratio_to_plant_replaying_the_trot_fastest']:.2f} × this |")
+    costs = ", ".join(f"{name} {1e3 * c['per_simulated_second_s']:.0f} ms" for name, c in figures["plant_replay_costs"].items())
+    lines.append(f"| a simulated second of the plant replaying those torques (median of 3) | | | {costs} |")
     beside = figures["beside_reference"]
     lines.append(f"| real-time factor, closed loop on {_settings(figures['plant_settings'])} beside "
                  f"{_settings(beside['settings'])} (Drake's default), second by second "

@@ -5,7 +5,8 @@ measures what the setting costs and what it does to the physics, on the same sce
 
 - the closed loop's real-time factor and tracking figures on `CONTACT_SCENARIOS` (the protocol under
   a push with the baseline and the adaptive estimator, standing, fast and backwards trots, a
-  payload, sensor noise), with the stance feet's slip and penetration and the trunk's height and
+  payload, sensor noise, and the hardest contact of the random sweep, where a solver that is not
+  convex can fail to converge), with the stance feet's slip and penetration and the trunk's height and
   attitude (`drake_a1.contact_metrics`);
 - a drop test (`drop_test`): the robot let fall from 10 cm onto the ground, its joints held by a
   stiff PD about the standing pose, with the energy it gains (none is physical) and loses, how deep
@@ -42,6 +43,9 @@ from diagrams.station import add_a1_plant
 
 APPROXIMATIONS = ("lagged", "similar", "sap", "tamsi")
 TIME_STEPS = (0.001, 0.002)
+# Drake's own default of `sap_near_rigid_threshold`, with which every approximation × step is run;
+# the package's default settings are run as well when they differ.
+DRAKE_NEAR_RIGID_THRESHOLD = 1.0
 _SCENARIO_DIRECTORY = Path(__file__).resolve().parents[1] / "examples" / "scenarios"
 
 
@@ -74,15 +78,30 @@ def contact_scenarios() -> dict[str, Scenario]:
         "trot backwards -0.5 m/s, 15 s": _trot(15.0, -0.5),
         "payload 4 kg + 10 sin 0.5 Hz, adaptive": payload,
         "sensor noise, -10 + 15 sin 0.33 Hz, adaptive": noisy,
+        # The sweep's scenario 36 (`drake-a1 sweep`, seed 0): 16.4 N at 1.16 Hz on -12.4 N, 49° from
+        # x, trotting in place, 15 s; the hardest contact of the sweep.
+        HARD_SCENARIO: _sweep_case(36, "baseline"),
     }
 
 
-def with_plant(scenario: Scenario, approximation: str, time_step: float) -> Scenario:
-    """A copy of `scenario` on the given contact approximation and time step (the rest of its
-    plant settings kept)."""
+HARD_SCENARIO = "sweep scenario 36, baseline"
+
+
+def _sweep_case(index: int, controller: str) -> Scenario:
+    from diagrams.sweep import sweep_run_scenario, sweep_scenario
+
+    return sweep_run_scenario(sweep_scenario(0, index), controller)
+
+
+def with_plant(scenario: Scenario, approximation: str, time_step: float,
+               near_rigid_threshold: float | None = None) -> Scenario:
+    """A copy of `scenario` on the given contact approximation, time step and (if given) SAP
+    near-rigid threshold (the rest of its plant settings kept)."""
     changed = copy.deepcopy(scenario)
     changed.plant_config.discrete_contact_approximation = approximation
     changed.plant_config.time_step = time_step
+    if near_rigid_threshold is not None:
+        changed.plant_config.sap_near_rigid_threshold = near_rigid_threshold
     return changed
 
 
@@ -97,6 +116,7 @@ def run_setting(scenario: Scenario) -> dict:
     physics = contact_figures(handles.plant, handles.model_instance, result.times, result.plant_states,
                               result.contact)
     return {"realtime_factor": s.realtime_factor, "fell": s.fell, "fell_at": s.fell_at,
+            "diverged_at": s.diverged_at, "diverged_because": s.diverged_because,
             "mse_vx_x1000": s.mse_vx_x1000, "mse_planar_x1000": s.mse_planar_x1000,
             "mse_yaw_rate_x1000": s.mse_yaw_rate_x1000, "mean_com_height": s.mean_com_height,
             **physics.as_dict()}
@@ -106,7 +126,9 @@ def run_setting(scenario: Scenario) -> dict:
 class DropFigures:
     """The drop test of one setting."""
 
-    injected_J: float  # energy gained over the steps where it rose (a passive drop gains none), J
+    # The most the energy rose above its value at the release, J: the drop is passive, so never
+    # above 0 (the contact's own elastic energy is not counted, which only lowers the rest).
+    gained_J: float
     lost_J: float  # energy lost from the release to the end, J
     deepest_mm: float  # lowest trunk height below the standing one, mm
     rebound_mm: float  # rise of the trunk after its first low point, mm
@@ -162,10 +184,9 @@ def drop_test(plant_config: MultibodyPlantConfig) -> DropFigures:
         energy[k] = plant.CalcKineticEnergy(context) + plant.CalcPotentialEnergy(context)
     joints = selector[:n] @ states
     energy += 0.5 * DROP_KP * np.sum((joints - q_joints[:, None]) ** 2, axis=0) - standing @ joints
-    rises = np.diff(energy)
     height = states[6] - q0[6]
     lowest = int(np.argmin(height))
-    return DropFigures(injected_J=float(np.sum(rises[rises > 0])), lost_J=float(energy[0] - energy[-1]),
+    return DropFigures(gained_J=float(np.max(energy - energy[0])), lost_J=float(energy[0] - energy[-1]),
                        deepest_mm=float(-1e3 * height[lowest]),
                        rebound_mm=float(1e3 * (np.max(height[lowest:]) - height[lowest])),
                        rest_mm=float(1e3 * height[-1]), wall_s=wall)
@@ -183,19 +204,70 @@ def run_contact_study(approximations=APPROXIMATIONS, time_steps=TIME_STEPS, scen
         if unknown:
             raise ValueError(f"unknown scenario(s) {unknown}; the scenarios are: {', '.join(chosen)}")
         chosen = {name: chosen[name] for name in scenarios}
-    settings = [(a, h) for h in time_steps for a in approximations]
-    for approximation, time_step in settings:
+    settings = [(a, h, DRAKE_NEAR_RIGID_THRESHOLD) for h in time_steps for a in approximations]
+    default = Scenario().plant_config
+    ours = (default.discrete_contact_approximation, default.time_step, default.sap_near_rigid_threshold)
+    if ours not in settings:
+        settings.append(ours)
+    for setting in settings:
         for scenario in chosen.values():
-            validate_scenario(with_plant(scenario, approximation, time_step))
-    records = [{"approximation": a, "time_step": h, "runs": {}} for a, h in settings]
+            validate_scenario(with_plant(scenario, *setting))
+    records = [{"approximation": a, "time_step": h, "sap_near_rigid_threshold": nr, "default": (a, h, nr) == ours,
+                "runs": {}} for a, h, nr in settings]
     for record in records:
-        config = with_plant(Scenario(), record["approximation"], record["time_step"]).plant_config
-        record["drop"] = asdict(drop_test(config))
+        record["drop"] = asdict(drop_test(with_plant(Scenario(), *_key(record)).plant_config))
     for name, scenario in chosen.items():
         for record in records:
-            progress(f"{name}: {record['approximation']}, {1e3 * record['time_step']:g} ms ...")
-            record["runs"][name] = run_setting(with_plant(scenario, record["approximation"], record["time_step"]))
+            progress(f"{name}: {_setting(record)} ...")
+            record["runs"][name] = run_setting(with_plant(scenario, *_key(record)))
     return {"settings": records}
+
+
+def _key(record: dict) -> tuple[str, float, float]:
+    return record["approximation"], record["time_step"], record["sap_near_rigid_threshold"]
+
+
+# What "the physics holds" means (the README's "The contact solver and the time step" gives each
+# bound's reason): per scenario, mm and degrees; the reference is the finest setting that slides
+# least, `similar` at 1 ms.
+SLIP_MEDIAN_MM, SLIP_P95_MM, PENETRATION_MEDIAN_MM = 2.0, 5.0, 1.0
+HEIGHT_MM, ATTITUDE_DEG, DROP_ENERGY_FRACTION, DROP_DEPTH_MM = 2.0, 0.5, 0.02, 1.0
+REFERENCE = ("similar", 0.001, DRAKE_NEAR_RIGID_THRESHOLD)
+
+
+def verdicts(study: dict) -> list[tuple[str, list[str]]]:
+    """Per setting, the bounds it misses (empty: its physics holds), judged against `REFERENCE`
+    where the study has it (else the trunk and drop bounds are not judged)."""
+    reference = next((r for r in study["settings"] if _key(r) == REFERENCE), None)
+    out = []
+    for record in study["settings"]:
+        missed = []
+        for name, r in record["runs"].items():
+            if r["fell"]:
+                missed.append(f"falls ({name})")
+            elif r.get("diverged_at") is not None:
+                missed.append(f"solver fails at {r['diverged_at']:.2f} s ({name})")
+            if r["slip_median_mm"] > SLIP_MEDIAN_MM or r["slip_p95_mm"] > SLIP_P95_MM:
+                missed.append(f"slides {r['slip_median_mm']:.2f} / {r['slip_p95_mm']:.2f} mm ({name})")
+            if r["penetration_median_mm"] > PENETRATION_MEDIAN_MM:
+                missed.append(f"sinks {r['penetration_median_mm']:.2f} mm ({name})")
+            base = reference["runs"].get(name) if reference is not None else None
+            if base is not None and not (r["fell"] or base["fell"]):
+                if abs(r["height_mean_m"] - base["height_mean_m"]) * 1e3 > HEIGHT_MM:
+                    missed.append(f"trunk height off by {abs(r['height_mean_m'] - base['height_mean_m']) * 1e3:.1f} mm ({name})")
+                tilt = max(abs(r["roll_rms_deg"] - base["roll_rms_deg"]), abs(r["pitch_rms_deg"] - base["pitch_rms_deg"]))
+                if tilt > ATTITUDE_DEG:
+                    missed.append(f"attitude off by {tilt:.2f}° ({name})")
+        d = record["drop"]
+        if d["gained_J"] > 1e-9:
+            missed.append(f"the drop gains {d['gained_J']:.3f} J")
+        if reference is not None:
+            r0 = reference["drop"]
+            if abs(d["lost_J"] - r0["lost_J"]) > DROP_ENERGY_FRACTION * r0["lost_J"] or \
+                    abs(d["deepest_mm"] - r0["deepest_mm"]) > DROP_DEPTH_MM:
+                missed.append("the drop differs from the reference's")
+        out.append((_setting(record), missed))
+    return out
 
 
 def contact_markdown(study: dict) -> str:
@@ -208,25 +280,35 @@ def contact_markdown(study: dict) -> str:
         for record in study["settings"]:
             r = record["runs"][name]
             tracking = (f"fell at {r['fell_at']:.1f} s" if r["fell"] else
+                        f"solver failed at {r['diverged_at']:.2f} s" if r.get("diverged_at") is not None else
                         f"{r['mse_vx_x1000']:.3f} / {r['mse_planar_x1000']:.3f}")
             lines.append(f"| {name} | {_setting(record)} | {r['realtime_factor']:.2f} | {tracking} "
                          f"| {r['slip_median_mm']:.2f} / {r['slip_p95_mm']:.2f} | {r['slip_speed_mm_s']:.1f} "
                          f"| {r['penetration_median_mm']:.3f} / {r['penetration_max_mm']:.3f} "
                          f"| {r['height_mean_m']:.4f}, {r['height_std_mm']:.2f} "
                          f"| {r['roll_rms_deg']:.2f} / {r['pitch_rms_deg']:.2f} |")
+    lines += ["", "Whether the physics holds (the bounds of `diagrams/contact_study.py`; the trunk and the drop "
+              f"against {_setting({'approximation': REFERENCE[0], 'time_step': REFERENCE[1], 'sap_near_rigid_threshold': REFERENCE[2]})}):",
+              "", "| setting | holds | what it misses |", "| --- | --- | --- |"]
+    for setting, missed in verdicts(study):
+        shown = "; ".join(missed[:4]) + (f"; and {len(missed) - 4} more" if len(missed) > 4 else "")
+        lines.append(f"| {setting} | {'no' if missed else 'yes'} | {shown} |")
     lines += ["", f"Drop from {100 * DROP_HEIGHT:g} cm, joints on a PD ({DROP_KP:g} N·m/rad, {DROP_KD:g} N·m·s/rad) "
               "about the standing pose:", "",
               "| setting | energy gained (J) | energy lost (J) | deepest (mm) | rebound (mm) | at rest (mm) "
               "| wall (s) |", "| --- |" + " --- |" * 6]
     for record in study["settings"]:
         d = record["drop"]
-        lines.append(f"| {_setting(record)} | {d['injected_J']:.4f} | {d['lost_J']:.2f} | {d['deepest_mm']:.2f} "
+        lines.append(f"| {_setting(record)} | {d['gained_J']:.4f} | {d['lost_J']:.2f} | {d['deepest_mm']:.2f} "
                      f"| {d['rebound_mm']:.2f} | {d['rest_mm']:+.2f} | {d['wall_s']:.3f} |")
     return "\n".join(lines)
 
 
 def _setting(record: dict) -> str:
-    return f"{record['approximation']}, {1e3 * record['time_step']:g} ms"
+    text = f"{record['approximation']}, {1e3 * record['time_step']:g} ms"
+    if record["sap_near_rigid_threshold"] != DRAKE_NEAR_RIGID_THRESHOLD:
+        text += f", near-rigid {record['sap_near_rigid_threshold']:g}"
+    return text + (" (the default)" if record.get("default") else "")
 
 
 def write_contact_study(study: dict, directory: str | Path) -> list[Path]:

@@ -16,9 +16,6 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_a1.srb_model import FORCE_REFERENCES  # noqa: F401  (checked in validation, defined with the cost)
-from drake_a1 import _drake_log
-
-_drake_log.install()
 
 # The allowed values of the string fields below (checked in `drake_a1.validation`).
 GAIT_KINDS = ("trot", "stand")
@@ -428,15 +425,17 @@ class Scenario:
     # Noise on the measured body state (off by default).
     sensor_noise: SensorNoiseConfig = field(default_factory=SensorNoiseConfig)
     # Drake's own settings: a discrete plant at 2 ms (one step per leg-control tick) with point
-    # contact (sphere feet on a half-space), TAMSI's compliant contact. Of Drake's discrete
-    # approximations at 1 and 2 ms, the fastest whose physics holds (`drake-a1 contact`,
-    # docs/contact.md); "sap", "similar" and "lagged" (Drake's own default, at 1 ms) are selectable.
-    # Drake deprecates TAMSI and its releases after 1.51 drop it: with one of them, choose "sap".
+    # contact (sphere feet on a half-space) and SAP's convex solver, its near-rigid threshold at 0.1
+    # (Drake's 1.0 softens the feet's contact: they sink 1.2 mm, 0.3 mm at 0.1). Of Drake's discrete
+    # approximations at 1 and 2 ms, the fastest whose physics holds (`drake-a1 contact`; the README's
+    # "The contact solver and the time step"); "tamsi", "similar" and "lagged" (Drake's own default,
+    # at 1 ms) are selectable.
     plant_config: MultibodyPlantConfig = field(
         default_factory=lambda: MultibodyPlantConfig(
             time_step=0.002,
             contact_model="point",
-            discrete_contact_approximation="tamsi",
+            discrete_contact_approximation="sap",
+            sap_near_rigid_threshold=0.1,
         )
     )
     simulator_config: SimulatorConfig = field(

@@ -126,3 +126,23 @@ def test_the_plant_alone_takes_turns_with_the_closed_loop_second_by_second():
     # alone, measured 0.59), not for a test: it failed here once on a machine shared with a sweep.
     with pytest.raises(ValueError, match="ratio_runs"):
         run_benchmark(ratio_runs=0)
+
+
+def test_the_closed_loop_beside_drakes_default_settings_runs_both_as_they_run_alone():
+    from diagrams.benchmark import REFERENCE_PLANT, beside_reference, time_shares, with_plant_settings
+
+    scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
+    scenario.duration = 2.0
+    run, reference = beside_reference(scenario)
+    assert run.summary.duration == reference.summary.duration == 2.0
+    assert reference.scenario.plant_config.discrete_contact_approximation == "lagged"
+    assert reference.scenario.plant_config.time_step == REFERENCE_PLANT["time_step"]
+    # Taking turns leaves each run as it is alone, bit for bit.
+    np.testing.assert_array_equal(run.plant_states, run_scenario(scenario, progress_interval=0).plant_states)
+    alone = run_scenario(with_plant_settings(scenario, REFERENCE_PLANT), progress_interval=0)
+    np.testing.assert_array_equal(reference.plant_states, alone.plant_states)
+    shares = time_shares(run, replay_realtime_factor=10.0)
+    parts = shares["parts"]
+    assert parts["plant"]["s"] == pytest.approx(0.1)
+    assert sum(part["s"] for part in parts.values()) == pytest.approx(shares["per_simulated_second_s"])
+    assert parts["leg_controller"]["s"] > 0 and parts["mpc"]["s"] > 0

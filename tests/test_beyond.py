@@ -44,13 +44,14 @@ def test_adaptive_beats_the_observer_on_two_frequencies_and_a_chirp(case):
 
 
 # The roll-torque bar at Drake's default plant settings (lagged, 1 ms), on which it was set, and at
-# the package's default (TAMSI, 2 ms), where it is not met: the 2 ms step raises the trot's own
-# roll-rate error (undisturbed, baseline, 50.6 against about 41), the floor under both
-# controllers, and the ratio measures 0.507 (81 against 160; lagged at 1 ms: 66.5 against 144.3).
+# the package's default (SAP, 2 ms), where it is not met: the 2 ms step raises the trot's own
+# roll-rate error, the floor under both controllers (every approximation measured at 2 ms misses
+# the bar, 0.51 – 0.54; lagged at 1 ms: 66.5 against 144.3, 0.46).
 # At the default the runs must not fall, and the ratio is reported as an expected failure while it
 # is over the bar (the test passes once it is met).
 _ROLL_SETTINGS = [
-    pytest.param({"discrete_contact_approximation": "lagged", "time_step": 0.001}, id="lagged-1ms"),
+    pytest.param({"discrete_contact_approximation": "lagged", "time_step": 0.001, "sap_near_rigid_threshold": 1.0},
+                 id="lagged-1ms"),
     pytest.param({}, id="default"),
 ]
 

@@ -67,7 +67,7 @@ def test_a_foot_that_rolls_does_not_slip():
 
 def test_the_drop_test_gains_no_energy_and_comes_to_rest_near_standing():
     figures = drop_test(Scenario().plant_config)
-    assert figures.injected_J < 1e-3
+    assert figures.gained_J <= 1e-6
     assert figures.lost_J > 5.0  # of the ~13.5 J of a 10 cm drop
     assert 0.0 < figures.deepest_mm < 50.0
     assert abs(figures.rest_mm) < 5.0
@@ -75,25 +75,52 @@ def test_the_drop_test_gains_no_energy_and_comes_to_rest_near_standing():
 
 @pytest.mark.slow
 def test_the_default_plant_settings_hold_the_physics_bounds_trotting_fast():
-    # The bounds of docs/contact.md: slip per stance ≤ 2 mm (median) and ≤ 5 mm (p95), penetration
-    # ≤ 2 mm, on the 1.2 m/s trot, where Drake's default settings slip 7 / 16 mm.
+    # The README's bounds: slip per stance ≤ 2 mm (median) and ≤ 5 mm (p95), penetration
+    # median ≤ 1 mm, on the 1.2 m/s trot, where Drake's default settings slide 7 / 16 mm.
     scenario = Scenario(duration=4.0)
     scenario.command.segments = [CommandSegment(duration=4.0, vx=1.2)]
-    study = run_contact_study(approximations=(scenario.plant_config.discrete_contact_approximation,),
-                              time_steps=(scenario.plant_config.time_step,), scenarios=[],
-                              progress=lambda line: None)
-    assert study["settings"][0]["runs"] == {}
     from diagrams.contact_study import run_setting
 
     figures = run_setting(scenario)
     assert not figures["fell"]
     assert figures["slip_median_mm"] <= 2.0 and figures["slip_p95_mm"] <= 5.0
-    assert figures["penetration_max_mm"] <= 2.0
-    lagged = run_setting(with_plant(scenario, "lagged", 0.001))
+    assert figures["penetration_median_mm"] <= 1.0
+    lagged = run_setting(with_plant(scenario, "lagged", 0.001, 1.0))
     assert lagged["slip_p95_mm"] > figures["slip_p95_mm"]
-    assert "| setting |" in contact_markdown(study)
+
+
+def test_the_study_runs_each_setting_and_the_default_and_tabulates_them():
+    study = run_contact_study(approximations=("lagged",), time_steps=(0.002,), scenarios=[],
+                              progress=lambda line: None)
+    settings = [(r["approximation"], r["time_step"], r["default"]) for r in study["settings"]]
+    default = Scenario().plant_config
+    assert settings == [("lagged", 0.002, False),
+                        (default.discrete_contact_approximation, default.time_step, True)]
+    assert all(r["drop"]["gained_J"] <= 1e-6 for r in study["settings"])
+    assert "(the default)" in contact_markdown(study)
 
 
 def test_an_unknown_scenario_name_is_refused():
     with pytest.raises(ValueError, match="unknown scenario"):
         run_contact_study(scenarios=["nowhere"], progress=lambda line: None)
+
+
+def test_the_verdicts_name_each_bound_a_setting_misses():
+    from diagrams.contact_study import REFERENCE, verdicts
+
+    good = {"fell": False, "diverged_at": None, "slip_median_mm": 0.5, "slip_p95_mm": 1.0,
+            "penetration_median_mm": 0.2, "height_mean_m": 0.30, "roll_rms_deg": 1.0, "pitch_rms_deg": 2.0}
+    drop = {"gained_J": 0.0, "lost_J": 13.4, "deepest_mm": 12.4}
+
+    def record(approximation, time_step, near_rigid, **run):
+        return {"approximation": approximation, "time_step": time_step, "sap_near_rigid_threshold": near_rigid,
+                "runs": {"trot": good | run}, "drop": drop}
+
+    study = {"settings": [record(*REFERENCE), record("lagged", 0.001, 1.0, slip_median_mm=7.0),
+                          record("tamsi", 0.002, 1.0, diverged_at=9.49), record("sap", 0.002, 1.0, penetration_median_mm=1.2,
+                                                                                 pitch_rms_deg=2.7)]}
+    found = dict(verdicts(study))
+    assert found["similar, 1 ms"] == []
+    assert found["lagged, 1 ms"] == ["slides 7.00 / 1.00 mm (trot)"]
+    assert found["tamsi, 2 ms"] == ["solver fails at 9.49 s (trot)"]
+    assert found["sap, 2 ms"] == ["sinks 1.20 mm (trot)", "attitude off by 0.70° (trot)"]
