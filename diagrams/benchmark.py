@@ -20,6 +20,7 @@ from drake_a1.config import Scenario
 from drake_a1.model import nominal_positions, standing_torques
 from drake_a1.leg_kinematics import LegChains
 from diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
+from diagrams._stamp import stamp
 from diagrams.mpc_replay import mpc_figures, stats_ms
 from diagrams.station import add_a1_plant, connect_plant_inputs, output_names, periodic_force_source
 from diagrams.simulation import RunResult, run_scenario
@@ -246,6 +247,7 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
         start = time.perf_counter()
         run_table1(workers=workers, progress=lambda line: None)
         figures[f"table1_wall_s_{workers}_workers"] = time.perf_counter() - start
+    figures["stamp"] = stamp()
     if output is not None:
         Path(output).write_text(json.dumps(figures, indent=2))
     return figures
