@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import json
 import logging
 import time
@@ -19,6 +18,7 @@ from threadpoolctl import threadpool_limits
 from drake_a1.config import Scenario
 from drake_a1.model import nominal_positions, standing_torques
 from drake_a1.leg_kinematics import LegChains
+from diagrams.contact_study import with_plant_settings
 from diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
 from diagrams._stamp import stamp
 from diagrams.mpc_replay import mpc_figures, stats_ms
@@ -125,14 +125,6 @@ def replay_costs(result: RunResult, rounds: int = 3) -> dict:
             factors[name].append(torque_replay(result, plant_settings)[0])
     return {name: {"settings": settings[name], "realtime_factor": float(np.median(values)),
                    "per_simulated_second_s": 1.0 / float(np.median(values))} for name, values in factors.items()}
-
-
-def with_plant_settings(scenario: Scenario, settings: dict) -> Scenario:
-    """A copy of `scenario` with these `plant_config` fields."""
-    changed = copy.deepcopy(scenario)
-    for name, value in settings.items():
-        setattr(changed.plant_config, name, value)
-    return changed
 
 
 class SteppedRun(_Stepped):
@@ -286,7 +278,8 @@ def format_benchmark(figures: dict) -> str:
     lines.append(f"| real-time factor, plant replaying those torques on the fastest settings "
                  f"({_settings(fastest['settings'])}) | {fastest['realtime_factor']:.2f} | | the closed loop is "
                  f"{closed['ratio_to_plant_replaying_the_trot_fastest']:.2f} × this |")
-    costs = ", ".join(f"{name} {1e3 * c['per_simulated_second_s']:.0f} ms" for name, c in figures["plant_replay_costs"].items())
+    costs = ", ".join(f"{name} {1e3 * c['per_simulated_second_s']:.0f} ms"
+                      for name, c in figures["plant_replay_costs"].items())
     lines.append(f"| a simulated second of the plant replaying those torques (median of 3) | | | {costs} |")
     beside = figures["beside_reference"]
     lines.append(f"| real-time factor, closed loop on {_settings(figures['plant_settings'])} beside "

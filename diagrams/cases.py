@@ -2,7 +2,7 @@
 
 Every run reports the tracking error in every direction (vx, vy, yaw rate and the planar error
 ``(vx − vx*)² + (vy − vy*)²``), so that a controller tuned for pushes along x cannot hide what it
-does sideways. The suites (issue 13):
+does sideways. The suites:
 
 - ``frequency``: 15 N along x at 0.2, 0.33, 0.5, 0.8, 1.2 and 2.0 Hz, offset −5 N, the protocol;
 - ``noise``: Table 1's (0.33 Hz, −10 N, 15 N) and (0.5, −10, 15) with sensor noise
@@ -10,7 +10,7 @@ does sideways. The suites (issue 13):
 - ``lateral``: along world y, −8 N + 10 N at 0.6 Hz, trotting at 0.5 m/s for 30 s; and at 45° in
   the plane, 6 N + 14 N at 0.3 Hz, the protocol;
 - ``none``: no disturbance, the protocol; and Table 1's A = 0 row (−10 N, constant);
-- ``beyond`` (issue 14): the scenario files of ``examples/scenarios/beyond/`` (`BEYOND_CASES`):
+- ``beyond``: the scenario files of ``examples/scenarios/beyond/`` (`BEYOND_CASES`):
   torques about z and x, two frequencies, a chirp, a push switched on, one switched off, a step in
   frequency, a payload welded to the trunk. Read from the source tree, so it needs the editable install (``pip install -e``).
 """
@@ -56,14 +56,16 @@ class Case:
     scenario: Scenario
 
 
-def _protocol(terms: list[ForceTerm]) -> Scenario:
+def protocol_case(terms: list[ForceTerm]) -> Scenario:
+    """The protocol (30 s at 0 / 0.3 / 0.7 m/s) under `terms`."""
     scenario = Scenario(duration=30.0)
     scenario.command.segments = protocol_segments()
     scenario.disturbance.terms = terms
     return scenario
 
 
-def _noisy(scenario: Scenario) -> Scenario:
+def with_sensor_noise(scenario: Scenario) -> Scenario:
+    """`scenario` with the suites' sensor noise (σv 0.02 m/s, σω 0.02 rad/s, σrpy 0.5°)."""
     scenario.sensor_noise.velocity_std = 0.02
     scenario.sensor_noise.rpy_std = math.radians(0.5)
     scenario.sensor_noise.angular_velocity_std = 0.02
@@ -73,26 +75,27 @@ def _noisy(scenario: Scenario) -> Scenario:
 def suite_cases(suite: str) -> list[Case]:
     """The cases of `suite` (one of SUITES); ValueError for another name."""
     if suite == "frequency":
-        return [Case(f"x {f:g} Hz, -5 N + 15 N", _protocol([ForceTerm(offset=-5.0, amplitude=15.0, frequency=f)]))
+        return [Case(f"x {f:g} Hz, -5 N + 15 N", protocol_case([ForceTerm(offset=-5.0, amplitude=15.0, frequency=f)]))
                 for f in (0.2, 0.33, 0.5, 0.8, 1.2, 2.0)]
     if suite == "noise":
         return [Case(f"x {f:g} Hz, -10 N + 15 N, sensor noise",
-                     _noisy(_protocol([ForceTerm(offset=-10.0, amplitude=15.0, frequency=f)]))) for f in (0.33, 0.5)]
+                     with_sensor_noise(protocol_case([ForceTerm(offset=-10.0, amplitude=15.0, frequency=f)]))) for f in (0.33, 0.5)]
     if suite == "lateral":
         sideways = Scenario(duration=30.0)
         sideways.command.segments = [CommandSegment(duration=30.0, vx=0.5)]
         sideways.disturbance.terms = [ForceTerm(offset=-8.0, amplitude=10.0, frequency=0.6, direction=[0.0, 1.0, 0.0])]
-        diagonal = _protocol([ForceTerm(offset=6.0, amplitude=14.0, frequency=0.3, direction=_DIAGONAL)])
+        diagonal = protocol_case([ForceTerm(offset=6.0, amplitude=14.0, frequency=0.3, direction=_DIAGONAL)])
         return [Case("y 0.6 Hz, -8 N + 10 N, 0.5 m/s", sideways), Case("45° 0.3 Hz, 6 N + 14 N", diagonal)]
     if suite == "none":
-        return [Case("no disturbance", _protocol([])),
-                Case("x constant -10 N", _protocol([ForceTerm(offset=-10.0, frequency=0.33)]))]
+        return [Case("no disturbance", protocol_case([])),
+                Case("x constant -10 N", protocol_case([ForceTerm(offset=-10.0, frequency=0.33)]))]
     if suite == "beyond":
-        return [Case(name, _beyond_scenario(name)) for name in BEYOND_CASES]
+        return [Case(name, beyond_scenario(name)) for name in BEYOND_CASES]
     raise ValueError(f"suite = {suite!r}: must be one of {', '.join(SUITES)}")
 
 
-def _beyond_scenario(name: str) -> Scenario:
+def beyond_scenario(name: str) -> Scenario:
+    """The scenario file `name` of the suite "beyond" (`BEYOND_CASES`)."""
     from drake_a1.config import load_scenario
 
     path = _BEYOND_DIRECTORY / f"{name}.yaml"

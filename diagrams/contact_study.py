@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import copy
 import json
-import math
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -34,11 +33,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput, MatrixGain
 from threadpoolctl import threadpool_limits
 
-from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario, protocol_segments
+from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario
 from drake_a1.contact_metrics import contact_figures
 from drake_a1.model import nominal_positions, standing_torques
 from drake_a1.validation import validate_scenario
 from diagrams._stamp import stamp
+from diagrams.cases import beyond_scenario, protocol_case, with_sensor_noise
 from diagrams.station import add_a1_plant
 
 APPROXIMATIONS = ("lagged", "similar", "sap", "tamsi")
@@ -50,9 +50,8 @@ _SCENARIO_DIRECTORY = Path(__file__).resolve().parents[1] / "examples" / "scenar
 
 
 def _protocol(terms: list[ForceTerm], controller: str) -> Scenario:
-    scenario = Scenario(duration=30.0, controller=controller)
-    scenario.command.segments = protocol_segments()
-    scenario.disturbance.terms = terms
+    scenario = protocol_case(terms)
+    scenario.controller = controller
     return scenario
 
 
@@ -65,10 +64,8 @@ def _trot(duration: float, vx: float) -> Scenario:
 def contact_scenarios() -> dict[str, Scenario]:
     """The scenarios each setting is run on, by name (the default plant settings; set per run)."""
     push = [ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.5)]
-    noisy = _protocol([ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.33)], "adaptive")
-    noisy.sensor_noise.velocity_std, noisy.sensor_noise.angular_velocity_std = 0.02, 0.02
-    noisy.sensor_noise.rpy_std = math.radians(0.5)
-    payload = load_scenario(_SCENARIO_DIRECTORY / "beyond" / "payload.yaml")
+    noisy = with_sensor_noise(_protocol([ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.33)], "adaptive"))
+    payload = beyond_scenario("payload")
     payload.controller = "adaptive"
     return {
         "protocol, -10 + 15 sin 0.5 Hz, baseline": _protocol(push, "baseline"),
@@ -93,28 +90,32 @@ def _sweep_case(index: int, controller: str) -> Scenario:
     return sweep_run_scenario(sweep_scenario(0, index), controller)
 
 
+def with_plant_settings(scenario: Scenario, settings: dict) -> Scenario:
+    """A copy of `scenario` with these `plant_config` fields (the rest of its plant settings kept)."""
+    changed = copy.deepcopy(scenario)
+    for name, value in settings.items():
+        setattr(changed.plant_config, name, value)
+    return changed
+
+
 def with_plant(scenario: Scenario, approximation: str, time_step: float,
                near_rigid_threshold: float | None = None) -> Scenario:
     """A copy of `scenario` on the given contact approximation, time step and (if given) SAP
-    near-rigid threshold (the rest of its plant settings kept)."""
-    changed = copy.deepcopy(scenario)
-    changed.plant_config.discrete_contact_approximation = approximation
-    changed.plant_config.time_step = time_step
+    near-rigid threshold."""
+    settings = {"discrete_contact_approximation": approximation, "time_step": time_step}
     if near_rigid_threshold is not None:
-        changed.plant_config.sap_near_rigid_threshold = near_rigid_threshold
-    return changed
+        settings["sap_near_rigid_threshold"] = near_rigid_threshold
+    return with_plant_settings(scenario, settings)
 
 
 def run_setting(scenario: Scenario) -> dict:
     """One closed-loop run of `scenario`: its real-time factor, tracking and contact figures."""
-    from diagrams.quadruped import build_quadruped_diagram
     from diagrams.simulation import run_scenario
 
     result = run_scenario(scenario, progress_interval=0)
     s = result.summary
-    _, handles = build_quadruped_diagram(scenario)
-    physics = contact_figures(handles.plant, handles.model_instance, result.times, result.plant_states,
-                              result.contact)
+    plant, _, model_instance = add_a1_plant(DiagramBuilder(), scenario)  # the run's plant, for its kinematics
+    physics = contact_figures(plant, model_instance, result.times, result.plant_states, result.contact)
     return {"realtime_factor": s.realtime_factor, "fell": s.fell, "fell_at": s.fell_at,
             "diverged_at": s.diverged_at, "diverged_because": s.diverged_because,
             "mse_vx_x1000": s.mse_vx_x1000, "mse_planar_x1000": s.mse_planar_x1000,
@@ -253,9 +254,10 @@ def verdicts(study: dict) -> list[tuple[str, list[str]]]:
                 missed.append(f"sinks {r['penetration_median_mm']:.2f} mm ({name})")
             base = reference["runs"].get(name) if reference is not None else None
             if base is not None and not (r["fell"] or base["fell"]):
-                if abs(r["height_mean_m"] - base["height_mean_m"]) * 1e3 > HEIGHT_MM:
-                    missed.append(f"trunk height off by {abs(r['height_mean_m'] - base['height_mean_m']) * 1e3:.1f} mm ({name})")
-                tilt = max(abs(r["roll_rms_deg"] - base["roll_rms_deg"]), abs(r["pitch_rms_deg"] - base["pitch_rms_deg"]))
+                height_mm = abs(r["height_mean_m"] - base["height_mean_m"]) * 1e3
+                if height_mm > HEIGHT_MM:
+                    missed.append(f"trunk height off by {height_mm:.1f} mm ({name})")
+                tilt = max(abs(r[key] - base[key]) for key in ("roll_rms_deg", "pitch_rms_deg"))
                 if tilt > ATTITUDE_DEG:
                     missed.append(f"attitude off by {tilt:.2f}° ({name})")
         d = record["drop"]
@@ -287,8 +289,9 @@ def contact_markdown(study: dict) -> str:
                          f"| {r['penetration_median_mm']:.3f} / {r['penetration_max_mm']:.3f} "
                          f"| {r['height_mean_m']:.4f}, {r['height_std_mm']:.2f} "
                          f"| {r['roll_rms_deg']:.2f} / {r['pitch_rms_deg']:.2f} |")
+    reference = dict(zip(("approximation", "time_step", "sap_near_rigid_threshold"), REFERENCE))
     lines += ["", "Whether the physics holds (the bounds of `diagrams/contact_study.py`; the trunk and the drop "
-              f"against {_setting({'approximation': REFERENCE[0], 'time_step': REFERENCE[1], 'sap_near_rigid_threshold': REFERENCE[2]})}):",
+              f"against {_setting(reference)}):",
               "", "| setting | holds | what it misses |", "| --- | --- | --- |"]
     for setting, missed in verdicts(study):
         shown = "; ".join(missed[:4]) + (f"; and {len(missed) - 4} more" if len(missed) > 4 else "")

@@ -129,7 +129,8 @@ def test_the_plant_alone_takes_turns_with_the_closed_loop_second_by_second():
 
 
 def test_the_closed_loop_beside_drakes_default_settings_runs_both_as_they_run_alone():
-    from diagrams.benchmark import REFERENCE_PLANT, beside_reference, time_shares, with_plant_settings
+    from diagrams.benchmark import REFERENCE_PLANT, beside_reference, time_shares
+    from diagrams.contact_study import with_plant_settings
 
     scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
     scenario.duration = 2.0

@@ -1,16 +1,16 @@
-"""Closed loop, the suite "beyond" (issue 14): the adaptive estimator's second sinusoid and its
+"""Closed loop, the suite "beyond": the adaptive estimator's second sinusoid and its
 recent-half fit against the plain observer, on the two cases they were built for (30 s each)."""
 
 import numpy as np
 import pytest
 
 from drake_a1.systems.disturbance_regressor import estimates_at_ticks
-from diagrams.cases import _beyond_scenario
+from diagrams.cases import beyond_scenario
 from diagrams.simulation import run_scenario
 
 
 def _run(case: str, controller: str):
-    scenario = _beyond_scenario(case)
+    scenario = beyond_scenario(case)
     scenario.controller = controller
     result = run_scenario(scenario, progress_interval=0)
     assert not result.summary.fell
@@ -23,9 +23,9 @@ def _vx(case: str, controller: str) -> float:
 
 @pytest.mark.parametrize("case", ["two_freq", "chirp"])
 def test_adaptive_beats_the_observer_on_two_frequencies_and_a_chirp(case):
-    # The issue's bar: within 1.05 x the better of the observer and the periodic fit (the observer
-    # is the better one on both: 1.643 and 1.636, against the periodic fit's 3.902 and 4.537).
-    # One sinusoid and the whole window, as before, measured 1.804 and 2.107: this test failed.
+    # The bar: within 1.05 x the better of the observer and the periodic fit (the observer is
+    # the better one on both: 1.625 and 1.613, against the periodic fit's 3.846 and 4.777). One
+    # sinusoid over the whole window measures 1.804 and 2.107 (lagged, 1 ms) and fails it.
     run = _run(case, "adaptive")
     adaptive, observer = run.summary.mse_vx_x1000, _vx(case, "observer")
     print(f"\n{case}: adaptive {adaptive:.3f}, observer {observer:.3f}")
@@ -58,12 +58,12 @@ _ROLL_SETTINGS = [
 
 @pytest.mark.parametrize("plant_settings", _ROLL_SETTINGS)
 def test_adaptive_halves_the_roll_rate_error_of_a_roll_torque(plant_settings):
-    # The issue's bar: ≤ 0.5 x the baseline's roll-rate error on roll_torque (2 N·m at 0.4 Hz
-    # about x). With the torques' sinusoid held to the forces' F threshold (25) it measured 91.0
-    # against the baseline's 144.3 (0.63 x) at lagged 1 ms: this test failed. With 15: 66.5.
+    # The bar: ≤ 0.5 x the baseline's roll-rate error on roll_torque (2 N·m at 0.4 Hz
+    # about x). At lagged 1 ms, with the torques' sinusoid held to the forces' F threshold (25) it
+    # measures 91.0 against the baseline's 144.3 (0.63 x); with the torques' own threshold (15), 66.5.
     runs = {}
     for controller in ("adaptive", "baseline"):
-        scenario = _beyond_scenario("roll_torque")
+        scenario = beyond_scenario("roll_torque")
         scenario.controller = controller
         for name, value in plant_settings.items():
             setattr(scenario.plant_config, name, value)

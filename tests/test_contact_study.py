@@ -117,8 +117,8 @@ def test_the_verdicts_name_each_bound_a_setting_misses():
                 "runs": {"trot": good | run}, "drop": drop}
 
     study = {"settings": [record(*REFERENCE), record("lagged", 0.001, 1.0, slip_median_mm=7.0),
-                          record("tamsi", 0.002, 1.0, diverged_at=9.49), record("sap", 0.002, 1.0, penetration_median_mm=1.2,
-                                                                                 pitch_rms_deg=2.7)]}
+                          record("tamsi", 0.002, 1.0, diverged_at=9.49),
+                          record("sap", 0.002, 1.0, penetration_median_mm=1.2, pitch_rms_deg=2.7)]}
     found = dict(verdicts(study))
     assert found["similar, 1 ms"] == []
     assert found["lagged, 1 ms"] == ["slides 7.00 / 1.00 mm (trot)"]
