@@ -107,7 +107,7 @@ def _without_vectorizers():
 
 
 _FITTING = FITTING_MODES  # the controllers whose regressor fits sinusoids (mode = controller name)
-KERNELS = (  # seconds: measured one after another in one process, session 11
+KERNELS = (  # seconds: measured one after another in one process
     Kernel("drake_a1.srb_model", "_condensed_prediction", "f1 f3 f2 b2 f f f2", 3.4, group="prediction"),
     Kernel("drake_a1.srb_model", "_residual_from_prediction", "f2 f2 f1 f1 f1 f1 f f f2 f1", 0.6, group="prediction"),
     Kernel("drake_a1.leg_kinematics", "leg_kinematics_into", "f2 f2 f3 f2 f1 f1 f1 f4 f3 f3 f4 f3 f2 f3 f2 f f1 f1 i2 i2 i",

@@ -40,7 +40,7 @@ WEIGHT_PRESETS = {
     # rock in roll at 19 Hz, half the MPC's rate, growing to 3.9°: the force-rate weight (a quarter
     # of the force weight) damps that mode, to 0.01°. Chosen among ten state-weight sets (README).
     # The force weight pulls towards the forces that hold the robot against gravity and the
-    # forecast disturbance ("equilibrium", session 11), not towards 0 as the paper's does.
+    # forecast disturbance ("equilibrium"), not towards 0 as the paper's does.
     "all_directions": WeightPreset((1.0, 1.0, 10.0, 20.0, 20.0, 50.0, 0.0, 0.0, 0.3, 2.0, 2.0, 0.1), 1e-5, "equilibrium"),
     # The paper code's reference set, tuned for pushes and commands along x; Table 1's.
     "paper": WeightPreset((0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1), 0.0, "zero"),
@@ -205,28 +205,28 @@ class RegressorConfig:
     # Feed the estimated torques to the MPC too (False: forces only, torques still estimated).
     compensate_torque: bool = False
     # Controller "adaptive": fit the torques too, and feed a torque axis's estimate to the MPC
-    # where its sinusoid is kept (significant), whatever compensate_torque says. Measured (issue
-    # 14): roll_torque of `drake-a1 cases beyond` 212.2 -> 64.8 (1000 x MSE of the roll rate;
-    # baseline 121.0), yaw_torque 9.262 -> 0.602 (yaw rate), and no change to 3 decimals
-    # undisturbed, at x 0.5 Hz and on the y push; with compensate_torque (every torque, always)
-    # 68.5 and 0.707, but the undisturbed planar error 1.074 -> 1.207. (Session 10, with the
-    # paper's |u|² force cost; with the default equilibrium reference, session 11: roll_torque 91.0
-    # against the baseline's 144.3, yaw_torque 0.596 against 9.304: the lower trot rolls more.)
+    # where its sinusoid is kept (significant), whatever compensate_torque says. Measured with the
+    # paper's |u|² force cost on `lagged` at 1 ms (`drake-a1 cases beyond`, 1000 x MSE): roll_torque
+    # 64.8 against 212.2 without (roll rate; baseline 121.0), yaw_torque 0.602 against 9.262 (yaw
+    # rate), the same to 3 decimals undisturbed, at x 0.5 Hz and on the y push; compensate_torque
+    # (every torque, always) gives 68.5 and 0.707 but an undisturbed planar error of 1.207 against
+    # 1.074.
     adaptive_torque: bool = True
     # Controller "adaptive": the F statistic a torque axis's sinusoid must reach to be kept (and so
     # fed to the MPC), in place of min_f_statistic. The trot's own rocking makes the torque
     # residuals noisy, so a 2 N·m roll torque reached 25 only 8 s into a run (noise alone stays
-    # below ~10). Measured (session 11, `drake-a1 cases beyond`): roll_torque 91.0 -> 66.5 (1000 x
-    # MSE of the roll rate; baseline 144.3), kept from 4.7 s; every other case of beyond, frequency,
-    # noise, lateral and none the same to 3 decimals but the y push's planar error 1.967 -> 1.971
-    # and the 45° push's 1.768 -> 1.770. (10: 57.4, but x 2 Hz 0.913 -> 0.933, planar 2.459 -> 2.662.)
+    # below ~10). Measured on `lagged` at 1 ms (`drake-a1 cases beyond`): roll_torque 66.5 (1000 x
+    # MSE of the roll rate; 91.0 at 25, baseline 144.3), the sinusoid kept from 4.7 s; every other
+    # case of beyond, frequency, noise, lateral and none the same to 3 decimals but the y push's
+    # planar error (1.971 against 1.967) and the 45° push's (1.770 against 1.768). 10 gives 57.4,
+    # but x 2 Hz 0.933 against 0.913 (planar 2.662 against 2.459).
     adaptive_torque_f_statistic: float = 15.0
     # Controller "observer": time constant of the first-order low-pass of the residual samples, s
     # (its estimate is held constant over the horizon). Chosen by measurement on the planar error
     # (vx and vy) among 0.005, 0.013, 0.026, 0.05 and 0.1 s over seven cases of `drake-a1 cases`
-    # (README): one MPC period, 0.026 s, has the least worst-case and geometric-mean excess over
-    # the best time constant of each case. (On vx alone 0.005 s would have won, at the price of
-    # the lateral error: 2.5 × the best with sensor noise.)
+    # (README): one MPC period, 0.026 s, has the least worst-case excess over the best time
+    # constant of each case (1.51 ×, with sensor noise). On vx alone 0.005 s wins, at the price of
+    # the lateral error: 2.6 × the best with sensor noise.
     observer_time_constant: float = 0.026
     # Controller "adaptive" (the periodic fit plus a Kalman filter on what it does not explain;
     # see `DisturbanceRegressor`): the rate at which the unexplained wrench is assumed to wander,
@@ -251,35 +251,35 @@ class RegressorConfig:
     adaptive_preview: float = 0.156
     # Controller "adaptive": the filter's estimate reaches the MPC shrunk towards 0 by this many
     # times its spread under noise alone (sign(e) max(0, |e| − k σ_e)), so that a residual that is
-    # only the trot's own mismatch is not fed back. 0 (the default): unshrunk. A trade-off, as
-    # measured in session 10: 1.0 took the 60-scenario sweep from 65 % to 93 % of its scenarios
-    # within 1.05 × the better of the observer and the periodic fit on the planar error, and cost vx
-    # where the trot's own mismatch is most of the error (undisturbed 0.617 against 0.554; x at
-    # 0.2 Hz 0.665 against 0.616, the observer's 0.617). Since session 13 (the sooner fit and the
-    # withheld filter) the default itself is at 92 % (README, "The sweep share").
+    # only the trot's own mismatch is not fed back. 0 (the default): unshrunk. A trade-off: with
+    # the paper's |u|² force cost and without the sooner fit and the withheld filter below, 1.0
+    # took the 60-scenario sweep from 65 % to 93 % of its scenarios within 1.05 × the better of the
+    # observer and the periodic fit on the planar error, and cost vx where the trot's own mismatch
+    # is most of the error (undisturbed 0.617 against 0.554; x at 0.2 Hz 0.665 against 0.616).
+    # With those, the default itself is at 95 % (README, the sweep).
     adaptive_threshold: float = 0.0
     # Controller "adaptive": samples (in s of window) needed before a sinusoid is fitted, in place of
     # min_fit_duration. Its band starts at the frequency of which half a period fits in the window
     # (and the F test still guards), so a short window risks no slow spurious fit; until the fit
     # starts, its filter alone follows the force, which against a fast one lags (the observer's
     # weakness; in a 15 s run of the sweep the first 2 s were most of the error at 1.5 Hz and up).
-    # Chosen among 0.5, 0.75 and 1.0 s (session 13, README "The sweep share"): 57, 56 and 54 of the
+    # Chosen among 0.5, 0.75 and 1.0 s (README "The sweep share"): 57, 56 and 54 of the
     # sweep's 60 scenarios within 1.05 x the better of the observer and the periodic fit (filter
     # withheld from all three forces at >= 0.8 Hz), 56 and 55 with the final rule at 0.5 and 0.75 s;
-    # but at 0.5 s two_freq of `beyond` 0.687 -> 0.771 (1000 x MSE of vx: an early fit to 0.5 s of
-    # data) and roll_torque 66.5 -> 68.8.
+    # but at 0.5 s two_freq of `beyond` 0.771 against 0.687 (1000 x MSE of vx: an early fit to
+    # 0.5 s of data) and roll_torque 68.8 against 66.5.
     adaptive_min_fit_duration: float = 0.75
     # Controller "adaptive": the filter's term is withheld from a force axis whose fit keeps a
     # sinusoid of adaptive_filter_max_frequency (Hz) or above, and from all three where that
     # sinusoid's amplitude is adaptive_filter_min_amplitude (N) or more (`DisturbanceRegressor`).
-    # A max frequency above max_frequency: never withheld. Chosen by measurement (session 13,
-    # README "The sweep share"): 0.8 Hz against 0.5 and 1.2 Hz: the same sweep share (56 of 60 with
+    # A max frequency above max_frequency: never withheld. Chosen by measurement (README "The
+    # sweep share"): 0.8 Hz against 0.5 and 1.2 Hz: the same sweep share (56 of 60 with
     # the term withheld from all three forces); with 1.2 Hz the case x 1.2 Hz 0.828 against 0.777
     # (1000 x MSE of vx) and scenario 2 lost; 0.5 Hz better at 0.5 and 0.8 Hz (0.694 against
     # 0.715, 0.752 against 0.786) but worse on `beyond` (chirp 0.838 against 0.707, two_freq 0.732
     # against 0.687, freq_step after the step 1.262 against 1.129). The amplitude: withheld from
     # its own axis alone (no amplitude), 53 of 60; from all three whatever the amplitude, 56 of 60,
-    # but after the switch-off of `beyond` 0.860 against issue 14's bar of 0.824 (the trot's own
+    # but after the switch-off of `beyond` 0.860 against the bar of 0.824 (the trot's own
     # sideways sway, 1.8 N, fitted at the band's edge on the window started over after the change,
     # withheld the x filter); 2.5 N: 55 of 60 and 0.809 (lost: scenario 2, a 2 N push at 0.92 Hz).
     adaptive_filter_max_frequency: float = 0.8
@@ -291,16 +291,16 @@ class RegressorConfig:
     # each MPC tick of the stride is learned (once a stride, p += g (u - p); 0.1 is a time constant
     # of 10 strides, 4.7 s) and taken out of its input, less its mean over the stride, so that a
     # static mismatch or a push still reaches the filter; it is not fed forward. Needs the stride
-    # (`DisturbanceRegressor`'s `stride_period`). A trade, as measured (session 14, 1000 x MSE, 30 s;
-    # README "The method"): 0.1 on fy takes the undisturbed protocol's vy from 0.553 to 0.422 and
-    # its planar error from 1.107 to 0.996, x at 0.2 Hz planar 2.566 -> 2.336, but vx 0.554 -> 0.574
-    # and 0.611 -> 0.636: the sway fed back helps the forward speed. Undisturbed vx 0.574 is over
-    # issue 13's bar (1.02 x the observer's 0.551), so it is not the default.
+    # (`DisturbanceRegressor`'s `stride_period`). A trade, as measured on `lagged` at 1 ms (1000 x
+    # MSE, 30 s; README "The method"): 0.1 on fy takes the undisturbed protocol's vy from 0.553 to
+    # 0.422 and its planar error from 1.107 to 0.996, x at 0.2 Hz planar from 2.566 to 2.336, but
+    # vx from 0.554 to 0.574 and from 0.611 to 0.636: the sway fed back helps the forward speed.
+    # Undisturbed vx 0.574 is over the bar of 1.02 x the observer's 0.551, so it is not the default.
     adaptive_stride_profile: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     # Controller "adaptive": how many sinusoids per axis (1 or 2). The second is fitted to what the
     # first leaves, only where the first is kept, and kept only where its own F statistic (its three
-    # parameters against the one-sinusoid fit: a nested F test) reaches min_f_statistic. Measured
-    # (issue 14): the two-frequency case of `drake-a1 cases beyond` 1.804 -> 1.459 (1000 x MSE of
+    # parameters against the one-sinusoid fit: a nested F test) reaches min_f_statistic. Measured:
+    # the two-frequency case of `drake-a1 cases beyond` 1.459 against 1.804 with one (1000 x MSE of
     # vx); Table 1 and the suites frequency, noise, lateral and none the same to 3 decimals.
     adaptive_terms: int = 2
     # Controller "adaptive": an abrupt change (a push starting, stopping, changing frequency) is
@@ -319,8 +319,8 @@ class RegressorConfig:
     # fit of the window's recent half alone is made too, and used for that axis when the whole
     # window's fit leaves more than `drift_ratio` times its residual (sum of squares over that
     # half, and above `change_floor`² per sample): a sinusoid whose frequency has moved within the
-    # window. 0: off. Measured (issue 14):
-    # the chirp of `drake-a1 cases beyond` 1.817 -> 0.720 (1000 x MSE of vx) with 1.3.
+    # window. 0: off. Measured: the chirp of `drake-a1 cases beyond` 0.720 with 1.3 against 1.817
+    # without (1000 x MSE of vx).
     drift_ratio: float = 1.3
 
 

@@ -211,7 +211,7 @@ def check_payload(payload: PayloadConfig, field: str = "payload") -> None:
         _fail(f"{field}.position", list(payload.position), "must be within 0.5 m of the trunk origin")
 
 
-# Upper bounds: a value that would take more than a fraction of this machine's memory is refused
+# Upper bounds: a value that would take more than a fraction of the machine's memory is refused
 # before anything is allocated (the bounds scale with the machine; the messages give them).
 _MEMORY_FRACTION = 0.125
 MAX_SOLVER_ITERATIONS = 2**31 - 1  # the solvers take a C int
@@ -226,7 +226,7 @@ _LOG_BYTES_PER_SECOND = 2 * 8 * (100 * 500 + 12 * 1000)
 
 
 def _memory_budget() -> float:
-    """A fraction of this machine's memory, bytes (8 GiB assumed where the OS does not say)."""
+    """A fraction of the machine's memory, bytes (8 GiB assumed where the OS does not say)."""
     try:
         total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (AttributeError, ValueError, OSError):
@@ -244,12 +244,12 @@ def max_window_samples() -> int:
 
 
 def max_duration() -> float:
-    """The longest run whose logs fit in half this machine's memory, s (the logs are most of a run's)."""
+    """The longest run whose logs fit in half the machine's memory, s (the logs are most of a run's)."""
     return _memory_budget() / _MEMORY_FRACTION * 0.5 / _LOG_BYTES_PER_SECOND
 
 
 def _budget_gib() -> str:
-    return f"{_memory_budget() / 2**30:.1f} GiB, {_MEMORY_FRACTION:g} of this machine's memory"
+    return f"{_memory_budget() / 2**30:.1f} GiB, {_MEMORY_FRACTION:g} of the machine's memory"
 
 
 def check_bounds(scenario: Scenario) -> None:
@@ -266,7 +266,7 @@ def check_bounds(scenario: Scenario) -> None:
               f"{scenario.mpc.period} s (the window would not fit in {_budget_gib()})")
     if scenario.duration > max_duration():
         _fail("duration", scenario.duration,
-              f"must be at most {max_duration():.0f} s (the logs would not fit in half this machine's memory)")
+              f"must be at most {max_duration():.0f} s (the logs would not fit in half the machine's memory)")
 
 
 def check_frequencies(scenario: Scenario) -> None:

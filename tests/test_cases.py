@@ -32,7 +32,7 @@ def test_the_suites_hold_the_cases_the_issue_names():
 
 
 def test_the_beyond_suite_is_its_scenario_files():
-    # One file each under examples/scenarios/beyond/ (issue 14), loaded and checked as written.
+    # One file each under examples/scenarios/beyond/, loaded and checked as written.
     cases = {case.name: case.scenario for case in suite_cases("beyond")}
     assert list(cases) == ["yaw_torque", "roll_torque", "two_freq", "chirp", "onset", "switch_off", "freq_step",
                            "payload"]

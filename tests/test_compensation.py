@@ -102,7 +102,7 @@ def test_adaptive_holds_its_own_on_table_1s_fastest_row():
 
 
 def test_the_lateral_push_is_rejected_with_the_default_weights():
-    # Issue 13: with the default weight set (tuned for every direction) the oracle's planar error
+    # With the default weight set (tuned for every direction) the oracle's planar error
     # on the y push is ≤ 3 (16.7 with the paper's set), the adaptive estimator within 1.3 × it and
     # within 1.05 × the better of the observer and the periodic fit.
     planar = run_case("lateral", "y 0.6 Hz, -8 N + 10 N, 0.5 m/s", ("oracle", "periodic", "observer", "adaptive"),
@@ -115,7 +115,7 @@ def test_the_lateral_push_is_rejected_with_the_default_weights():
 def test_adaptive_leads_on_the_planar_error_of_a_fast_sweep_push():
     # Scenario 8 of the sweep (seed 0): 19 N at 1.6 Hz, nearly along −x, 15 s at 0.3 m/s: one of
     # the scenarios the adaptive estimator lost before it started its fit sooner and withheld its
-    # filter against a fast sinusoid (issue 13; planar 5.219 against the periodic fit's 2.674).
+    # filter against a fast sinusoid (planar 5.219 against the periodic fit's 2.674).
     planar = run_controllers("sweep scenario 8", sweep_run_scenario(sweep_scenario(0, 8), "baseline"),
                              ("periodic", "observer", "adaptive"), "mse_planar_x1000")
     assert planar["adaptive"] <= 1.05 * min(planar["periodic"], planar["observer"])
@@ -123,8 +123,9 @@ def test_adaptive_leads_on_the_planar_error_of_a_fast_sweep_push():
 
 def test_the_stride_profile_takes_the_sway_off_the_undisturbed_lateral_error():
     # The option `adaptive_stride_profile` on fy (off by default): the filter no longer chases the
-    # trot's stride-locked sideways sway, so undisturbed the lateral error is lower (measured
-    # session 14: vy 0.553 -> 0.422); its price, vx 0.554 -> 0.574, is why it is an option.
+    # trot's stride-locked sideways sway, so undisturbed the lateral error is lower (measured on
+    # `lagged` at 1 ms: vy 0.422 against 0.553); its price, vx 0.574 against 0.554, is why it is
+    # an option.
     case = next(c for c in suite_cases("none") if c.name == "no disturbance")
     scenario = case.scenario
     scenario.controller = "adaptive"

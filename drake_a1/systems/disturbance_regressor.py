@@ -92,7 +92,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     stride (a push at a multiple of the stride's frequency, 2.14 Hz for the trot, would be taken
     for it). The profile is in state and is not fed forward.
 
-    The adaptive mode's fit differs from the periodic mode's (issue 14; each measured, README):
+    The adaptive mode's fit differs from the periodic mode's (each measured, README):
 
     - Two sinusoids (``adaptive_terms`` 2): a second one is fitted to what the first leaves on each
       axis where the first is kept, and kept where it is significant in its turn (``second_term``);
