@@ -18,12 +18,12 @@ from threadpoolctl import threadpool_limits
 from drake_a1.config import Scenario
 from drake_a1.model import nominal_positions, standing_torques
 from drake_a1.leg_kinematics import LegChains
-from diagrams.contact_study import with_plant_settings
-from diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
-from diagrams._stamp import stamp
-from diagrams.mpc_replay import mpc_figures, stats_ms
-from diagrams.station import add_a1_plant, connect_plant_inputs, output_names, periodic_force_source
-from diagrams.simulation import RunResult, run_scenario
+from drake_a1.diagrams.contact_study import with_plant_settings
+from drake_a1.diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
+from drake_a1.diagrams._stamp import stamp
+from drake_a1.diagrams.mpc_replay import mpc_figures, stats_ms
+from drake_a1.diagrams.station import add_a1_plant, connect_plant_inputs, output_names, periodic_force_source
+from drake_a1.diagrams.simulation import RunResult, run_scenario
 
 _log = logging.getLogger(__name__)
 
@@ -132,13 +132,13 @@ class SteppedRun(_Stepped):
     another run); `result()` collects it as `run_scenario` would."""
 
     def __init__(self, scenario: Scenario):
-        from diagrams.simulation import _start
+        from drake_a1.diagrams.simulation import _start
 
         self.scenario = scenario
         self._simulator, self._handles = _start(scenario, None, record=False)
 
     def result(self) -> RunResult:
-        from diagrams.simulation import _collect
+        from drake_a1.diagrams.simulation import _collect
 
         chains = LegChains.from_plant(self._handles.plant, self._handles.model_instance).arrays()
         return _collect(self.scenario, self._handles, self._simulator.get_context(), self.wall, chains)

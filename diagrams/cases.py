@@ -34,7 +34,7 @@ from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, pr
 from drake_a1.systems.disturbance_regressor import estimates_at_ticks
 from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
-from diagrams._pool import local_pool
+from drake_a1.diagrams._pool import local_pool
 
 _log = logging.getLogger(__name__)
 
@@ -117,7 +117,7 @@ def _direction(scenario: Scenario) -> tuple[str, np.ndarray]:
 
 
 def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool = False) -> dict:
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.simulation import run_scenario
 
     scenario = yaml_load_typed(schema=Scenario, data=scenario_yaml)
     scenario.controller = controller

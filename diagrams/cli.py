@@ -69,13 +69,13 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_scenario: Path | 
 def run_from_args(args: argparse.Namespace, **blocks) -> int:
     """Runs the scenario the arguments name and prints its summary. Returns the exit code.
 
-    `blocks`: factories of blocks of your own for `diagrams.build_quadruped_diagram` (``mpc=...``).
+    `blocks`: factories of blocks of your own for `drake_a1.diagrams.build_quadruped_diagram` (``mpc=...``).
     """
     logging.basicConfig(level=logging.WARNING if args.quiet else logging.INFO, format="%(message)s")
     # Imported here so that `--help` and bad YAML answer without loading the simulation stack.
     from pydrake.geometry import Meshcat
 
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.simulation import run_scenario
 
     try:
         scenario = load_scenario(args.scenario, args.scenario_text)
@@ -111,7 +111,7 @@ def run_from_args(args: argparse.Namespace, **blocks) -> int:
 
 
 def write_graphviz(args: argparse.Namespace) -> int:
-    from diagrams.quadruped import build_quadruped_diagram
+    from drake_a1.diagrams.quadruped import build_quadruped_diagram
     from drake_a1.validation import validate_scenario
 
     scenario = load_scenario(args.scenario, args.scenario_text)
@@ -134,7 +134,7 @@ def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
 
 def table1_from_args(args: argparse.Namespace) -> int:
     """Runs the paper's Table 1 (6 rows × 6 controllers) and prints and writes the table."""
-    from diagrams.experiments import plot_table1, run_table1, table1_base
+    from drake_a1.diagrams.experiments import plot_table1, run_table1, table1_base
 
     from drake_a1.validation import validate_scenario
 
@@ -161,7 +161,7 @@ def table1_from_args(args: argparse.Namespace) -> int:
 
 def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
     from drake_a1.config import CONTROLLERS, WEIGHT_PRESETS
-    from diagrams.cases import SUITES
+    from drake_a1.diagrams.cases import SUITES
 
     parser.add_argument("suite", choices=SUITES, help="the suite of scenarios")
     parser.add_argument("--workers", type=at_least_one, default=None, help="worker processes (default: one per core)")
@@ -180,7 +180,7 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
 def cases_from_args(args: argparse.Namespace) -> int:
     """Runs a suite with every controller, prints the table and writes SUITE/cases.md and cases.json."""
     from drake_a1.config import CONTROLLERS
-    from diagrams.cases import cases_markdown, run_cases, write_cases
+    from drake_a1.diagrams.cases import cases_markdown, run_cases, write_cases
 
     out = check_output_directory(args.out or Path(args.suite))  # said now, not after the runs
     try:
@@ -195,7 +195,7 @@ def cases_from_args(args: argparse.Namespace) -> int:
     for path in write_cases(records, out):
         print(f"wrote {path}")
     if args.plot:
-        from diagrams.cases import plot_cases
+        from drake_a1.diagrams.cases import plot_cases
 
         print(f"wrote {plot_cases(records, out)}")
     return 0
@@ -213,7 +213,7 @@ def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
 def bench_from_args(args: argparse.Namespace) -> int:
     """Runs the benchmark and prints its table."""
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
-    from diagrams.benchmark import format_benchmark, run_benchmark
+    from drake_a1.diagrams.benchmark import format_benchmark, run_benchmark
 
     figures = run_benchmark(table1_workers=tuple(args.table1), output=args.json,
                             progress=lambda line: print(line, flush=True), ratio_runs=args.ratio_runs)
@@ -224,7 +224,7 @@ def bench_from_args(args: argparse.Namespace) -> int:
 
 
 def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
-    from diagrams.contact_study import APPROXIMATIONS, TIME_STEPS
+    from drake_a1.diagrams.contact_study import APPROXIMATIONS, TIME_STEPS
 
     parser.add_argument("--approximations", nargs="+", choices=APPROXIMATIONS, default=list(APPROXIMATIONS),
                         help=f"Drake's discrete contact approximations to compare (default: {' '.join(APPROXIMATIONS)})")
@@ -239,7 +239,7 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
 def contact_from_args(args: argparse.Namespace) -> int:
     """Runs the contact study and prints and writes its tables."""
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
-    from diagrams.contact_study import contact_markdown, run_contact_study, write_contact_study
+    from drake_a1.diagrams.contact_study import contact_markdown, run_contact_study, write_contact_study
 
     out = check_output_directory(args.out)
     study = run_contact_study(args.approximations, args.time_steps, args.scenarios,
@@ -284,9 +284,9 @@ def sweep_from_args(args: argparse.Namespace) -> int:
     """Runs the sweep the arguments describe (or reads one back) and prints its summary. Exit 1 when
     every run of this invocation raised; 130 on SIGINT or SIGTERM (the store keeps its rows)."""
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    from diagrams.sweep import (DEFAULT_DURATION, SWEEP_CONTROLLERS, dask_executor, export_sweep, read_sweep,
+    from drake_a1.diagrams.sweep import (DEFAULT_DURATION, SWEEP_CONTROLLERS, dask_executor, export_sweep, read_sweep,
                                 run_sweep, summarize_sweep)
-    from diagrams.sweep_results import check_export_target
+    from drake_a1.diagrams.sweep_results import check_export_target
 
     report = None
     try:

@@ -37,9 +37,9 @@ from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario
 from drake_a1.contact_metrics import contact_figures
 from drake_a1.model import nominal_positions, standing_torques
 from drake_a1.validation import validate_scenario
-from diagrams._stamp import stamp
-from diagrams.cases import beyond_scenario, protocol_case, with_sensor_noise
-from diagrams.station import add_a1_plant
+from drake_a1.diagrams._stamp import stamp
+from drake_a1.diagrams.cases import beyond_scenario, protocol_case, with_sensor_noise
+from drake_a1.diagrams.station import add_a1_plant
 
 APPROXIMATIONS = ("lagged", "similar", "sap", "tamsi")
 TIME_STEPS = (0.001, 0.002)
@@ -85,7 +85,7 @@ HARD_SCENARIO = "sweep scenario 36, baseline"
 
 
 def _sweep_case(index: int, controller: str) -> Scenario:
-    from diagrams.sweep import sweep_run_scenario, sweep_scenario
+    from drake_a1.diagrams.sweep import sweep_run_scenario, sweep_scenario
 
     return sweep_run_scenario(sweep_scenario(0, index), controller)
 
@@ -110,7 +110,7 @@ def with_plant(scenario: Scenario, approximation: str, time_step: float,
 
 def run_setting(scenario: Scenario) -> dict:
     """One closed-loop run of `scenario`: its real-time factor, tracking and contact figures."""
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.simulation import run_scenario
 
     result = run_scenario(scenario, progress_interval=0)
     s = result.summary

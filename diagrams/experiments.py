@@ -17,8 +17,8 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from drake_a1.config import ForceTerm, Scenario, protocol_segments
 from drake_a1.systems.disturbance_regressor import estimates_at_ticks
 from drake_a1._kernels import compile_kernels
-from diagrams._pool import local_pool
-from diagrams.simulation import run_scenario
+from drake_a1.diagrams._pool import local_pool
+from drake_a1.diagrams.simulation import run_scenario
 
 _log = logging.getLogger(__name__)
 

@@ -16,8 +16,8 @@ from drake_a1.model import nominal_foot_positions_in_trunk, whole_body_parameter
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.leg_kinematics import LegChains, body_states
-from diagrams.quadruped import build_quadruped_diagram
-from diagrams.simulation import RunResult
+from drake_a1.diagrams.quadruped import build_quadruped_diagram
+from drake_a1.diagrams.simulation import RunResult
 
 
 def stats_ms(seconds) -> dict:

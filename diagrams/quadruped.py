@@ -9,7 +9,7 @@ factory given as a keyword argument, so one block of your own replaces one of ou
     diagram, handles = build_quadruped_diagram(scenario, mpc=my_mpc)
 
 A factory takes the Scenario and the `QuadrupedStation` (plant, whole-robot parameters, gait, ...)
-and returns a System; its ports are connected by name (`diagrams.station.SIGNALS`). The MPC must
+and returns a System; its ports are connected by name (`drake_a1.diagrams.station.SIGNALS`). The MPC must
 output ``forces``, the leg controller ``actuation``; an estimator's ``disturbance`` output feeds
 the MPC's ``disturbance`` input (except with ``controller: oracle``, which feeds it the source's
 ``wrench_horizon``). An estimator factory may return None: the MPC then gets no disturbance.
@@ -34,7 +34,7 @@ from drake_a1.systems.disturbance_regressor import MODES as REGRESSOR_MODES, Dis
 from drake_a1.systems.force_arrow import ForceArrow
 from drake_a1.systems.leg_controller import LegController
 from drake_a1.validation import validate_scenario
-from diagrams.station import (DisturbanceSourceFactory, QuadrupedStation, add_block, add_quadruped_station,
+from drake_a1.diagrams.station import (DisturbanceSourceFactory, QuadrupedStation, add_block, add_quadruped_station,
                               connect_inputs, connect_plant_inputs, output_names, periodic_force_source)
 
 BlockFactory = Callable[[Scenario, QuadrupedStation], System]

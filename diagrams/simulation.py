@@ -24,7 +24,7 @@ from drake_a1.config import Scenario
 from drake_a1.validation import validate_scenario
 from drake_a1.metrics import RunSummary, failure_time, summarize
 from drake_a1.leg_kinematics import LegChains, body_states_batch
-from diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
+from drake_a1.diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
 _log = logging.getLogger(__name__)
 

@@ -58,9 +58,9 @@ from tqdm.contrib.logging import logging_redirect_tqdm
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario
 from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
-from diagrams._pool import local_pool, signals_interrupt
-from diagrams.sweep_results import COLUMNS, EXPORT_FORMATS, SweepSummary, export_sweep, read_sweep, summarize_sweep
-from diagrams.sweep_store import STORE_SUFFIXES, SweepStore, sweep_fingerprint
+from drake_a1.diagrams._pool import local_pool, signals_interrupt
+from drake_a1.diagrams.sweep_results import COLUMNS, EXPORT_FORMATS, SweepSummary, export_sweep, read_sweep, summarize_sweep
+from drake_a1.diagrams.sweep_store import STORE_SUFFIXES, SweepStore, sweep_fingerprint
 
 __all__ = ["AMPLITUDE_RANGE", "COLUMNS", "DEFAULT_DURATION", "EXPORT_FORMATS", "FREQUENCY_RANGE", "OFFSET_RANGE",
            "SPEEDS", "STORE_SUFFIXES", "SWEEP_CONTROLLERS", "SweepReport", "SweepScenario", "SweepSummary",
@@ -278,7 +278,7 @@ _FAILED_RUN = {"mse_vx_x1000": math.nan, "mse_vy_x1000": math.nan, "mse_yaw_rate
 
 def _run_case(case: SweepScenario, controller: str, duration: float, base_yaml: str) -> dict:
     """Worker: simulates one run and returns its row (plain values only: it is pickled back)."""
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.simulation import run_scenario
 
     base = yaml_load_typed(schema=Scenario, data=base_yaml)
     row = {"index": case.index, "controller": controller, "seed": case.seed, "amplitude": case.amplitude,

@@ -1,7 +1,7 @@
-"""A sweep's rows: read from its store (`diagrams.sweep_store`) or from an export (CSV or Parquet),
+"""A sweep's rows: read from its store (`drake_a1.diagrams.sweep_store`) or from an export (CSV or Parquet),
 exported, and summarised.
 
-See `diagrams.sweep` for what the rows hold. `read_sweep` reads a store or an export back;
+See `drake_a1.diagrams.sweep` for what the rows hold. `read_sweep` reads a store or an export back;
 `export_sweep` writes a store's rows to CSV or Parquet; `summarize_sweep` turns rows into
 per-controller counts and per-scenario ratios to the baseline, with a markdown rendering.
 """
@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_a1.config import CONTROLLERS
-from diagrams.sweep_store import STORE_SUFFIXES, SweepStore
+from drake_a1.diagrams.sweep_store import STORE_SUFFIXES, SweepStore
 
 EXPORT_FORMATS = (".csv", ".parquet")
 

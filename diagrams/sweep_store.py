@@ -43,7 +43,7 @@ class SweepStore:
 
     Args:
         path: the store (``.sqlite`` or ``.db``); created when missing.
-        columns: the rows' columns and their kinds (`diagrams.sweep_results.COLUMNS`).
+        columns: the rows' columns and their kinds (`drake_a1.diagrams.sweep_results.COLUMNS`).
         fingerprint: `sweep_fingerprint` of the sweep, or None to open an existing store for
             reading only (any fingerprint).
 

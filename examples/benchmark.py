@@ -9,7 +9,7 @@ closed-loop, plant-alone and torque-replay real-time factors; optionally `drake-
 import argparse
 import sys
 
-from diagrams.cli import add_bench_arguments, bench_from_args
+from drake_a1.diagrams.cli import add_bench_arguments, bench_from_args
 
 
 def main() -> int:

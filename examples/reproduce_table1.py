@@ -6,7 +6,7 @@
 import argparse
 import sys
 
-from diagrams.cli import add_table1_arguments, table1_from_args
+from drake_a1.diagrams.cli import add_table1_arguments, table1_from_args
 
 
 def main() -> int:

@@ -1,5 +1,5 @@
 """Replace the convex MPC by a controller of your own: a LeafSystem whose ports are named after the
-diagram's signals (`diagrams.station.SIGNALS`), given to the builder as a factory.
+diagram's signals (`drake_a1.diagrams.station.SIGNALS`), given to the builder as a factory.
 
     python examples/swap_controller.py                      # stands 5 s on the even split, prints the summary
     python examples/swap_controller.py --html swap.html     # also writes a Meshcat recording
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from diagrams.cli import add_run_arguments, run_from_args
+from drake_a1.diagrams.cli import add_run_arguments, run_from_args
 
 
 class EvenSplitController(LeafSystem):

@@ -9,7 +9,7 @@ direction, speed), each run with the baseline, static and periodic controllers; 
 import argparse
 import sys
 
-from diagrams.cli import add_sweep_arguments, sweep_from_args
+from drake_a1.diagrams.cli import add_sweep_arguments, sweep_from_args
 
 
 def main() -> int:

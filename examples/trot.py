@@ -9,7 +9,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from diagrams.cli import add_run_arguments, run_from_args
+from drake_a1.diagrams.cli import add_run_arguments, run_from_args
 
 
 def main() -> int:

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diagrams.cli import main
-from diagrams.simulation import run_scenario
+from drake_a1.diagrams.cli import main
+from drake_a1.diagrams.simulation import run_scenario
 from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario
 from drake_a1.validation import validate_scenario
 

@@ -9,11 +9,11 @@ import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from threadpoolctl import threadpool_limits
 
-from diagrams.benchmark import interleaved_ratio, run_benchmark, torque_replay
-from diagrams.mpc_replay import recorded_mpc_inputs, time_mathematical_program, time_project_mpc
-from diagrams.experiments import PAPER_TABLE1, protocol_scenario
-from diagrams.quadruped import build_quadruped_diagram, set_standing_state
-from diagrams.simulation import run_scenario
+from drake_a1.diagrams.benchmark import interleaved_ratio, run_benchmark, torque_replay
+from drake_a1.diagrams.mpc_replay import recorded_mpc_inputs, time_mathematical_program, time_project_mpc
+from drake_a1.diagrams.experiments import PAPER_TABLE1, protocol_scenario
+from drake_a1.diagrams.quadruped import build_quadruped_diagram, set_standing_state
+from drake_a1.diagrams.simulation import run_scenario
 from drake_a1.config import Scenario
 from drake_a1.model import nominal_foot_positions_in_trunk, whole_body_parameters
 from drake_a1.systems.convex_mpc import ConvexMpc
@@ -103,8 +103,8 @@ def test_the_first_run_in_a_process_is_the_same_as_the_next():
     # BLAS thread limit, which then did not apply to it, and it came out different from a rerun.
     code = (
         "import numpy as np\n"
-        "from diagrams.experiments import PAPER_TABLE1, protocol_scenario\n"
-        "from diagrams.simulation import run_scenario\n"
+        "from drake_a1.diagrams.experiments import PAPER_TABLE1, protocol_scenario\n"
+        "from drake_a1.diagrams.simulation import run_scenario\n"
         "scenario = protocol_scenario(PAPER_TABLE1[4], 'periodic')\n"
         "scenario.duration = 1.2\n"
         "first, second = (run_scenario(scenario, progress_interval=0).plant_states for _ in range(2))\n"
@@ -129,8 +129,8 @@ def test_the_plant_alone_takes_turns_with_the_closed_loop_second_by_second():
 
 
 def test_the_closed_loop_beside_drakes_default_settings_runs_both_as_they_run_alone():
-    from diagrams.benchmark import REFERENCE_PLANT, beside_reference, time_shares
-    from diagrams.contact_study import with_plant_settings
+    from drake_a1.diagrams.benchmark import REFERENCE_PLANT, beside_reference, time_shares
+    from drake_a1.diagrams.contact_study import with_plant_settings
 
     scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
     scenario.duration = 2.0

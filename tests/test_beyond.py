@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from drake_a1.systems.disturbance_regressor import estimates_at_ticks
-from diagrams.cases import beyond_scenario
-from diagrams.simulation import run_scenario
+from drake_a1.diagrams.cases import beyond_scenario
+from drake_a1.diagrams.simulation import run_scenario
 
 
 def _run(case: str, controller: str):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_dump_typed
 
-from diagrams.cases import RECORD_KEYS, SUITES, _run_case, cases_markdown, run_cases, suite_cases, write_cases
+from drake_a1.diagrams.cases import RECORD_KEYS, SUITES, _run_case, cases_markdown, run_cases, suite_cases, write_cases
 
 
 def test_the_suites_hold_the_cases_the_issue_names():
@@ -76,13 +76,13 @@ def test_a_short_suite_records_every_direction_and_writes_its_files(tmp_path):
 
 
 def test_the_command_rejects_a_bad_suite_in_one_line():
-    output = subprocess.run([sys.executable, "-m", "diagrams.cli", "cases", "sideways"], capture_output=True,
+    output = subprocess.run([sys.executable, "-m", "drake_a1.diagrams.cli", "cases", "sideways"], capture_output=True,
                             text=True)
     assert output.returncode == 2 and "invalid choice: 'sideways'" in output.stderr
 
 
 def test_the_plot_shows_the_applied_force_and_the_estimates(tmp_path):
-    from diagrams.cases import plot_cases
+    from drake_a1.diagrams.cases import plot_cases
 
     records = run_cases("none", controllers=("baseline", "observer"), workers=2, duration=2.0,
                         progress=lambda line: None, keep_series=True)

@@ -5,7 +5,7 @@ import pytest
 
 from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario, protocol_segments
 from drake_a1.metrics import METRIC_START
-from diagrams.simulation import run_scenario
+from drake_a1.diagrams.simulation import run_scenario
 
 from pathlib import Path
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from drake_a1.config import CONTROLLERS, ForceTerm, Scenario, protocol_segments
-from diagrams.cases import suite_cases
-from diagrams.experiments import PAPER_TABLE1, protocol_scenario
-from diagrams.simulation import run_scenario
-from diagrams.sweep import sweep_run_scenario, sweep_scenario
+from drake_a1.diagrams.cases import suite_cases
+from drake_a1.diagrams.experiments import PAPER_TABLE1, protocol_scenario
+from drake_a1.diagrams.simulation import run_scenario
+from drake_a1.diagrams.sweep import sweep_run_scenario, sweep_scenario
 
 
 def estimate_at(result, t):

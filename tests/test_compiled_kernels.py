@@ -70,7 +70,7 @@ compiled = all(k.signature() in k.dispatcher().overloads for k in kernels.KERNEL
 if sys.argv[1] == "runs":
     event.register("numba:compile", Late())
     from drake_a1.config import CONTROLLERS, load_scenario
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.simulation import run_scenario
     for controller in CONTROLLERS:
         scenario = load_scenario("examples/scenarios/periodic.yaml", "{duration: 2.0, controller: %s}" % controller)
         run_scenario(scenario, progress_interval=0)

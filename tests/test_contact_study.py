@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from diagrams.contact_study import contact_markdown, drop_test, run_contact_study, with_plant
-from diagrams.station import add_a1_plant
+from drake_a1.diagrams.contact_study import contact_markdown, drop_test, run_contact_study, with_plant
+from drake_a1.diagrams.station import add_a1_plant
 from drake_a1.config import CommandSegment, Scenario
 from drake_a1.contact_metrics import contact_figures
 from drake_a1.model import model_geometry, nominal_positions
@@ -79,7 +79,7 @@ def test_the_default_plant_settings_hold_the_physics_bounds_trotting_fast():
     # median ≤ 1 mm, on the 1.2 m/s trot, where Drake's default settings slide 7 / 16 mm.
     scenario = Scenario(duration=4.0)
     scenario.command.segments = [CommandSegment(duration=4.0, vx=1.2)]
-    from diagrams.contact_study import run_setting
+    from drake_a1.diagrams.contact_study import run_setting
 
     figures = run_setting(scenario)
     assert not figures["fell"]
@@ -106,7 +106,7 @@ def test_an_unknown_scenario_name_is_refused():
 
 
 def test_the_verdicts_name_each_bound_a_setting_misses():
-    from diagrams.contact_study import REFERENCE, verdicts
+    from drake_a1.diagrams.contact_study import REFERENCE, verdicts
 
     good = {"fell": False, "diverged_at": None, "slip_median_mm": 0.5, "slip_p95_mm": 1.0,
             "penetration_median_mm": 0.2, "height_mean_m": 0.30, "roll_rms_deg": 1.0, "pitch_rms_deg": 2.0}

@@ -1,8 +1,8 @@
 import pytest
 
 from drake_a1.config import Scenario
-from diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
-from diagrams.simulation import run_scenario
+from drake_a1.diagrams.experiments import PAPER_TABLE1, protocol_scenario, run_table1
+from drake_a1.diagrams.simulation import run_scenario
 
 ROW = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))
 

@@ -9,8 +9,8 @@ from drake_a1.config import CommandSegment, MpcConfig, Scenario, SensorNoiseConf
 from drake_a1.model import A1Indices, nominal_positions
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.sensor_noise import SensorNoise
-from diagrams import build_quadruped_diagram, set_standing_state
-from diagrams.simulation import run_scenario
+from drake_a1.diagrams import build_quadruped_diagram, set_standing_state
+from drake_a1.diagrams.simulation import run_scenario
 
 PERIOD = 0.026
 NOISE = SensorNoiseConfig(velocity_std=0.02, angular_velocity_std=0.05, rpy_std=np.radians(0.5))

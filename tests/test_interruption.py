@@ -29,7 +29,7 @@ def children(pid: int) -> list[int]:
 def test_sigterm_stops_the_workers_too(tmp_path, command, session_alive_after):
     log = tmp_path / "stderr.txt"
     with log.open("w") as stderr_file:  # a file, not a pipe: orphaned workers would hold a pipe open
-        process = subprocess.Popen([sys.executable, "-m", "diagrams.cli", *command, "--workers", "2", "--out",
+        process = subprocess.Popen([sys.executable, "-m", "drake_a1.diagrams.cli", *command, "--workers", "2", "--out",
                                     str(tmp_path / "out")], stdout=subprocess.DEVNULL, stderr=stderr_file,
                                    start_new_session=True)
     try:

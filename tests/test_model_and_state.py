@@ -120,8 +120,8 @@ def test_a_payload_is_carried_by_the_plant_and_unknown_to_the_mpc():
     # 4 kg welded 5 cm ahead of the trunk origin: the plant weighs it (standing, the feet push up
     # the total weight), the MPC's model does not (its mass is the robot's), so the uncompensated
     # stand sags below the commanded height.
-    from diagrams.quadruped import build_quadruped_diagram
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.quadruped import build_quadruped_diagram
+    from drake_a1.diagrams.simulation import run_scenario
     from drake_a1.config import Scenario
 
     def stand(mass):

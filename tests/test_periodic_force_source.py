@@ -4,7 +4,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_a1.config import DisturbanceConfig, ForceTerm, Scenario
 from drake_a1.systems.periodic_force_source import PeriodicForceSource, term_value
-from diagrams.station import add_a1_plant
+from drake_a1.diagrams.station import add_a1_plant
 
 DT, H = 0.026, 16
 
@@ -72,7 +72,7 @@ def test_bad_terms_are_rejected(term, field):
 def test_the_plant_receives_the_wrench_of_the_source(point, timed):
     # At the trunk origin the source gives generalized forces (compiled); elsewhere spatial forces.
     # Either way the plant gets the source's wrench, also from terms that start, stop and chirp.
-    from diagrams.quadruped import build_quadruped_diagram, set_standing_state
+    from drake_a1.diagrams.quadruped import build_quadruped_diagram, set_standing_state
 
     scenario = Scenario()
     timing = dict(start_time=0.3, end_time=2.0, ramp_time=0.5, frequency_rate=0.2) if timed else {}
@@ -132,7 +132,7 @@ def test_a_term_starts_stops_and_chirps():
 
 
 def test_a_push_that_starts_later_leaves_the_run_unchanged_until_then():
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.simulation import run_scenario
 
     def run(terms):
         scenario = Scenario(duration=2.0, controller="baseline")

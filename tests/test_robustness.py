@@ -5,9 +5,9 @@ import math
 import pytest
 
 from drake_a1.config import Scenario, protocol_segments
-from diagrams.experiments import PAPER_TABLE1, run_table1
-from diagrams.simulation import run_scenario
-from diagrams.sweep import sweep_run_scenario, sweep_scenarios
+from drake_a1.diagrams.experiments import PAPER_TABLE1, run_table1
+from drake_a1.diagrams.simulation import run_scenario
+from drake_a1.diagrams.sweep import sweep_run_scenario, sweep_scenarios
 
 pytestmark = pytest.mark.slow
 ROW = next(r for r in PAPER_TABLE1 if (r.frequency, r.offset, r.amplitude) == (0.33, -10.0, 15.0))

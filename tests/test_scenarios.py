@@ -7,7 +7,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from drake_a1.config import Scenario, load_scenario
-from diagrams import build_quadruped_diagram, set_standing_state
+from drake_a1.diagrams import build_quadruped_diagram, set_standing_state
 
 SCENARIO_FILES = sorted((Path(__file__).resolve().parents[1] / "examples" / "scenarios").glob("*.yaml"))
 

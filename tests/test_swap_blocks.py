@@ -14,8 +14,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario
-from diagrams import build_quadruped_diagram
-from diagrams.simulation import run_scenario
+from drake_a1.diagrams import build_quadruped_diagram
+from drake_a1.diagrams.simulation import run_scenario
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

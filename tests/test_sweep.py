@@ -16,11 +16,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-import diagrams.simulation
-import diagrams.sweep
-from diagrams.cli import main
-from diagrams.sweep_results import SWEEP_METRIC
-from diagrams.sweep import (AMPLITUDE_RANGE, COLUMNS, FREQUENCY_RANGE, OFFSET_RANGE, SPEEDS, dask_executor,
+import drake_a1.diagrams.simulation
+import drake_a1.diagrams.sweep
+from drake_a1.diagrams.cli import main
+from drake_a1.diagrams.sweep_results import SWEEP_METRIC
+from drake_a1.diagrams.sweep import (AMPLITUDE_RANGE, COLUMNS, FREQUENCY_RANGE, OFFSET_RANGE, SPEEDS, dask_executor,
                             export_sweep, read_sweep, run_sweep, summarize_sweep, sweep_run_scenario, sweep_scenario,
                             sweep_scenarios)
 from drake_a1.config import Scenario
@@ -98,7 +98,7 @@ def test_run_scenario_keeps_the_base_and_sets_the_disturbance_speed_and_controll
 
 def test_resume_skips_done_runs_and_refuses_another_sweep(tmp_path, monkeypatch):
     calls = []
-    monkeypatch.setattr(diagrams.sweep, "_run_case", fake_run(calls))
+    monkeypatch.setattr(drake_a1.diagrams.sweep, "_run_case", fake_run(calls))
     output = tmp_path / "sweep.sqlite"
     run_sweep(1, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
     assert len(read_sweep(output)) == 2
@@ -127,7 +127,7 @@ def test_resume_skips_done_runs_and_refuses_another_sweep(tmp_path, monkeypatch)
 
 def test_a_file_that_is_not_a_store_or_an_export_is_refused_and_left_as_it_is(tmp_path, monkeypatch, capsys):
     calls = []
-    monkeypatch.setattr(diagrams.sweep, "_run_case", fake_run(calls))
+    monkeypatch.setattr(drake_a1.diagrams.sweep, "_run_case", fake_run(calls))
     for name, content in [("notes.sqlite", b"one line without a newline"), ("empty.sqlite", b""),
                           ("other.db", b"SQLite format 3\x00" + bytes(100))]:
         path = tmp_path / name
@@ -154,7 +154,7 @@ def test_a_file_that_is_not_a_store_or_an_export_is_refused_and_left_as_it_is(tm
 
 def test_exports_hold_the_store_rows(tmp_path, monkeypatch):
     calls = []
-    monkeypatch.setattr(diagrams.sweep, "_run_case", fake_run(calls))
+    monkeypatch.setattr(drake_a1.diagrams.sweep, "_run_case", fake_run(calls))
     store = tmp_path / "sweep.sqlite"
     run_sweep(2, store, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
     rows = read_sweep(store)
@@ -181,7 +181,7 @@ def test_a_run_that_raises_is_recorded_and_run_again_on_resume(tmp_path, monkeyp
         return SimpleNamespace(summary=summary, plant_states=np.zeros((37, 3)), trunk_state=states,
                                body_state=np.zeros((12, 3)))
 
-    monkeypatch.setattr(diagrams.simulation, "run_scenario", run_scenario)
+    monkeypatch.setattr(drake_a1.diagrams.simulation, "run_scenario", run_scenario)
     output = tmp_path / "sweep.sqlite"
     report = run_sweep(1, output, duration=SHORT, controllers=TWO_CONTROLLERS, executor=ImmediateExecutor())
     assert (report.completed, report.errors) == (2, 1)
@@ -204,8 +204,8 @@ def test_every_run_raising_exits_non_zero(tmp_path, monkeypatch, capsys):
     def run_scenario(scenario, progress_interval):
         raise RuntimeError("SAP's Hessian is not finite")
 
-    monkeypatch.setattr(diagrams.simulation, "run_scenario", run_scenario)
-    monkeypatch.setattr(diagrams.sweep, "local_pool", lambda workers: contextlib.nullcontext(ImmediateExecutor()))
+    monkeypatch.setattr(drake_a1.diagrams.simulation, "run_scenario", run_scenario)
+    monkeypatch.setattr(drake_a1.diagrams.sweep, "local_pool", lambda workers: contextlib.nullcontext(ImmediateExecutor()))
     output = tmp_path / "sweep.sqlite"
     assert main(["sweep", "-n", "1", "--controllers", "baseline", "--duration", "2", "--no-progress",
                  "--output", str(output)]) == 1
@@ -355,7 +355,7 @@ def test_dask_local_cluster_and_process_pool_give_the_same_rows(tmp_path, uninte
 
 
 def sweep_command(output, workers=2, duration=SHORT):
-    return [sys.executable, "-m", "diagrams.cli", "sweep", "-n", "3", "--controllers", *TWO_CONTROLLERS,
+    return [sys.executable, "-m", "drake_a1.diagrams.cli", "sweep", "-n", "3", "--controllers", *TWO_CONTROLLERS,
             "--duration", str(duration), "--workers", str(workers), "--no-progress", "--output", str(output)]
 
 

@@ -11,7 +11,7 @@ import pytest
 
 from drake_a1.config import Scenario, load_scenario
 from drake_a1.validation import validate_scenario
-from diagrams import build_quadruped_diagram
+from drake_a1.diagrams import build_quadruped_diagram
 
 CASES = [
     ("{duration: 0}", "duration"),
@@ -93,7 +93,7 @@ def test_unknown_keys_and_bad_types_are_value_errors_naming_them(text, key):
 def test_cli_prints_one_line_and_exits_2(tmp_path):
     scenario = tmp_path / "bad.yaml"
     scenario.write_text("gait: {duty: 1.5}\n")
-    result = subprocess.run([sys.executable, "-m", "diagrams.cli", "run", str(scenario), "--quiet"],
+    result = subprocess.run([sys.executable, "-m", "drake_a1.diagrams.cli", "run", str(scenario), "--quiet"],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2
     errors = [line for line in result.stderr.splitlines() if line.strip()]
@@ -101,7 +101,7 @@ def test_cli_prints_one_line_and_exits_2(tmp_path):
     assert "Traceback" not in result.stderr + result.stdout
     unknown = tmp_path / "unknown.yaml"
     unknown.write_text("mpc: {horizn: 10}\n")
-    result = subprocess.run([sys.executable, "-m", "diagrams.cli", "run", str(unknown), "--quiet"],
+    result = subprocess.run([sys.executable, "-m", "drake_a1.diagrams.cli", "run", str(unknown), "--quiet"],
                             capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "horizn" in result.stderr and "Traceback" not in result.stderr
 
@@ -111,7 +111,7 @@ def test_cli_prints_one_line_and_exits_2(tmp_path):
     ["bench", "--table1", "1", "0"], ["bench", "--ratio-runs", "0"], ["sweep", "--workers", "two"]])
 def test_counts_below_one_are_a_usage_error_in_every_subcommand(arguments):
     # 0 workers once meant "all cores" in some subcommands; now it is an error before any work.
-    result = subprocess.run([sys.executable, "-m", "diagrams.cli", *arguments], capture_output=True, text=True,
+    result = subprocess.run([sys.executable, "-m", "drake_a1.diagrams.cli", *arguments], capture_output=True, text=True,
                             timeout=60)
     assert result.returncode == 2
     assert "must be ≥ 1" in result.stderr or "is not a whole number" in result.stderr
@@ -123,7 +123,7 @@ def test_an_output_into_a_missing_directory_is_refused_before_the_run(tmp_path, 
     # Checked when the arguments are read: the run never starts (it would be lost at its end).
     stand = Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "stand.yaml"
     for target, message in ((tmp_path / "missing" / "out", "does not exist"), (tmp_path, "is a directory")):
-        result = subprocess.run([sys.executable, "-m", "diagrams.cli", "run", str(stand), flag, str(target)],
+        result = subprocess.run([sys.executable, "-m", "drake_a1.diagrams.cli", "run", str(stand), flag, str(target)],
                                 capture_output=True, text=True, timeout=60)
         assert result.returncode == 2 and message in result.stderr and "Traceback" not in result.stderr
         assert "1000 x MSE" not in result.stdout  # no simulation ran
@@ -143,14 +143,14 @@ def test_yaml_syntax_and_duplicate_keys_are_one_line_errors(tmp_path, text, mess
     scenario.write_text(text)
     with pytest.raises(ValueError, match=re.escape(str(scenario))):
         load_scenario(scenario)
-    result = subprocess.run([sys.executable, "-m", "diagrams.cli", "run", str(scenario), "--quiet"],
+    result = subprocess.run([sys.executable, "-m", "drake_a1.diagrams.cli", "run", str(scenario), "--quiet"],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and message.split(":")[0] in result.stderr
 
 
 def test_the_logs_file_printed_is_the_one_written(tmp_path):
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.simulation import run_scenario
 
     result = run_scenario(Scenario(duration=0.1), progress_interval=0)
     written = result.save_npz(tmp_path / "logs")
@@ -159,7 +159,7 @@ def test_the_logs_file_printed_is_the_one_written(tmp_path):
 
 
 def test_a_fall_stops_the_run_early_and_invalidates_its_figures():
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.simulation import run_scenario
     from drake_a1.config import ForceTerm
 
     scenario = Scenario(duration=6.0)
@@ -171,8 +171,8 @@ def test_a_fall_stops_the_run_early_and_invalidates_its_figures():
 
 
 def test_the_same_scenario_twice_gives_identical_logs():
-    from diagrams.experiments import PAPER_TABLE1, protocol_scenario
-    from diagrams.simulation import run_scenario
+    from drake_a1.diagrams.experiments import PAPER_TABLE1, protocol_scenario
+    from drake_a1.diagrams.simulation import run_scenario
 
     scenario = protocol_scenario(PAPER_TABLE1[5], "periodic")
     scenario.duration = 3.0
@@ -183,7 +183,7 @@ def test_the_same_scenario_twice_gives_identical_logs():
 
 def test_weight_presets_resolve_and_explicit_weights_win():
     from drake_a1.config import WEIGHT_PRESETS
-    from diagrams.experiments import PAPER_TABLE1, protocol_scenario
+    from drake_a1.diagrams.experiments import PAPER_TABLE1, protocol_scenario
 
     default = load_scenario().mpc
     assert default.preset == "all_directions"

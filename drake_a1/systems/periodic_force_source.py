@@ -76,7 +76,7 @@ class PeriodicForceSource(Diagram):
     Only ``wrench_horizon`` (read at the MPC's ticks) and ``applied_spatial_force`` are Python.
     Terms that start, stop or chirp are not sinusoids of fixed frequency: with any of them the
     wrench comes from `wrench_at` in a Python system read at every step instead.
-    A source of your own for `diagrams.build_quadruped_diagram` needs only ports of these names.
+    A source of your own for `drake_a1.diagrams.build_quadruped_diagram` needs only ports of these names.
     """
 
     def __init__(self, config: DisturbanceConfig, plant: MultibodyPlant, trunk_body_index: BodyIndex,
