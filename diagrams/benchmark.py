@@ -20,7 +20,7 @@ from drake_a1.model import nominal_positions, standing_torques
 from drake_a1.leg_kinematics import LegChains
 from drake_a1.diagrams.contact_study import with_plant_settings
 from drake_a1.diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
-from drake_a1.diagrams._stamp import stamp
+from drake_a1.diagrams.report import stamp
 from drake_a1.diagrams.mpc_replay import mpc_figures, stats_ms
 from drake_a1.diagrams.station import add_a1_plant, connect_plant_inputs, output_names, periodic_force_source
 from drake_a1.diagrams.simulation import RunResult, run_scenario

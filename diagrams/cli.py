@@ -49,6 +49,13 @@ def check_output_directory(path: Path) -> Path:
     return path
 
 
+def add_report_argument(parser: argparse.ArgumentParser, name: str) -> None:
+    """`--report DIR`: also write the result, stamped, as ``DIR/NAME.md`` (and ``.json``)."""
+    parser.add_argument("--report", type=Path, default=None, metavar="DIR",
+                        help=f"also write the result, stamped with version, commit, CPU, date and command, "
+                             f"as DIR/{name}.md (e.g. --report docs/results)")
+
+
 def add_run_arguments(parser: argparse.ArgumentParser, default_scenario: Path | None = None) -> None:
     """The options shared by `drake-a1 run` and the example scripts."""
     if default_scenario is None:
@@ -130,6 +137,7 @@ def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
                         help="also write figure4_velocity.png and disturbance_estimate.png")
     parser.add_argument("--scenario_text", default=None,
                         help="YAML applied to the default Scenario before each run, e.g. \"{mpc: {horizon: 10}}\"")
+    add_report_argument(parser, "table1")
 
 
 def table1_from_args(args: argparse.Namespace) -> int:
@@ -146,6 +154,8 @@ def table1_from_args(args: argparse.Namespace) -> int:
         base.command.segments = protocol_segments()
         validate_scenario(base)  # here, not in the 36 workers
     check_output_directory(args.out).mkdir(parents=True, exist_ok=True)
+    if args.report is not None:
+        check_output_directory(args.report)
     table = run_table1(workers=args.workers, base=base, npz_dir=args.out / "logs",
                        progress=lambda line: print(line, flush=True))
     text = table.markdown()
@@ -153,6 +163,11 @@ def table1_from_args(args: argparse.Namespace) -> int:
     print(text)
     (args.out / "table1.md").write_text(text + "\n")
     print(f"\nwrote {args.out / 'table1.md'} and the logs in {args.out / 'logs'}")
+    if args.report is not None:
+        from drake_a1.diagrams.report import write_report
+
+        for path in write_report(args.report, "table1", "Table 1 of the paper, reproduced", text):
+            print(f"wrote {path}")
     if args.plot:
         for path in plot_table1(table, args.out):
             print(f"wrote {path}")
@@ -175,6 +190,7 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
                         help='YAML applied on top of each case, e.g. "{regressor: {observer_time_constant: 0.05}}"')
     parser.add_argument("--plot", action="store_true",
                         help="also write estimates.png: each case's applied force and the estimates of it")
+    add_report_argument(parser, "cases_SUITE")
 
 
 def cases_from_args(args: argparse.Namespace) -> int:
@@ -183,6 +199,8 @@ def cases_from_args(args: argparse.Namespace) -> int:
     from drake_a1.diagrams.cases import cases_markdown, run_cases, write_cases
 
     out = check_output_directory(args.out or Path(args.suite))  # said now, not after the runs
+    if args.report is not None:
+        check_output_directory(args.report)
     try:
         records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
                             duration=args.duration, progress=lambda line: print(line, flush=True),
@@ -194,6 +212,14 @@ def cases_from_args(args: argparse.Namespace) -> int:
     print(cases_markdown(records))
     for path in write_cases(records, out):
         print(f"wrote {path}")
+    if args.report is not None:
+        from drake_a1.diagrams.cases import RECORD_KEYS
+        from drake_a1.diagrams.report import write_report
+
+        data = {"records": [{key: record[key] for key in RECORD_KEYS} for record in records]}
+        for path in write_report(args.report, f"cases_{args.suite}", f"Suite {args.suite}", cases_markdown(records),
+                                 data):
+            print(f"wrote {path}")
     if args.plot:
         from drake_a1.diagrams.cases import plot_cases
 
@@ -208,6 +234,7 @@ def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--ratio-runs", type=at_least_one, default=1, metavar="N",
                         help="measure the closed loop against the plant alone N times and report the median "
                              "(about 1 min each; default 1)")
+    add_report_argument(parser, "bench")
 
 
 def bench_from_args(args: argparse.Namespace) -> int:
@@ -215,11 +242,18 @@ def bench_from_args(args: argparse.Namespace) -> int:
     logging.basicConfig(level=logging.WARNING, format="%(message)s")
     from drake_a1.diagrams.benchmark import format_benchmark, run_benchmark
 
+    if args.report is not None:
+        check_output_directory(args.report)
     figures = run_benchmark(table1_workers=tuple(args.table1), output=args.json,
                             progress=lambda line: print(line, flush=True), ratio_runs=args.ratio_runs)
     print()
     print(format_benchmark(figures))
     print(f"\nwrote {args.json}")
+    if args.report is not None:
+        from drake_a1.diagrams.report import write_report
+
+        for path in write_report(args.report, "bench", "Benchmark", format_benchmark(figures), figures):
+            print(f"wrote {path}")
     return 0
 
 
@@ -278,6 +312,7 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar (none when not on a terminal)")
     parser.add_argument("--summary-only", type=Path, default=None, metavar="FILE",
                         help="only print the summary of this sweep store or export (and --export it)")
+    add_report_argument(parser, "sweep")
 
 
 def sweep_from_args(args: argparse.Namespace) -> int:
@@ -292,6 +327,8 @@ def sweep_from_args(args: argparse.Namespace) -> int:
     try:
         if args.export is not None:
             check_export_target(args.export)
+        if args.report is not None:
+            check_output_directory(args.report)
         if args.summary_only is None:
             base = None
             if args.scenario is not None or args.scenario_text:
@@ -314,6 +351,11 @@ def sweep_from_args(args: argparse.Namespace) -> int:
         print(f"\ninterrupted: the finished runs are in {args.output}; the same command resumes", file=sys.stderr)
         return 130
     print(summary.markdown())
+    if args.report is not None:
+        from drake_a1.diagrams.report import write_report
+
+        for path in write_report(args.report, "sweep", "Sweep", summary.markdown()):
+            print(f"wrote {path}", file=sys.stderr)
     if report is not None and report.completed and report.errors == report.completed:
         print(f"error: all {report.completed} runs raised, e.g. {report.first_error}", file=sys.stderr)
         return 1

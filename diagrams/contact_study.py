@@ -37,7 +37,7 @@ from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario
 from drake_a1.contact_metrics import contact_figures
 from drake_a1.model import nominal_positions, standing_torques
 from drake_a1.validation import validate_scenario
-from drake_a1.diagrams._stamp import stamp
+from drake_a1.diagrams.report import stamp
 from drake_a1.diagrams.cases import beyond_scenario, protocol_case, with_sensor_noise
 from drake_a1.diagrams.station import add_a1_plant
 

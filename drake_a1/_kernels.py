@@ -112,7 +112,7 @@ KERNELS = (  # seconds: measured one after another in one process
     Kernel("drake_a1.srb_model", "_residual_from_prediction", "f2 f2 f1 f1 f1 f1 f f f2 f1", 0.6, group="prediction"),
     Kernel("drake_a1.leg_kinematics", "leg_kinematics_into", "f2 f2 f3 f2 f1 f1 f1 f4 f3 f3 f4 f3 f2 f3 f2 f f1 f1 i2 i2 i",
            2.8),
-    Kernel("drake_a1.srb_model", "_condensed_cost", "f2 f2 f1 f1 b2 f f1 f1 f1 f i f2 f", 2.5),
+    Kernel("drake_a1.mpc_cost", "_condensed_cost", "f2 f2 f1 f1 b2 f f1 f1 f1 f i f2 f", 2.5),
     Kernel("drake_a1.swing", "swing_targets", "f1 f2 f1 f1 f2 f1 f f f f2 f f f2 f2", 1.2, group="footholds"),
     Kernel("drake_a1.swing", "planned_lever_arms", "f1 f2 b2 f1 f f f f2 f", 0.5, group="footholds"),
     Kernel("drake_a1.systems.convex_mpc", "plan_references", "f f f b f1 f1 i f f f f", 0.9),

@@ -15,7 +15,7 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_a1.srb_model import FORCE_REFERENCES  # noqa: F401  (checked in validation, defined with the cost)
+from drake_a1.mpc_cost import FORCE_REFERENCES  # noqa: F401  (checked in validation, defined with the cost)
 
 # The allowed values of the string fields below (checked in `drake_a1.validation`).
 GAIT_KINDS = ("trot", "stand")
@@ -33,14 +33,9 @@ class WeightPreset:
 
 
 WEIGHT_PRESETS = {
-    # For pushes and commands in every direction; the default. x and y alike (position 20,
-    # velocity 2.0; the paper's y 2 and vy 0.2 let a sideways push roll the trot by up to 20°, the
-    # oracle at 16.7 × 1e-3 planar MSE), roll and pitch 1.0 (with 0.25 sensor noise felled the
-    # baseline and the observer at the 0.3 → 0.7 m/s step). Those weights alone make the stand
-    # rock in roll at 19 Hz, half the MPC's rate, growing to 3.9°: the force-rate weight (a quarter
-    # of the force weight) damps that mode, to 0.01°. Chosen among ten state-weight sets (README).
-    # The force weight pulls towards the forces that hold the robot against gravity and the
-    # forecast disturbance ("equilibrium"), not towards 0 as the paper's does.
+    # For pushes and commands in every direction; the default. x and y weighed alike, roll and pitch
+    # 1.0, a force-rate weight that damps the stand's roll mode, the forces pulled towards
+    # equilibrium (docs/method.md, "The MPC's weights").
     "all_directions": WeightPreset((1.0, 1.0, 10.0, 20.0, 20.0, 50.0, 0.0, 0.0, 0.3, 2.0, 2.0, 0.1), 1e-5, "equilibrium"),
     # The paper code's reference set, tuned for pushes and commands along x; Table 1's.
     "paper": WeightPreset((0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1), 0.0, "zero"),
@@ -100,25 +95,17 @@ class MpcConfig:
     period: float = 0.026
     # Commanded height of the whole-robot centre of mass above the ground, m.
     body_height: float = 0.28
-    # The named weight set (`WEIGHT_PRESETS`) that supplies `state_weights` when it is empty and
-    # `force_rate_weight` and `force_reference` when they are None: "all_directions" (pushes and commands in every
-    # direction) or "paper" (the paper code's reference set, tuned for x; `drake-a1 table1`
-    # always uses it).
+    # The named weight set (`WEIGHT_PRESETS`): "all_directions" or "paper" (`drake-a1 table1`
+    # uses it); it supplies the weights below that are left empty or None.
     preset: str = "all_directions"
     # Weights on the state error, in the order roll pitch yaw x y z wx wy wz vx vy vz
     # (units 1/rad², 1/m², 1/(rad/s)², 1/(m/s)²). Empty: the preset's (`resolved_state_weights`).
     state_weights: list[float] = field(default_factory=list)
     # Weight on every ground-reaction force component, 1/N². Reference: 4e-5.
     force_weight: float = 4e-5
-    # What the force weight pulls each stance force towards. "zero": |u|², the paper code's; over a
-    # finite horizon it cuts the late steps' forces, and the first step then pushes more than m g
-    # at the commanded height, so the robot settles high (the trot's CoM 1.25 cm above 0.28 m).
-    # "weight": |u − u_ref|² with u_ref each stance foot's equal share of the weight less the
-    # disturbance input's vertical force, (m g − f_z) / n_stance, per step (0.2809 m). And
-    # "equilibrium": the share of the whole force, −(m g + f) / n_stance, horizontal components
-    # included, so a forecast push is held over the whole horizon rather than given up towards its
-    # end (the same height; a disturbance's forecast counts for more: README, "Every direction").
-    # None: the preset's.
+    # What the force weight pulls each stance force towards: "zero" (|u|², the paper code's),
+    # "weight" (each stance foot's share of m g less the forecast fz) or "equilibrium" (its share of
+    # −(m g + f), horizontal forecast included). None: the preset's (docs/method.md).
     force_reference: str | None = None
     # Weight on the change of each force component of a foot that pushed at the previous tick
     # (first step of the horizon against the force then), 1/N². None: the preset's.
@@ -424,12 +411,8 @@ class Scenario:
     regressor: RegressorConfig = field(default_factory=RegressorConfig)
     # Noise on the measured body state (off by default).
     sensor_noise: SensorNoiseConfig = field(default_factory=SensorNoiseConfig)
-    # Drake's own settings: a discrete plant at 2 ms (one step per leg-control tick) with point
-    # contact (sphere feet on a half-space) and SAP's convex solver, its near-rigid threshold at 0.1
-    # (Drake's 1.0 softens the feet's contact: they sink 1.2 mm, 0.3 mm at 0.1). Of Drake's discrete
-    # approximations at 1 and 2 ms, the fastest whose physics holds (`drake-a1 contact`; the README's
-    # "The contact solver and the time step"); "tamsi", "similar" and "lagged" (Drake's own default,
-    # at 1 ms) are selectable.
+    # Drake's plant settings: discrete at 2 ms, point contact, SAP with its near-rigid threshold at
+    # 0.1; every approximation of Drake's is selectable (docs/method.md, "The plant"; `drake-a1 contact`).
     plant_config: MultibodyPlantConfig = field(
         default_factory=lambda: MultibodyPlantConfig(
             time_step=0.002,
@@ -438,6 +421,7 @@ class Scenario:
             sap_near_rigid_threshold=0.1,
         )
     )
+    # Drake's simulator settings: no real-time pacing, no publish at every step.
     simulator_config: SimulatorConfig = field(
         default_factory=lambda: SimulatorConfig(target_realtime_rate=0.0, publish_every_time_step=False)
     )

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from drake_a1.srb_model import (condense, condensed_cost, condensed_prediction, discretize, one_step_prediction,
+from drake_a1.mpc_cost import condensed_cost
+from drake_a1.srb_model import (condense, condensed_prediction, discretize, one_step_prediction,
                                wrench_input_matrix)
 
 N, DT, MASS = 16, 0.026, 13.74

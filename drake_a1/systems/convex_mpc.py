@@ -12,7 +12,8 @@ from pydrake.common.containers import namedview
 from drake_a1.config import MpcConfig, LegControlConfig
 from drake_a1.force_qp import ForceQp, ForceQpSettings
 from drake_a1.model import LEGS, RigidBodyParameters, model_geometry
-from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, condensed_cost, condensed_prediction
+from drake_a1.mpc_cost import condensed_cost
+from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, condensed_prediction
 from drake_a1.swing import planned_lever_arms
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 from drake_a1.clock import tick_index

@@ -1,8 +1,11 @@
-"""The line that stamps a results file: what wrote it, from which code, on which machine, when."""
+"""Results files the commands write: each stamped with what wrote it, from which code, on which
+machine, when (`stamp`); `write_report` puts one command's result in a directory (`--report DIR`)."""
 
 from __future__ import annotations
 
 import datetime
+import json
+import math
 import os
 import platform
 import shlex
@@ -45,3 +48,31 @@ def stamp() -> str:
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     return (f"drake-a1 {version}, commit {_commit()}, {_cpu()} × {os.cpu_count()} cores, {date}: "
             f"`{command}`")
+
+
+def write_report(directory: str | Path, name: str, title: str, markdown: str, data: dict | None = None) -> list[Path]:
+    """Writes ``DIRECTORY/NAME.md`` (a heading, the stamp, then `markdown`) and, with `data`,
+    ``DIRECTORY/NAME.json`` (``{"stamp": ..., **data}``); makes the directory. Returns the paths."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    line = stamp()
+    paths = [directory / f"{name}.md"]
+    paths[0].write_text(f"# {title}\n\n{line}\n\n{markdown.rstrip()}\n")
+    if data is not None:
+        paths.append(directory / f"{name}.json")
+        paths[1].write_text(json.dumps({"stamp": line, **_json_safe(data)}, indent=2, allow_nan=False) + "\n")
+    return paths
+
+
+def _json_safe(value):
+    """`value` with every non-finite float as None (JSON has no NaN) and numpy scalars and arrays as
+    Python numbers and lists."""
+    if isinstance(value, dict):
+        return {str(key): _json_safe(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(item) for item in value]
+    if hasattr(value, "tolist"):  # numpy arrays and scalars
+        return _json_safe(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
