@@ -228,8 +228,7 @@ def _key(record: dict) -> tuple[str, float, float]:
     return record["approximation"], record["time_step"], record["sap_near_rigid_threshold"]
 
 
-# What "the physics holds" means (the README's "The contact solver and the time step" gives each
-# bound's reason): per scenario, mm and degrees; the reference is the finest setting that slides
+# What "the physics holds" means (docs/method.md, "The plant", gives each bound's reason): per scenario, mm and degrees; the reference is the finest setting that slides
 # least, `similar` at 1 ms.
 SLIP_MEDIAN_MM, SLIP_P95_MM, PENETRATION_MEDIAN_MM = 2.0, 5.0, 1.0
 HEIGHT_MM, ATTITUDE_DEG, DROP_ENERGY_FRACTION, DROP_DEPTH_MM = 2.0, 0.5, 0.02, 1.0

@@ -351,6 +351,7 @@ class ForceTerm:
 class DisturbanceConfig:
     """The external disturbance: a sum of terms (each may start, stop and chirp)."""
 
+    # The terms, summed (`ForceTerm`); none: no disturbance.
     terms: list[ForceTerm] = field(default_factory=list)
     # Point of application of the forces on the trunk, in the trunk frame, m.
     point: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])

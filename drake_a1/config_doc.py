@@ -21,6 +21,12 @@ _DRAKE_DOCS = {
 
 
 def field_comments(cls: type) -> dict[str, str]:
+    """The comment written above each field of dataclass `cls`, by field name, as one line of text
+    (`field_comment_lines`)."""
+    return {name: " ".join(lines) for name, lines in field_comment_lines(cls).items()}
+
+
+def field_comment_lines(cls: type) -> dict[str, list[str]]:
     """The comment block written directly above each field of dataclass `cls`, by field name.
 
     A field written on the line after another field, with no comment of its own, shares that one's
@@ -34,7 +40,7 @@ def field_comments(cls: type) -> dict[str, str]:
             continue
         match = _FIELD_LINE.match(line) if line.startswith("    ") and not line.startswith("     ") else None
         if match:
-            text = " ".join(block) if block else previous
+            text = list(block) if block else previous
             if text:
                 comments[match.group(1)] = text
             previous, block = text, []

@@ -1,5 +1,6 @@
 """Monte-Carlo sweep: seeded random disturbances (amplitude, frequency, offset, phase, horizontal
-direction, speed), each run with the baseline, static and periodic controllers; prints a summary.
+direction, speed), each run with every controller of `drake_a1.diagrams.sweep.SWEEP_CONTROLLERS`
+(`--controllers` to choose); prints a summary.
 
     python examples/sweep.py -n 20                       # ./sweep.sqlite, resumed if it exists
     python examples/sweep.py -n 100 --scheduler tcp://HOST:8786 --export sweep.parquet

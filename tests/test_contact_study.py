@@ -75,7 +75,7 @@ def test_the_drop_test_gains_no_energy_and_comes_to_rest_near_standing():
 
 @pytest.mark.slow
 def test_the_default_plant_settings_hold_the_physics_bounds_trotting_fast():
-    # The README's bounds: slip per stance ≤ 2 mm (median) and ≤ 5 mm (p95), penetration
+    # The bounds of docs/method.md: slip per stance ≤ 2 mm (median) and ≤ 5 mm (p95), penetration
     # median ≤ 1 mm, on the 1.2 m/s trot, where Drake's default settings slide 7 / 16 mm.
     scenario = Scenario(duration=4.0)
     scenario.command.segments = [CommandSegment(duration=4.0, vx=1.2)]

@@ -27,8 +27,8 @@ def test_table1_runs_a_changed_base_scenario_in_worker_processes():
 
 @pytest.mark.slow
 def test_a_row_of_table1_with_its_four_controllers():
-    # Row (0.33 Hz, −10 N, 15 N), the protocol, 30 s each. README: baseline 7.635, static 6.861,
-    # periodic 1.183, oracle 1.232; the paper's baseline/periodic on this row is 2.45.
+    # Row (0.33 Hz, −10 N, 15 N), the protocol, 30 s each (docs/results/table1.md has its figures);
+    # the paper's ordering on this row: periodic < static < baseline.
     table = run_table1(workers=2, rows=[ROW], progress=lambda line: None)
     mse = {run.controller: run.mse for run in table.runs}
     print(f"\nrow {ROW.label}: {mse}")
