@@ -22,7 +22,7 @@ from drake_a1.diagrams.contact_study import with_plant_settings
 from drake_a1.diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
 from drake_a1.diagrams._stamp import stamp
 from drake_a1.diagrams.mpc_replay import mpc_figures, stats_ms
-from drake_a1.diagrams.station import add_a1_plant, connect_plant_inputs, output_names, periodic_force_source
+from drake_a1.diagrams.station import add_a1_plant, add_disturbance_source, connect_plant_inputs, periodic_force_source
 from drake_a1.diagrams.simulation import RunResult, run_scenario
 
 _log = logging.getLogger(__name__)
@@ -76,9 +76,9 @@ def torque_replay(result: RunResult, plant_settings: dict | None = None) -> tupl
     scenario = result.scenario if plant_settings is None else with_plant_settings(result.scenario, plant_settings)
     builder = DiagramBuilder()
     plant, _, model_instance = add_a1_plant(builder, scenario)
-    disturbance = builder.AddSystem(periodic_force_source(scenario, plant, model_instance))
-    connect_plant_inputs(builder, plant, model_instance,
-                         {name: disturbance.GetOutputPort(name) for name in output_names(disturbance)})
+    signals = {}
+    add_disturbance_source(builder, periodic_force_source(scenario, plant, model_instance), signals)
+    connect_plant_inputs(builder, plant, model_instance, signals)
     # One sample per plant step, at the step's own time: a zero-order hold through them.
     source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(result.actuation_times,
                                                                                   result.actuation)))

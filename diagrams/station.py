@@ -6,6 +6,13 @@ disturbance source to a `DiagramBuilder`, and returns their handles with `signal
 they offer, by port name. A controller block is then connected by the names of its input ports
 (`connect_inputs`): a block of your own needs no wiring code, only ports named after the signals
 it reads (`SIGNALS` lists them all).
+
+The disturbance source comes from a `DisturbanceSourceFactory` ``(scenario, plant, model_instance)``.
+It returns either a System, which the station adds like any block (its outputs become signals by
+name), or a `SourceAdder`: a function ``(builder, name)`` that adds the source itself, with any
+systems it needs beside it, and returns the source and its output ports by signal name. The
+default factory returns `PeriodicForceSource.AddToBuilder` bound to the scenario's terms, so that
+the plant's input comes from the compiled systems that it adds.
 """
 
 from __future__ import annotations
@@ -52,13 +59,20 @@ SIGNALS = {
 # Signals that go into the plant's input of the same meaning.
 PLANT_INPUTS = ("actuation", "applied_generalized_force", "applied_spatial_force")
 
-DisturbanceSourceFactory = Callable[[Scenario, MultibodyPlant, ModelInstanceIndex], System]
+# The name of the disturbance source in the diagram.
+DISTURBANCE_SOURCE = "disturbance_source"
+# Adds a disturbance source to the builder under the name given; returns it and its output ports by name.
+SourceAdder = Callable[[DiagramBuilder, str], tuple[System, dict[str, OutputPort]]]
+DisturbanceSourceFactory = Callable[[Scenario, MultibodyPlant, ModelInstanceIndex], System | SourceAdder]
 
 
-def periodic_force_source(scenario: Scenario, plant: MultibodyPlant, model_instance: ModelInstanceIndex) -> System:
-    """The default disturbance source: the scenario's terms on the trunk (`PeriodicForceSource`)."""
+def periodic_force_source(scenario: Scenario, plant: MultibodyPlant, model_instance: ModelInstanceIndex
+                          ) -> SourceAdder:
+    """The default disturbance source: the scenario's terms on the trunk, added by
+    `PeriodicForceSource.AddToBuilder` (the source and the compiled path of the plant's input)."""
     trunk = plant.GetBodyByName(TRUNK_BODY, model_instance)
-    return PeriodicForceSource(scenario.disturbance, plant, trunk.index(), scenario.mpc.horizon, scenario.mpc.period)
+    return lambda builder, name: PeriodicForceSource.AddToBuilder(
+        builder, scenario.disturbance, plant, trunk.index(), scenario.mpc.horizon, scenario.mpc.period, name=name)
 
 
 @dataclass(frozen=True)
@@ -97,7 +111,8 @@ def add_quadruped_station(builder: DiagramBuilder, scenario: Scenario,
 
     `disturbance_source(scenario, plant, model_instance)` makes the source of the external wrench:
     a System with outputs named after the signals it gives (``wrench``, ``wrench_horizon``, and
-    ``applied_generalized_force`` or ``applied_spatial_force`` for the plant).
+    ``applied_generalized_force`` or ``applied_spatial_force`` for the plant), or a `SourceAdder`
+    that adds it and returns such ports (see the module).
     """
     plant, scene_graph, model_instance = add_a1_plant(builder, scenario)
     signals = {"state": plant.get_state_output_port(model_instance)}
@@ -110,7 +125,7 @@ def add_quadruped_station(builder: DiagramBuilder, scenario: Scenario,
     gait = add_block(builder, "gait_scheduler", GaitScheduler(scenario.gait, scenario.mpc.period,
                                                                scenario.mpc.horizon), signals)
     command = add_block(builder, "velocity_command", VelocityCommand(scenario.command), signals)
-    source = add_block(builder, "disturbance_source", disturbance_source(scenario, plant, model_instance), signals)
+    source = add_disturbance_source(builder, disturbance_source(scenario, plant, model_instance), signals)
     return QuadrupedStation(
         plant=plant, scene_graph=scene_graph, model_instance=model_instance,
         body=whole_body_parameters(plant, model_instance),
@@ -133,11 +148,31 @@ def add_block(builder: DiagramBuilder, name: str, system: System, signals: dict[
     builder.AddNamedSystem(name, system)
     if connect:
         connect_inputs(builder, system, signals)
-    for port_name in output_names(system):
+    add_signals(name, {port_name: system.GetOutputPort(port_name) for port_name in output_names(system)}, signals,
+                replaces)
+    return system
+
+
+def add_signals(name: str, ports: dict[str, OutputPort], signals: dict[str, OutputPort],
+                replaces: tuple[str, ...] = ()) -> None:
+    """Adds the output `ports` of block `name` to `signals` by name. A port may take over an
+    existing signal only if listed in `replaces`."""
+    for port_name, port in ports.items():
         if port_name in signals and port_name not in replaces:
             raise ValueError(f"{name}: output port {port_name!r} is already a signal of the diagram (from "
                              f"{signals[port_name].get_system().get_name()}); rename it")
-        signals[port_name] = system.GetOutputPort(port_name)
+        signals[port_name] = port
+
+
+def add_disturbance_source(builder: DiagramBuilder, source: System | SourceAdder,
+                           signals: dict[str, OutputPort]) -> System:
+    """Adds what a `DisturbanceSourceFactory` made under the name DISTURBANCE_SOURCE and its output
+    ports to `signals`: a System as any block (its inputs connected by name), a `SourceAdder` by
+    calling it. Returns the source System."""
+    if isinstance(source, System):
+        return add_block(builder, DISTURBANCE_SOURCE, source, signals)
+    system, ports = source(builder, DISTURBANCE_SOURCE)
+    add_signals(DISTURBANCE_SOURCE, ports, signals)
     return system
 
 

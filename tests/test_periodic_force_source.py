@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import MatrixGain
 
 from drake_a1.config import DisturbanceConfig, ForceTerm, Scenario
 from drake_a1.systems.periodic_force_source import PeriodicForceSource, term_value
@@ -13,6 +14,26 @@ def source(*terms, point=(0.0, 0.0, 0.0)):
     plant, _, model_instance = add_a1_plant(DiagramBuilder(), Scenario())
     trunk = plant.GetBodyByName("trunk", model_instance)
     return PeriodicForceSource(DisturbanceConfig(terms=list(terms), point=list(point)), plant, trunk.index(), H, DT)
+
+
+def added(*terms, point=(0.0, 0.0, 0.0)):
+    """The source through `AddToBuilder`, alone in a diagram: the diagram, the source and its ports."""
+    builder = DiagramBuilder()
+    plant, _, model_instance = add_a1_plant(builder, Scenario())
+    trunk = plant.GetBodyByName("trunk", model_instance)
+    system, ports = PeriodicForceSource.AddToBuilder(builder, DisturbanceConfig(terms=list(terms), point=list(point)),
+                                                     plant, trunk.index(), H, DT, name="source")
+    return builder.Build(), system, ports
+
+
+SINUSOIDS = (ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.33, phase=0.7, direction=[2.0, 1.0, 0.0]),
+             ForceTerm(offset=3.0, direction=[0.0, 1.0, 1.0]),
+             ForceTerm(kind="torque", offset=0.5, amplitude=2.0, frequency=1.3, direction=[0.0, 0.0, -1.0]))
+TIMED = ForceTerm(amplitude=4.0, frequency=0.5, frequency_rate=0.2, start_time=0.3, end_time=2.0, ramp_time=0.5)
+
+
+def test_the_source_is_a_leaf_system():
+    assert issubclass(PeriodicForceSource, LeafSystem)
 
 
 def names(system):
@@ -146,3 +167,52 @@ def test_a_push_that_starts_later_leaves_the_run_unchanged_until_then():
     np.testing.assert_array_equal(pushed.body_state[:, before], still.body_state[:, before])
     np.testing.assert_array_equal(pushed.disturbance[1], np.where(pushed.times >= 1.0, 8.0, 0.0))
     assert np.max(np.abs(pushed.body_state[10, after] - still.body_state[10, after])) > 1e-3  # vy moved
+
+
+@pytest.mark.parametrize("point", [(0.0, 0.0, 0.0), (0.05, 0.0, 0.02)])
+def test_add_to_builder_computes_the_plant_input_in_compiled_systems(point):
+    # Terms of fixed frequency: the wrench and the plant's input from the Sine through MatrixGains
+    # (off the trunk origin, the compiled wrench into spatial forces); the horizon is the source's.
+    diagram, system, ports = added(*SINUSOIDS, point=point)
+    plant_input = "applied_spatial_force" if any(point) else "applied_generalized_force"
+    assert sorted(ports) == sorted(["wrench", "wrench_horizon", plant_input])
+    assert sorted(names(system)) == sorted(ports)
+    assert isinstance(ports["wrench"].get_system(), MatrixGain)
+    assert ports["wrench_horizon"].get_system() is system
+    assert system.get_name() == "source"
+    assert {s.get_name() for s in diagram.GetSystems()} >= {"source", "source_sinusoids", "source_wrench"}
+    if any(point):
+        assert ports[plant_input].get_system().get_input_port().get_name() == "wrench"
+    else:
+        assert isinstance(ports[plant_input].get_system(), MatrixGain)
+
+
+@pytest.mark.parametrize("terms", [(), (TIMED, *SINUSOIDS)])
+def test_add_to_builder_without_terms_or_with_timed_ones_gives_the_source_s_own_ports(terms):
+    diagram, system, ports = added(*terms)
+    assert len(diagram.GetSystems()) == 3  # the plant, the scene graph and the source
+    assert sorted(ports) == sorted(names(system))
+    assert all(port.get_system() is system for port in ports.values())
+
+
+@pytest.mark.parametrize("point", [(0.0, 0.0, 0.0), (0.05, 0.0, 0.02)])
+def test_the_leaf_system_alone_gives_the_wrench_of_the_compiled_path(point):
+    # The same wrench, generalized and spatial forces from Python (`wrench_at`) as from the Sine and
+    # gains, up to rounding (the compiled path multiplies 2 pi f by t; `wrench_at`, f by t first).
+    diagram, _, ports = added(*SINUSOIDS, point=point)
+    alone = source(*SINUSOIDS, point=point)
+    context, alone_context = diagram.CreateDefaultContext(), alone.CreateDefaultContext()
+    for t in (0.0, 0.4, 1.7, 12.3, 29.9):
+        context.SetTime(t)
+        alone_context.SetTime(t)
+        for name, port in ports.items():
+            compiled = port.Eval(port.get_system().GetMyContextFromRoot(context))
+            own = alone.GetOutputPort(name).Eval(alone_context)
+            if name == "applied_spatial_force":
+                ((compiled,), (own,)) = compiled, own
+                assert own.body_index == compiled.body_index == alone.body_index()
+                np.testing.assert_array_equal(own.p_BoBq_B, compiled.p_BoBq_B)
+                compiled, own = compiled.F_Bq_W.get_coeffs(), own.F_Bq_W.get_coeffs()
+            np.testing.assert_allclose(own, compiled, rtol=0.0, atol=1e-12, err_msg=f"{name} at {t} s")
+        np.testing.assert_allclose(alone.get_wrench_output_port().Eval(alone_context), alone.wrench_at(t)[0],
+                                   rtol=0.0, atol=0.0)

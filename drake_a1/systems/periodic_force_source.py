@@ -1,4 +1,11 @@
-"""PeriodicForceSource: an external force (and torque) ``d_s + A sin(2 pi f t + phi)`` on the trunk."""
+"""PeriodicForceSource: an external force (and torque) ``d_s + A sin(2 pi f t + phi)`` on the trunk.
+
+The source is a LeafSystem whose every port is computed in Python from `wrench_at`: complete on
+its own. `PeriodicForceSource.AddToBuilder` adds it to a builder together with the path that the
+plant reads at every step: for terms of fixed frequency, one Drake `Sine` into `MatrixGain`s,
+computed in C++ (a Python output port read at every plant step costs ~35 µs a step). It returns
+the source and the output ports to wire, by name, the compiled ones where there are.
+"""
 
 from __future__ import annotations
 
@@ -9,8 +16,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
 from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.framework import BasicVector, Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Sine
+from pydrake.systems.framework import BasicVector, DiagramBuilder, OutputPort
+from pydrake.systems.primitives import MatrixGain, Sine
 
 from drake_a1.config import DisturbanceConfig, ForceTerm
 from drake_a1.srb_model import WRENCH_SIZE
@@ -40,7 +47,7 @@ def _rise(elapsed: np.ndarray, ramp_time: float) -> np.ndarray:
     return 0.5 * (1.0 - np.cos(np.pi * s))
 
 
-class PeriodicForceSource(Diagram):
+class PeriodicForceSource(WitnessFreeLeafSystem):
     """A sum of offset-plus-sinusoid forces and torques applied to the trunk.
 
     .. pydrake_system::
@@ -70,13 +77,10 @@ class PeriodicForceSource(Diagram):
 
     With no terms there is no plant-facing port, and the other two are zeros.
 
-    Inside, the terms are one Drake `Sine` (each offset a sine of frequency 0 and phase pi/2, whose
-    value is exactly 1) into `MatrixGain`s: the plant reads its applied forces at every 1 ms step,
-    and these are computed in C++ (a Python output port read at every step cost ~35 µs a step).
-    Only ``wrench_horizon`` (read at the MPC's ticks) and ``applied_spatial_force`` are Python.
-    Terms that start, stop or chirp are not sinusoids of fixed frequency: with any of them the
-    wrench comes from `wrench_at` in a Python system read at every step instead.
-    A source of your own for `drake_a1.diagrams.build_quadruped_diagram` needs only ports of these names.
+    Every port is computed in Python from `wrench_at`. In a diagram that reads the plant-facing
+    port at every plant step, add the source with `AddToBuilder`, which computes that port (and
+    ``wrench``) in compiled systems when the terms allow. A source of your own for
+    `drake_a1.diagrams.build_quadruped_diagram` needs only ports of these names.
     """
 
     def __init__(self, config: DisturbanceConfig, plant: MultibodyPlant, trunk_body_index: BodyIndex,
@@ -91,56 +95,67 @@ class PeriodicForceSource(Diagram):
             start = 0 if term.kind == "force" else 3
             self._directions[start:start + 3, i] = np.asarray(term.direction, dtype=float) / np.linalg.norm(
                 term.direction)
-        builder = DiagramBuilder()
-        horizon_system = builder.AddNamedSystem("wrench_horizon", _WrenchAhead(
-            self.wrench_at, (np.arange(horizon) + 0.5) * mpc_period, "wrench_horizon"))
-        builder.ExportOutput(horizon_system.get_output_port(), "wrench_horizon")
+        self._horizon_offsets = (np.arange(horizon) + 0.5) * mpc_period
+        self._trunk_velocities_start = plant.get_body(trunk_body_index).floating_velocities_start_in_v()
+        self._num_velocities = plant.num_velocities()
+        time_only = {self.time_ticket()}
+        self.DeclareVectorOutputPort("wrench", WRENCH_SIZE, self._calc_wrench, prerequisites_of_calc=time_only)
+        self.DeclareVectorOutputPort("wrench_horizon", horizon * WRENCH_SIZE, self._calc_wrench_horizon,
+                                     prerequisites_of_calc=time_only)
         if not self._terms:
-            zeros = builder.AddNamedSystem("no_wrench", ConstantVectorSource(np.zeros(WRENCH_SIZE)))
-            builder.ExportOutput(zeros.get_output_port(), "wrench")
-        elif any(term.timed for term in self._terms):
-            self._add_timed(builder, plant)
+            return
+        if self.acts_off_origin():
+            self._spatial_force = _force_on(trunk_body_index, self._point)
+            self.DeclareAbstractOutputPort("applied_spatial_force",
+                                           lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+                                           self._calc_spatial_force, prerequisites_of_calc=time_only)
         else:
-            self._add_sinusoids(builder, plant)
-        builder.BuildInto(self)
+            self.DeclareVectorOutputPort("applied_generalized_force", self._num_velocities,
+                                         self._calc_generalized_force, prerequisites_of_calc=time_only)
 
-    def _add_timed(self, builder: DiagramBuilder, plant: MultibodyPlant) -> None:
-        """Terms that start, stop or chirp: the wrench from `wrench_at` (Python, read at every plant
-        step), and the plant's input from it."""
-        wrench = builder.AddNamedSystem("wrench", _WrenchAhead(self.wrench_at, np.zeros(1), "wrench"))
-        builder.ExportOutput(wrench.get_output_port(), "wrench")
-        self._add_plant_input(builder, plant, wrench.get_output_port(), wrench.get_output_port(), np.eye(WRENCH_SIZE))
+    @staticmethod
+    def AddToBuilder(builder: DiagramBuilder, config: DisturbanceConfig, plant: MultibodyPlant,
+                     trunk_body_index: BodyIndex, horizon: int, mpc_period: float,
+                     name: str = "periodic_force_source") -> tuple[PeriodicForceSource, dict[str, OutputPort]]:
+        """Adds the source (named `name`) and the compiled path of its plant input to `builder`.
 
-    def _add_sinusoids(self, builder: DiagramBuilder, plant: MultibodyPlant) -> None:
-        """The terms' `Sine` and the gains that map them to the wrench and to the plant's input."""
-        offsets, amplitudes, omegas, phases, directions = self.sinusoids()
+        Returns the source and the output ports to connect, by port name (``wrench``,
+        ``wrench_horizon``, and ``applied_generalized_force`` or ``applied_spatial_force`` when
+        there are terms). With terms of fixed frequency, ``wrench`` and the plant-facing port come
+        from one Drake `Sine` (each offset a sine of frequency 0 and phase pi/2, whose value is
+        exactly 1) into `MatrixGain`s (named ``<name>_sinusoids``, ``<name>_wrench``,
+        ``<name>_generalized_force``; off the trunk origin a Python ``<name>_spatial_force`` turns
+        the compiled wrench into spatial forces); ``wrench_horizon``, read at the MPC's ticks only,
+        is the source's own. With no terms, or with a term that starts, stops or chirps (not a
+        sinusoid of fixed frequency), every port is the source's own.
+        """
+        source = builder.AddNamedSystem(name, PeriodicForceSource(config, plant, trunk_body_index, horizon,
+                                                                  mpc_period))
+        ports = {source.get_output_port(i).get_name(): source.get_output_port(i)
+                 for i in range(source.num_output_ports())}
+        if not source.has_terms() or source.is_timed():
+            return source, ports
+        offsets, amplitudes, omegas, phases, directions = source.sinusoids()
         n = len(offsets)
-        sines = builder.AddNamedSystem("sinusoids", Sine(
+        sines = builder.AddNamedSystem(f"{name}_sinusoids", Sine(
             np.concatenate([amplitudes, offsets]), np.concatenate([omegas, np.zeros(n)]),
             np.concatenate([phases, np.full(n, math.pi / 2)])))
         to_wrench = np.hstack([directions, directions])
-        wrench = builder.AddNamedSystem("wrench", MatrixGain(to_wrench))
+        wrench = builder.AddNamedSystem(f"{name}_wrench", MatrixGain(to_wrench))
         builder.Connect(sines.get_output_port(0), wrench.get_input_port())
-        builder.ExportOutput(wrench.get_output_port(), "wrench")
-        self._add_plant_input(builder, plant, wrench.get_output_port(), sines.get_output_port(0), to_wrench)
-
-    def _add_plant_input(self, builder: DiagramBuilder, plant: MultibodyPlant, wrench, values,
-                         to_wrench: np.ndarray) -> None:
-        """The plant-facing port: spatial forces from the `wrench` port when the forces act off the
-        trunk origin; else generalized forces in one gain straight from the `values` port (which
-        `to_wrench`, 6 × k, maps to the wrench), so that no other system sits on the 1 ms path."""
-        if np.any(self._point != 0.0):
-            spatial = builder.AddNamedSystem("spatial_force", _SpatialForce(self._body_index, self._point))
-            builder.Connect(wrench, spatial.get_input_port())
-            builder.ExportOutput(spatial.get_output_port(), "applied_spatial_force")
-            return
-        start = plant.get_body(self._body_index).floating_velocities_start_in_v()
-        wrench_to_generalized = np.zeros((plant.num_velocities(), WRENCH_SIZE))
-        wrench_to_generalized[start:start + 3, 3:] = np.eye(3)  # torques on w_WB
-        wrench_to_generalized[start + 3:start + 6, :3] = np.eye(3)  # forces on v_WBo
-        generalized = builder.AddNamedSystem("generalized_force", MatrixGain(wrench_to_generalized @ to_wrench))
-        builder.Connect(values, generalized.get_input_port())
-        builder.ExportOutput(generalized.get_output_port(), "applied_generalized_force")
+        ports["wrench"] = wrench.get_output_port()
+        if source.acts_off_origin():
+            spatial = builder.AddNamedSystem(f"{name}_spatial_force", _SpatialForce(trunk_body_index,
+                                                                                   source.application_point()))
+            builder.Connect(wrench.get_output_port(), spatial.get_input_port())
+            ports["applied_spatial_force"] = spatial.get_output_port()
+        else:
+            # Straight from the sines in one gain, so that no other system sits on the plant's path.
+            generalized = builder.AddNamedSystem(f"{name}_generalized_force", MatrixGain(
+                source.wrench_to_generalized_force() @ to_wrench))
+            builder.Connect(sines.get_output_port(0), generalized.get_input_port())
+            ports["applied_generalized_force"] = generalized.get_output_port()
+        return source, ports
 
     def get_wrench_output_port(self):
         return self.GetOutputPort("wrench")
@@ -159,6 +174,23 @@ class PeriodicForceSource(Diagram):
         """Where the forces act, in the trunk frame, m."""
         return self._point.copy()
 
+    def is_timed(self) -> bool:
+        """Whether a term starts, stops or chirps (the wrench is then no sum of fixed sinusoids)."""
+        return any(term.timed for term in self._terms)
+
+    def acts_off_origin(self) -> bool:
+        """Whether the forces act away from the trunk origin (then through ``applied_spatial_force``)."""
+        return bool(np.any(self._point != 0.0))
+
+    def wrench_to_generalized_force(self) -> np.ndarray:
+        """The (num_velocities, 6) matrix that maps a wrench [f, tau] in W at the trunk origin to
+        the plant's generalized forces: tau on w_WB, f on v_WBo."""
+        start = self._trunk_velocities_start
+        matrix = np.zeros((self._num_velocities, WRENCH_SIZE))
+        matrix[start:start + 3, 3:] = np.eye(3)
+        matrix[start + 3:start + 6, :3] = np.eye(3)
+        return matrix
+
     def sinusoids(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The terms as arrays: offsets, amplitudes, angular frequencies ``2 pi f`` (rad/s) and
         phases (n each), and the (6, n) matrix that maps the n term values to the wrench [f, tau] in W."""
@@ -175,20 +207,36 @@ class PeriodicForceSource(Diagram):
             wrench += term_value(term, times)[:, None] * self._directions[:, i]
         return wrench
 
+    def _calc_wrench(self, context, output: BasicVector):
+        output.SetFromVector(self.wrench_at(context.get_time())[0])
 
-class _WrenchAhead(WitnessFreeLeafSystem):
-    """A wrench function of time at fixed offsets from now (len(offsets) × 6, row-major by offset):
-    ``wrench`` now (offset 0), ``wrench_horizon`` at the middles of the N MPC steps from now."""
+    def _calc_wrench_horizon(self, context, output: BasicVector):
+        output.SetFromVector(self.wrench_at(context.get_time() + self._horizon_offsets).ravel())
 
-    def __init__(self, wrench_at, offsets: np.ndarray, name: str):
-        super().__init__()
-        self._wrench_at = wrench_at
-        self._offsets = np.asarray(offsets, dtype=float)
-        self.DeclareVectorOutputPort(name, len(self._offsets) * WRENCH_SIZE, self._calc,
-                                     prerequisites_of_calc={self.time_ticket()})
+    def _calc_generalized_force(self, context, output: BasicVector):
+        wrench = self.wrench_at(context.get_time())[0]
+        start = self._trunk_velocities_start
+        generalized = output.get_mutable_value()
+        generalized[:] = 0.0
+        generalized[start:start + 3] = wrench[3:]  # torques on w_WB
+        generalized[start + 3:start + 6] = wrench[:3]  # forces on v_WBo
 
-    def _calc(self, context, output: BasicVector):
-        output.SetFromVector(self._wrench_at(context.get_time() + self._offsets).ravel())
+    def _calc_spatial_force(self, context, output):
+        _set_spatial_force(self._spatial_force, self.wrench_at(context.get_time())[0], output)
+
+
+def _force_on(body_index: BodyIndex, p_BoBq_B: np.ndarray) -> ExternallyAppliedSpatialForce:
+    """An ExternallyAppliedSpatialForce at `p_BoBq_B` (m, in the body frame) of one body, to be filled."""
+    force = ExternallyAppliedSpatialForce()
+    force.body_index = body_index
+    force.p_BoBq_B = p_BoBq_B
+    return force
+
+
+def _set_spatial_force(force: ExternallyAppliedSpatialForce, wrench: np.ndarray, output) -> None:
+    """Sets `output` to [`force`] carrying `wrench` [f, tau] (W); the one force object is reused."""
+    force.F_Bq_W = SpatialForce(tau=wrench[3:], f=wrench[:3])
+    output.set_value([force])
 
 
 class _SpatialForce(WitnessFreeLeafSystem):
@@ -198,13 +246,9 @@ class _SpatialForce(WitnessFreeLeafSystem):
     def __init__(self, body_index: BodyIndex, p_BoBq_B: np.ndarray):
         super().__init__()
         self._wrench_port = self.DeclareVectorInputPort("wrench", WRENCH_SIZE)
-        self._force = ExternallyAppliedSpatialForce()
-        self._force.body_index = body_index
-        self._force.p_BoBq_B = p_BoBq_B
+        self._force = _force_on(body_index, p_BoBq_B)
         self.DeclareAbstractOutputPort("applied_spatial_force",
                                        lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc)
 
     def _calc(self, context, output):
-        wrench = self._wrench_port.Eval(context)
-        self._force.F_Bq_W = SpatialForce(tau=wrench[3:], f=wrench[:3])  # one reused force object
-        output.set_value([self._force])
+        _set_spatial_force(self._force, self._wrench_port.Eval(context), output)
