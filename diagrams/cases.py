@@ -31,7 +31,8 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, protocol_segments
-from drake_a1.systems.disturbance_regressor import estimates_at_ticks
+from drake_a1.estimator_config import with_controller
+from drake_a1.systems.disturbance_estimators import estimates_at_ticks
 from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
 from drake_a1.diagrams._pool import local_pool
@@ -119,8 +120,7 @@ def _direction(scenario: Scenario) -> tuple[str, np.ndarray]:
 def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool = False) -> dict:
     from drake_a1.diagrams.simulation import run_scenario
 
-    scenario = yaml_load_typed(schema=Scenario, data=scenario_yaml)
-    scenario.controller = controller
+    scenario = with_controller(yaml_load_typed(schema=Scenario, data=scenario_yaml), controller)
     result = run_scenario(scenario, progress_interval=0)
     summary = result.summary
     record = {"case": name, "controller": controller} | {key: getattr(summary, key) for key in RECORD_KEYS[2:]}
@@ -146,8 +146,9 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
 
     `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s), `preset`
     its MPC weight set (`drake_a1.config.WEIGHT_PRESETS`), `scenario_text` YAML applied on top of each
-    case (e.g. ``"{regressor: {observer_time_constant: 0.05}}"``; the case's disturbance, command and
-    duration are the case's unless it sets them).
+    case (e.g. ``"{estimator: !ObserverEstimator {time_constant: 0.05}}"``, which the observer runs
+    take and the others not; the case's disturbance, command and duration are the case's unless it
+    sets them).
     `keep_series` adds to each record a "series" of the applied force and the estimate (for
     `plot_cases`)."""
     cases = suite_cases(suite)

@@ -172,7 +172,7 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--preset", choices=WEIGHT_PRESETS, default=None,
                         help="the MPC's weight set for every case (default: the Scenario's, all_directions)")
     parser.add_argument("--scenario_text", default=None,
-                        help='YAML applied on top of each case, e.g. "{regressor: {observer_time_constant: 0.05}}"')
+                        help='YAML applied on top of each case, e.g. "{estimator: !ObserverEstimator {time_constant: 0.05}}"')
     parser.add_argument("--plot", action="store_true",
                         help="also write estimates.png: each case's applied force and the estimates of it")
 

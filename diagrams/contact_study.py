@@ -35,6 +35,7 @@ from threadpoolctl import threadpool_limits
 
 from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario
 from drake_a1.contact_metrics import contact_figures
+from drake_a1.estimator_config import with_controller
 from drake_a1.model import nominal_positions, standing_torques
 from drake_a1.validation import validate_scenario
 from drake_a1.diagrams._stamp import stamp
@@ -50,9 +51,7 @@ _SCENARIO_DIRECTORY = Path(__file__).resolve().parents[1] / "examples" / "scenar
 
 
 def _protocol(terms: list[ForceTerm], controller: str) -> Scenario:
-    scenario = protocol_case(terms)
-    scenario.controller = controller
-    return scenario
+    return with_controller(protocol_case(terms), controller)
 
 
 def _trot(duration: float, vx: float) -> Scenario:
@@ -65,8 +64,7 @@ def contact_scenarios() -> dict[str, Scenario]:
     """The scenarios each setting is run on, by name (the default plant settings; set per run)."""
     push = [ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.5)]
     noisy = with_sensor_noise(_protocol([ForceTerm(offset=-10.0, amplitude=15.0, frequency=0.33)], "adaptive"))
-    payload = beyond_scenario("payload")
-    payload.controller = "adaptive"
+    payload = with_controller(beyond_scenario("payload"), "adaptive")
     return {
         "protocol, -10 + 15 sin 0.5 Hz, baseline": _protocol(push, "baseline"),
         "protocol, -10 + 15 sin 0.5 Hz, adaptive": _protocol(push, "adaptive"),

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import copy
 import logging
 import os
 import time
@@ -15,7 +14,8 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import ForceTerm, Scenario, protocol_segments
-from drake_a1.systems.disturbance_regressor import estimates_at_ticks
+from drake_a1.estimator_config import with_controller
+from drake_a1.systems.disturbance_estimators import estimates_at_ticks
 from drake_a1._kernels import compile_kernels
 from drake_a1.diagrams._pool import local_pool
 from drake_a1.diagrams.simulation import run_scenario
@@ -75,10 +75,9 @@ def protocol_scenario(row: PaperRow, controller: str, base: Scenario | None = No
 
     `base` (default: `table1_base()`, with the paper's weights) supplies everything else.
     """
-    scenario = table1_base() if base is None else copy.deepcopy(base)
+    scenario = with_controller(table1_base() if base is None else base, controller)
     scenario.disturbance.terms = [ForceTerm(kind="force", offset=row.offset, amplitude=row.amplitude,
                                             frequency=row.frequency, phase=0.0, direction=[1.0, 0.0, 0.0])]
-    scenario.controller = controller
     return scenario
 
 

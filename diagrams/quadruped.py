@@ -10,9 +10,11 @@ factory given as a keyword argument, so one block of your own replaces one of ou
 
 A factory takes the Scenario and the `QuadrupedStation` (plant, whole-robot parameters, gait, ...)
 and returns a System; its ports are connected by name (`drake_a1.diagrams.station.SIGNALS`). The MPC must
-output ``forces``, the leg controller ``actuation``; an estimator's ``disturbance`` output feeds
-the MPC's ``disturbance`` input (except with ``controller: oracle``, which feeds it the source's
-``wrench_horizon``). An estimator factory may return None: the MPC then gets no disturbance.
+output ``forces``, the leg controller ``actuation``; the regressor (in every run) offers the
+residual ``sample`` of each MPC interval, which the estimator reads; an estimator's ``disturbance``
+output feeds the MPC's ``disturbance`` input (except with ``controller: oracle``, which feeds it the
+source's ``wrench_horizon``). An estimator factory may return None (the default one does for
+``baseline`` and ``oracle``): the MPC then gets no disturbance.
 """
 
 from __future__ import annotations
@@ -28,9 +30,13 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from drake_a1.config import Scenario
+from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, StaticEstimator,
+                                       estimator_config)
 from drake_a1.model import nominal_positions
+from drake_a1.systems.adaptive_fit import AdaptiveFit
 from drake_a1.systems.convex_mpc import ConvexMpc
-from drake_a1.systems.disturbance_regressor import MODES as REGRESSOR_MODES, DisturbanceRegressor
+from drake_a1.systems.disturbance_estimators import LowPassObserver, PeriodicFit, WindowMean
+from drake_a1.systems.disturbance_regressor import DisturbanceRegressor
 from drake_a1.systems.force_arrow import ForceArrow
 from drake_a1.systems.leg_controller import LegController
 from drake_a1.validation import validate_scenario
@@ -53,14 +59,39 @@ def leg_controller(scenario: Scenario, station: QuadrupedStation) -> LegControll
 
 
 def disturbance_regressor(scenario: Scenario, station: QuadrupedStation) -> DisturbanceRegressor:
-    """The default estimator: the paper's regressor, compensating for the controllers that are its
-    modes (``static``, ``periodic``, ``observer``, ``adaptive``; for the others it still estimates,
-    for the logs, and its ``disturbance`` is zero). It is told the stride when the gait is a trot
-    (the adaptive mode's stride profile, `RegressorConfig.adaptive_stride_profile`)."""
-    mode = scenario.controller if scenario.controller in REGRESSOR_MODES else "none"
+    """The default regressor: the residual of the MPC's model (paper eq. 10), its ``sample`` read by
+    the estimator and its ``residual`` logged."""
+    return DisturbanceRegressor(scenario.residual, station.body, scenario.mpc.period)
+
+
+def _window_mean(config: StaticEstimator, scenario: Scenario, station: QuadrupedStation) -> WindowMean:
+    return WindowMean(config, scenario.mpc.period, scenario.mpc.horizon)
+
+
+def _periodic_fit(config: PeriodicEstimator, scenario: Scenario, station: QuadrupedStation) -> PeriodicFit:
+    return PeriodicFit(config, scenario.mpc.period, scenario.mpc.horizon)
+
+
+def _low_pass_observer(config: ObserverEstimator, scenario: Scenario, station: QuadrupedStation) -> LowPassObserver:
+    return LowPassObserver(config, scenario.mpc.period, scenario.mpc.horizon)
+
+
+def _adaptive_fit(config: AdaptiveEstimator, scenario: Scenario, station: QuadrupedStation) -> AdaptiveFit:
+    # Told the stride when the gait is a trot (the stride profile, `AdaptiveEstimator.stride_profile`).
     stride = scenario.gait.period if scenario.gait.kind == "trot" else None
-    return DisturbanceRegressor(scenario.regressor, mode, station.body, scenario.mpc.period, scenario.mpc.horizon,
-                                stride_period=stride)
+    return AdaptiveFit(config, scenario.mpc.period, scenario.mpc.horizon, stride_period=stride)
+
+
+# The estimator block of each estimator config: a factory (config, scenario, station) -> System.
+ESTIMATOR_BLOCKS = {StaticEstimator: _window_mean, PeriodicEstimator: _periodic_fit,
+                    ObserverEstimator: _low_pass_observer, AdaptiveEstimator: _adaptive_fit}
+
+
+def disturbance_estimator(scenario: Scenario, station: QuadrupedStation) -> System | None:
+    """The default estimator: the block of the estimator config in force (`estimator_config`: the
+    scenario's own, or its controller's defaults); None for ``baseline`` and ``oracle``."""
+    config = estimator_config(scenario)
+    return None if config is None else ESTIMATOR_BLOCKS[type(config)](config, scenario, station)
 
 
 @dataclass(frozen=True)
@@ -70,6 +101,7 @@ class QuadrupedHandles:
     station: QuadrupedStation
     mpc: System
     leg_controller: System
+    regressor: System | None
     estimator: System | None
     # Loggers of the signals the blocks expose, by signal name (absent where no block offers it);
     # see LOGGED_SIGNALS. Each samples before the updates due at its times.
@@ -118,24 +150,27 @@ class QuadrupedHandles:
 # leg-control tick lands a rounding error before or after the plant step it shares, so only a
 # sample at every step tells which torque each step applied, and replays the run exactly), "legs"
 # at the leg-control rate (the state and what is read against it), "mpc" at the MPC rate (the
-# estimator's outputs, which change at its ticks). The command is not logged (the station's
-# `VelocityCommand.value_at` is the same signal), nor the wrench of a source that offers it as a
-# function of time (`wrench_at`): each logger is one more system the Simulator visits at every step.
+# regressor's and the estimator's outputs, which change at their ticks). The command is not logged
+# (the station's `VelocityCommand.value_at` is the same signal), nor the wrench of a source that
+# offers it as a function of time (`wrench_at`): each logger is one more system the Simulator
+# visits at every step.
 LOGGED_SIGNALS = {"state": "legs", "forces": "legs", "wrench": "legs", "actuation": "plant", "parameters": "mpc",
                   "second_term": "mpc", "residual": "mpc"}
 
 
 def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, *,
                             mpc: BlockFactory = convex_mpc, leg_controller: BlockFactory = leg_controller,
-                            estimator: Callable[[Scenario, QuadrupedStation], System | None] = disturbance_regressor,
+                            regressor: Callable[[Scenario, QuadrupedStation], System | None] = disturbance_regressor,
+                            estimator: Callable[[Scenario, QuadrupedStation], System | None] = disturbance_estimator,
                             disturbance_source: DisturbanceSourceFactory = periodic_force_source,
                             prebuild: Callable[[DiagramBuilder, QuadrupedHandles], None] | None = None,
                             ) -> tuple[Diagram, QuadrupedHandles]:
     """Builds the closed-loop diagram of `scenario`; with `meshcat`, adds a visualizer.
 
     Args:
-        mpc, leg_controller, estimator: factories ``(scenario, station) -> System`` of the
-            controller blocks (see the module); today's blocks by default.
+        mpc, leg_controller, regressor, estimator: factories ``(scenario, station) -> System`` of
+            the controller blocks (see the module); today's blocks by default. A regressor or
+            estimator factory may return None (no such block).
         disturbance_source: factory ``(scenario, plant, model_instance) -> System`` of the source.
         prebuild: called with the builder and the handles just before ``Build()`` (to add and
             connect systems of your own; ``handles.station.signals`` has every output by name).
@@ -145,7 +180,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, 
     validate_scenario(scenario)
     builder = DiagramBuilder()
     station = add_quadruped_station(builder, scenario, disturbance_source)
-    blocks = add_controllers(builder, scenario, station, mpc, leg_controller, estimator)
+    blocks = add_controllers(builder, scenario, station, mpc, leg_controller, estimator, regressor)
     logged = {name: port for name, port in station.signals.items()
               if not (name == "wrench" and hasattr(station.disturbance_source, "wrench_at"))}
     handles = QuadrupedHandles(station=station, **blocks, loggers=add_loggers(builder, scenario, logged),
@@ -158,15 +193,18 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, 
 
 
 def add_controllers(builder: DiagramBuilder, scenario: Scenario, station: QuadrupedStation, mpc: BlockFactory,
-                    leg_controller: BlockFactory, estimator) -> dict[str, System | None]:
-    """Adds the MPC, the leg controller and the estimator, then connects them all by name (each reads
-    the others' outputs: the MPC the estimate, the estimator the MPC's forces)."""
+                    leg_controller: BlockFactory, estimator, regressor=disturbance_regressor
+                    ) -> dict[str, System | None]:
+    """Adds the MPC, the leg controller, the regressor and the estimator, then connects them all by
+    name (each reads the others' outputs: the MPC the estimate, the regressor the MPC's forces, the
+    estimator the regressor's samples)."""
     signals = station.signals
     blocks = {"mpc": add_block(builder, "mpc", mpc(scenario, station), signals, connect=False),
               "leg_controller": add_block(builder, "leg_controller", leg_controller(scenario, station), signals,
                                           connect=False)}
-    made = estimator(scenario, station)
-    blocks["estimator"] = None if made is None else add_block(builder, "estimator", made, signals, connect=False)
+    for name, factory in (("regressor", regressor), ("estimator", estimator)):
+        made = factory(scenario, station)
+        blocks[name] = None if made is None else add_block(builder, name, made, signals, connect=False)
     for name, output in (("mpc", "forces"), ("leg_controller", "actuation")):
         if output not in output_names(blocks[name]):
             raise ValueError(f"the {name} block has no output port named {output!r} (its outputs: "

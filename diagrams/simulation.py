@@ -47,19 +47,20 @@ class RunResult:
     actuation_times: np.ndarray
     contact: np.ndarray  # gait flags
     disturbance: np.ndarray  # applied [f, tau], W (the source's `wrench`)
-    # The estimator's outputs, at its (MPC) ticks; empty when it offers none.
+    # The regressor's and the estimator's outputs, at their (MPC) ticks; empty where the diagram
+    # has no block that offers them (a run without an estimator logs no parameters).
     regressor_times: np.ndarray  # the MPC ticks at which the next two were logged
-    parameters: np.ndarray  # (24, m): per axis offset, amplitude, frequency, phase (DisturbanceRegressor)
-    residual: np.ndarray  # (6, m): raw w* samples
+    parameters: np.ndarray  # (24, m): per axis offset, amplitude, frequency, phase (the estimator)
+    residual: np.ndarray  # (6, m): the latest finite w* sample (DisturbanceRegressor)
     plant_states: np.ndarray  # the A1's plant state [q, v]
     summary: RunSummary
-    # Wall time of each update of the MPC, the regressor and the leg controller, s (diagnostics;
-    # empty for a block that does not offer them).
+    # Wall time of each update of the MPC, the regressor and estimator (together) and the leg
+    # controller, s (diagnostics; empty for a block that does not offer them).
     mpc_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     regressor_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     leg_controller_update_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    # (24, m) the adaptive mode's second sinusoid per axis at the same ticks, laid out as
-    # `parameters` with offset 0 (zeros in the other modes); empty when the estimator offers none.
+    # (24, m) the adaptive estimator's second sinusoid per axis at the same ticks, laid out as
+    # `parameters` with offset 0; empty when the estimator offers none.
     # The estimate is the sum of both (`estimates_at_ticks`).
     second_term: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
@@ -213,10 +214,14 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     if len(actuation_times) == 0:
         actuation_times = times
     contact = handles.gait.contact_at([handles.gait.tick(t)[0] for t in times]).T.astype(float)
-    regressor_times, parameters = _logged(handles, context, "parameters", 0, 0)
-    mpc, estimator = handles.mpc, handles.estimator
+    regressor_times, residual = _logged(handles, context, "residual", 0, 0)
+    parameter_times, parameters = _logged(handles, context, "parameters", 0, 0)
+    if len(regressor_times) == 0:
+        regressor_times = parameter_times
+    mpc = handles.mpc
     solve_times = diagnostic(mpc, "solve_times")
-    estimator_times = diagnostic(estimator, "update_times")
+    estimator_times = _summed(diagnostic(handles.regressor, "update_times"),
+                              diagnostic(handles.estimator, "update_times"))
     summary = summarize(times, command, trunk, body, segment_bounds(scenario), wall_time,
                         np.zeros(0) if solve_times is None else solve_times,
                         np.zeros(0) if estimator_times is None else estimator_times, scenario.mpc.body_height,
@@ -230,7 +235,7 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
                      contact=contact, disturbance=_disturbance(handles, context, times),
                      regressor_times=regressor_times, parameters=parameters,
                      second_term=_logged(handles, context, "second_term", 0, 0)[1],
-                     residual=_logged(handles, context, "residual", 0, 0)[1], plant_states=states, summary=summary,
+                     residual=residual, plant_states=states, summary=summary,
                      mpc_update_times=_or_empty(solve_times), regressor_update_times=_or_empty(estimator_times),
                      leg_controller_update_times=_or_empty(diagnostic(handles.leg_controller, "update_times")))
 
@@ -242,6 +247,17 @@ def _disturbance(handles: QuadrupedHandles, context, times: np.ndarray) -> np.nd
     if "wrench" not in handles.loggers and hasattr(source, "wrench_at"):
         return source.wrench_at(times).T
     return _logged(handles, context, "wrench", 6, len(times))[1]
+
+
+def _summed(*update_times) -> np.ndarray | None:
+    """Per MPC tick, the update times of the blocks that offer them (the regressor and the
+    estimator) added up; the first's alone where their counts differ; None when none offers them."""
+    offered = [np.asarray(times) for times in update_times if times is not None]
+    if not offered:
+        return None
+    if any(len(times) != len(offered[0]) for times in offered):
+        return offered[0]
+    return np.sum(offered, axis=0)
 
 
 def _or_empty(values) -> np.ndarray:

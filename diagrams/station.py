@@ -43,6 +43,8 @@ SIGNALS = {
     "wrench": "the applied disturbance [f, tau] in W now (the disturbance source)",
     "wrench_horizon": "the applied disturbance over the N MPC steps (the disturbance source; the oracle)",
     "forces": "the ground-reaction forces the MPC commands now (the MPC)",
+    "sample": "the residual wrench w* of the MPC interval that ends now, NaN if none (the regressor)",
+    "residual": "the latest finite residual sample w* (the regressor)",
     "disturbance": "the wrench expected over the N MPC steps (the estimator; the source's wrench_horizon "
                    "for the oracle)",
     "actuation": "joint torques, into the plant (the leg controller)",

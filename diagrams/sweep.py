@@ -39,7 +39,6 @@ finish kept. SIGINT or SIGTERM stops the workers; the rows stored so far stay, w
 from __future__ import annotations
 
 import contextlib
-import copy
 import logging
 import math
 import os
@@ -56,6 +55,7 @@ from tqdm import tqdm
 from tqdm.contrib.logging import logging_redirect_tqdm
 
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario
+from drake_a1.estimator_config import with_controller
 from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
 from drake_a1.diagrams._pool import local_pool, signals_interrupt
@@ -115,10 +115,9 @@ def sweep_run_scenario(case: SweepScenario, controller: str, duration: float = D
                        base: Scenario | None = None) -> Scenario:
     """The Scenario of one run: `base` (default: `Scenario()`) with the case's force term, its
     speed held for `duration` s, and `controller`."""
-    scenario = Scenario() if base is None else copy.deepcopy(base)
+    scenario = with_controller(Scenario() if base is None else base, controller)
     scenario.duration = duration
     scenario.random_seed = case.random_seed
-    scenario.controller = controller
     scenario.command.segments = [CommandSegment(duration=duration, vx=case.speed)]
     scenario.disturbance.terms = [ForceTerm(kind="force", offset=case.offset, amplitude=case.amplitude,
                                             frequency=case.frequency, phase=case.phase,

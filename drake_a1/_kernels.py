@@ -44,7 +44,7 @@ from numba.core import types
 from numba.core.registry import CPUDispatcher
 
 from drake_a1 import _compile_notice
-from drake_a1.systems.disturbance_regressor import FITTING_MODES
+from drake_a1.estimator_config import FITTING_CONTROLLERS
 
 _log = logging.getLogger("drake_a1")
 
@@ -106,7 +106,7 @@ def _without_vectorizers():
         numba_config.LOOP_VECTORIZE, numba_config.SLP_VECTORIZE = saved
 
 
-_FITTING = FITTING_MODES  # the controllers whose regressor fits sinusoids (mode = controller name)
+_FITTING = FITTING_CONTROLLERS  # the controllers whose estimator fits sinusoids
 KERNELS = (  # seconds: measured one after another in one process
     Kernel("drake_a1.srb_model", "_condensed_prediction", "f1 f3 f2 b2 f f f2", 3.4, group="prediction"),
     Kernel("drake_a1.srb_model", "_residual_from_prediction", "f2 f2 f1 f1 f1 f1 f f f2 f1", 0.6, group="prediction"),

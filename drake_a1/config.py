@@ -9,12 +9,15 @@ rejects unknown keys; `load_scenario` also applies a text override such as
 import copy
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Optional, Union
 
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
+from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, ResidualConfig,
+                                       StaticEstimator, controller_of)
 from drake_a1.srb_model import FORCE_REFERENCES  # noqa: F401  (checked in validation, defined with the cost)
 
 # The allowed values of the string fields below (checked in `drake_a1.validation`).
@@ -185,146 +188,6 @@ class LegControlConfig:
 
 
 @dataclass
-class RegressorConfig:
-    """The disturbance regressor (paper eqs. 9–10) and its static / periodic separation."""
-
-    # Length of the window of residual samples, s.
-    window: float = 10.0
-    # Diagonal of S, the weight of each state row in the residual least squares, in the order
-    # roll pitch yaw x y z wx wy wz vx vy vz. The default uses the rows that the wrench drives
-    # directly (w and v), as the paper's Q_d does.
-    residual_weights: list[float] = field(
-        default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
-    # Samples (in s of window) needed before a sinusoid is fitted; before that the window mean.
-    min_fit_duration: float = 1.5
-    # Band searched for the frequency, Hz.
-    min_frequency: float = 0.1
-    max_frequency: float = 2.0
-    # F statistic a sinusoid must reach to be kept (noise alone stays below ~10).
-    min_f_statistic: float = 25.0
-    # Feed the estimated torques to the MPC too (False: forces only, torques still estimated).
-    compensate_torque: bool = False
-    # Controller "adaptive": fit the torques too, and feed a torque axis's estimate to the MPC
-    # where its sinusoid is kept (significant), whatever compensate_torque says. Measured with the
-    # paper's |u|² force cost on `lagged` at 1 ms (`drake-a1 cases beyond`, 1000 x MSE): roll_torque
-    # 64.8 against 212.2 without (roll rate; baseline 121.0), yaw_torque 0.602 against 9.262 (yaw
-    # rate), the same to 3 decimals undisturbed, at x 0.5 Hz and on the y push; compensate_torque
-    # (every torque, always) gives 68.5 and 0.707 but an undisturbed planar error of 1.207 against
-    # 1.074.
-    adaptive_torque: bool = True
-    # Controller "adaptive": the F statistic a torque axis's sinusoid must reach to be kept (and so
-    # fed to the MPC), in place of min_f_statistic. The trot's own rocking makes the torque
-    # residuals noisy, so a 2 N·m roll torque reached 25 only 8 s into a run (noise alone stays
-    # below ~10). Measured on `lagged` at 1 ms (`drake-a1 cases beyond`): roll_torque 66.5 (1000 x
-    # MSE of the roll rate; 91.0 at 25, baseline 144.3), the sinusoid kept from 4.7 s; every other
-    # case of beyond, frequency, noise, lateral and none the same to 3 decimals but the y push's
-    # planar error (1.971 against 1.967) and the 45° push's (1.770 against 1.768). 10 gives 57.4,
-    # but x 2 Hz 0.933 against 0.913 (planar 2.662 against 2.459).
-    adaptive_torque_f_statistic: float = 15.0
-    # Controller "observer": time constant of the first-order low-pass of the residual samples, s
-    # (its estimate is held constant over the horizon). Chosen by measurement on the planar error
-    # (vx and vy) among 0.005, 0.013, 0.026, 0.05 and 0.1 s over seven cases of `drake-a1 cases`
-    # (README): one MPC period, 0.026 s, has the least worst-case excess over the best time
-    # constant of each case (1.51 ×, with sensor noise). On vx alone 0.005 s wins, at the price of
-    # the lateral error: 2.6 × the best with sensor noise.
-    observer_time_constant: float = 0.026
-    # Controller "adaptive" (the periodic fit plus a Kalman filter on what it does not explain;
-    # see `DisturbanceRegressor`): the rate at which the unexplained wrench is assumed to wander,
-    # N/√s (per axis; N·m/√s for the torques), and the time constant of the running average of the
-    # filter's innovation variance, from which its gain is set, s. The drift was chosen among 5, 10,
-    # 20 and 40 N/√s over the twelve cases of `drake-a1 cases` (with the weights one step before
-    # all_directions, pitch 0.25): 10 is the one within 1.05 × the better of the observer and the
-    # periodic fit on every case (5 is not undisturbed, 20 not at 2 Hz nor on the y push, 40 fell
-    # with sensor noise); with the all_directions weights it holds that bar on all twelve (README).
-    adaptive_drift: float = 10.0
-    adaptive_noise_time_constant: float = 2.0
-    # Controller "adaptive": how far ahead the fit's sinusoid is forecast, s; the horizon's later
-    # steps hold the forecast's last value (0: the estimate now held over the whole horizon; the
-    # MPC's horizon or more: all of it forecast, as the periodic controller does). A forecast over
-    # the whole 0.416 s costs vx: the MPC, its position weighed 10 × its velocity (the paper's
-    # weights: 50 ×), gives up velocity now for position later. Chosen among 0.104, 0.156, 0.208 s
-    # and the whole horizon over the twelve cases of `drake-a1 cases` and Table 1's six rows:
-    # 0.156 s (6 steps) is the shortest whose planar error stays within 1 % of the whole
-    # forecast's on all eighteen (0.104 s: 8 % above at 1.2 Hz); its vx is at or below the whole
-    # forecast's on sixteen (1.450 against 1.783 on Table 1's 0.5 Hz row), 0.2 % above undisturbed
-    # and 6 % above on the y push, where its planar error is 19 % lower.
-    adaptive_preview: float = 0.156
-    # Controller "adaptive": the filter's estimate reaches the MPC shrunk towards 0 by this many
-    # times its spread under noise alone (sign(e) max(0, |e| − k σ_e)), so that a residual that is
-    # only the trot's own mismatch is not fed back. 0 (the default): unshrunk. A trade-off: with
-    # the paper's |u|² force cost and without the sooner fit and the withheld filter below, 1.0
-    # took the 60-scenario sweep from 65 % to 93 % of its scenarios within 1.05 × the better of the
-    # observer and the periodic fit on the planar error, and cost vx where the trot's own mismatch
-    # is most of the error (undisturbed 0.617 against 0.554; x at 0.2 Hz 0.665 against 0.616).
-    # With those, the default itself is at 95 % (README, the sweep).
-    adaptive_threshold: float = 0.0
-    # Controller "adaptive": samples (in s of window) needed before a sinusoid is fitted, in place of
-    # min_fit_duration. Its band starts at the frequency of which half a period fits in the window
-    # (and the F test still guards), so a short window risks no slow spurious fit; until the fit
-    # starts, its filter alone follows the force, which against a fast one lags (the observer's
-    # weakness; in a 15 s run of the sweep the first 2 s were most of the error at 1.5 Hz and up).
-    # Chosen among 0.5, 0.75 and 1.0 s (README "The sweep share"): 57, 56 and 54 of the
-    # sweep's 60 scenarios within 1.05 x the better of the observer and the periodic fit (filter
-    # withheld from all three forces at >= 0.8 Hz), 56 and 55 with the final rule at 0.5 and 0.75 s;
-    # but at 0.5 s two_freq of `beyond` 0.771 against 0.687 (1000 x MSE of vx: an early fit to
-    # 0.5 s of data) and roll_torque 68.8 against 66.5.
-    adaptive_min_fit_duration: float = 0.75
-    # Controller "adaptive": the filter's term is withheld from a force axis whose fit keeps a
-    # sinusoid of adaptive_filter_max_frequency (Hz) or above, and from all three where that
-    # sinusoid's amplitude is adaptive_filter_min_amplitude (N) or more (`DisturbanceRegressor`).
-    # A max frequency above max_frequency: never withheld. Chosen by measurement (README "The
-    # sweep share"): 0.8 Hz against 0.5 and 1.2 Hz: the same sweep share (56 of 60 with
-    # the term withheld from all three forces); with 1.2 Hz the case x 1.2 Hz 0.828 against 0.777
-    # (1000 x MSE of vx) and scenario 2 lost; 0.5 Hz better at 0.5 and 0.8 Hz (0.694 against
-    # 0.715, 0.752 against 0.786) but worse on `beyond` (chirp 0.838 against 0.707, two_freq 0.732
-    # against 0.687, freq_step after the step 1.262 against 1.129). The amplitude: withheld from
-    # its own axis alone (no amplitude), 53 of 60; from all three whatever the amplitude, 56 of 60,
-    # but after the switch-off of `beyond` 0.860 against the bar of 0.824 (the trot's own
-    # sideways sway, 1.8 N, fitted at the band's edge on the window started over after the change,
-    # withheld the x filter); 2.5 N: 55 of 60 and 0.809 (lost: scenario 2, a 2 N push at 0.92 Hz).
-    adaptive_filter_max_frequency: float = 0.8
-    adaptive_filter_min_amplitude: float = 2.5
-    # Controller "adaptive": the trot's own stride-locked mismatch, per force axis (fx, fy, fz), an
-    # option (default off). In an undisturbed trot the stance pair and the tick within the stance
-    # explain 91 / 92 / 100 % of the variance of the residual's fx / fy / fz, and the fast filter
-    # chases that pattern a tick late. With a gain g on an axis, the mean of the filter's input at
-    # each MPC tick of the stride is learned (once a stride, p += g (u - p); 0.1 is a time constant
-    # of 10 strides, 4.7 s) and taken out of its input, less its mean over the stride, so that a
-    # static mismatch or a push still reaches the filter; it is not fed forward. Needs the stride
-    # (`DisturbanceRegressor`'s `stride_period`). A trade, as measured on `lagged` at 1 ms (1000 x
-    # MSE, 30 s; README "The method"): 0.1 on fy takes the undisturbed protocol's vy from 0.553 to
-    # 0.422 and its planar error from 1.107 to 0.996, x at 0.2 Hz planar from 2.566 to 2.336, but
-    # vx from 0.554 to 0.574 and from 0.611 to 0.636: the sway fed back helps the forward speed.
-    # Undisturbed vx 0.574 is over the bar of 1.02 x the observer's 0.551, so it is not the default.
-    adaptive_stride_profile: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    # Controller "adaptive": how many sinusoids per axis (1 or 2). The second is fitted to what the
-    # first leaves, only where the first is kept, and kept only where its own F statistic (its three
-    # parameters against the one-sinusoid fit: a nested F test) reaches min_f_statistic. Measured:
-    # the two-frequency case of `drake-a1 cases beyond` 1.459 against 1.804 with one (1000 x MSE of
-    # vx); Table 1 and the suites frequency, noise, lateral and none the same to 3 decimals.
-    adaptive_terms: int = 2
-    # Controller "adaptive": an abrupt change (a push starting, stopping, changing frequency) is
-    # declared on an axis of force when the mean square of the window fit's residual over the last
-    # `change_recent` s exceeds `change_ratio` times that over the rest of the window (floored at
-    # `change_floor`², N², so that a quiet axis's small transients are not taken for one). The
-    # window then keeps only its last `change_keep` s, so the fit starts over from the samples after
-    # the change instead of waiting for the window to flush; no second change is declared within
-    # `change_hold` s. 0 for change_ratio: off. Chosen by measurement (README, "Beyond the paper").
-    change_ratio: float = 6.0
-    change_recent: float = 0.5
-    change_floor: float = 2.0
-    change_keep: float = 1.0
-    change_hold: float = 1.0
-    # Controller "adaptive": a drifting frequency. Where the window's fit is kept on a force axis, a
-    # fit of the window's recent half alone is made too, and used for that axis when the whole
-    # window's fit leaves more than `drift_ratio` times its residual (sum of squares over that
-    # half, and above `change_floor`² per sample): a sinusoid whose frequency has moved within the
-    # window. 0: off. Measured: the chirp of `drake-a1 cases beyond` 0.720 with 1.3 against 1.817
-    # without (1000 x MSE of vx).
-    drift_ratio: float = 1.3
-
-
-@dataclass
 class ForceTerm:
     """One term of an external disturbance:
     ``envelope(t) (offset + amplitude sin(2 pi (frequency t + frequency_rate t² / 2) + phase))``,
@@ -421,7 +284,11 @@ class Scenario:
     # "observer" (the regressor's residual through a first-order low-pass, held over the horizon),
     # "adaptive" (the periodic fit plus a noise-aware observer of what it does not explain).
     controller: str = "baseline"
-    regressor: RegressorConfig = field(default_factory=RegressorConfig)
+    # The residual of the MPC's model (paper eq. 10), in every run.
+    residual: ResidualConfig = field(default_factory=ResidualConfig)
+    # The config of the controller's estimator, by tag (`estimator: !AdaptiveEstimator {drift: 5}`);
+    # None: the controller's defaults (`drake_a1.estimator_config.estimator_config`).
+    estimator: Optional[Union[StaticEstimator, PeriodicEstimator, ObserverEstimator, AdaptiveEstimator]] = None
     # Noise on the measured body state (off by default).
     sensor_noise: SensorNoiseConfig = field(default_factory=SensorNoiseConfig)
     # Drake's own settings: a discrete plant at 2 ms (one step per leg-control tick) with point
@@ -454,20 +321,31 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
     are checked by `drake_a1.validation.validate_scenario` when a diagram is built.
     """
     scenario = Scenario() if defaults is None else copy.deepcopy(defaults)
+    given = {}  # the top-level keys of each source, by source
     if filename is not None:
-        _check_yaml(Path(filename).read_text(), str(filename))
+        given["file"] = _check_yaml(Path(filename).read_text(), str(filename))
     if scenario_text:
-        _check_yaml(scenario_text, "scenario text")
+        given["text"] = _check_yaml(scenario_text, "scenario text")
     try:
         if filename is not None:
-            scenario = yaml_load_typed(schema=Scenario, filename=str(filename), defaults=scenario)
+            scenario = _follow_estimator(yaml_load_typed(schema=Scenario, filename=str(filename), defaults=scenario),
+                                         given["file"])
         if scenario_text:
-            scenario = yaml_load_typed(schema=Scenario, data=scenario_text, defaults=scenario)
+            scenario = _follow_estimator(yaml_load_typed(schema=Scenario, data=scenario_text, defaults=scenario),
+                                         given["text"])
     except (RuntimeError, ValueError, TypeError) as error:  # unknown keys (named), wrong types
         where = f"{filename}" if filename is not None else "scenario text"
         if scenario_text and filename is not None:
             where += " + scenario text"
         raise ValueError(f"{where}: {error}") from error
+    return scenario
+
+
+def _follow_estimator(scenario: Scenario, keys) -> Scenario:
+    """An estimator config given by a YAML that does not set the controller selects its controller."""
+    kind = controller_of(scenario.estimator)
+    if "estimator" in keys and "controller" not in keys and kind is not None:
+        scenario.controller = kind
     return scenario
 
 
@@ -485,13 +363,23 @@ def _unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool
     return loader.construct_mapping(node, deep)
 
 
+def _tagged(loader: _UniqueKeyLoader, tag: str, node: yaml.Node):
+    """A node under a class tag (``!AdaptiveEstimator {...}``: pydrake's choice of a Union's type)."""
+    if isinstance(node, yaml.MappingNode):
+        return _unique_mapping(loader, node)
+    return loader.construct_sequence(node) if isinstance(node, yaml.SequenceNode) else loader.construct_scalar(node)
+
+
 _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
+_UniqueKeyLoader.add_multi_constructor("!", _tagged)
 
 
-def _check_yaml(text: str, where: str) -> None:
-    """A ValueError of one line for a YAML syntax error or a key given twice in `text`."""
+def _check_yaml(text: str, where: str) -> tuple:
+    """A ValueError of one line for a YAML syntax error or a key given twice in `text`; else the
+    top-level keys of `text`."""
     try:
-        yaml.load(text, Loader=_UniqueKeyLoader)
+        document = yaml.load(text, Loader=_UniqueKeyLoader)
+        return tuple(document) if isinstance(document, dict) else ()
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""

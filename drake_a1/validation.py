@@ -21,7 +21,9 @@ from pydrake.systems.framework import DiagramBuilder
 from drake_a1.clock import whole_ticks
 from drake_a1.config import (CONTROLLERS, FORCE_REFERENCES, GAIT_KINDS, SOLVERS, TERM_KINDS, WEIGHT_PRESETS, CommandConfig,
                              CommandSegment, DisturbanceConfig, ForceTerm, GaitConfig, LegControlConfig, MpcConfig,
-                             PayloadConfig, RegressorConfig, Scenario, SensorNoiseConfig)
+                             PayloadConfig, Scenario, SensorNoiseConfig)
+from drake_a1.estimator_config import (ESTIMATOR_CONFIGS, AdaptiveEstimator, ObserverEstimator, PeriodicEstimator,
+                                       ResidualConfig, StaticEstimator, controller_of, estimator_config)
 from drake_a1.srb_model import STATE_SIZE
 from drake_a1.tick_random import SEED_LIMIT
 
@@ -137,38 +139,58 @@ def check_leg_control(legs: LegControlConfig, field: str = "leg_control") -> Non
     _non_negative(f"{field}.raibert_gain", legs.raibert_gain)
 
 
-def check_regressor(regressor: RegressorConfig, field: str = "regressor") -> None:
-    _positive(f"{field}.window", regressor.window)
-    _vector(f"{field}.residual_weights", regressor.residual_weights, STATE_SIZE, _non_negative)
-    if not any(w > 0 for w in regressor.residual_weights):
-        _fail(f"{field}.residual_weights", list(regressor.residual_weights), "needs at least one weight > 0")
-    _non_negative(f"{field}.min_fit_duration", regressor.min_fit_duration)
-    _non_negative(f"{field}.min_frequency", regressor.min_frequency)
-    _positive(f"{field}.max_frequency", regressor.max_frequency)
-    if regressor.max_frequency <= regressor.min_frequency:
-        _fail(f"{field}.max_frequency", regressor.max_frequency,
-              f"must be above {field}.min_frequency = {regressor.min_frequency}")
-    _non_negative(f"{field}.min_f_statistic", regressor.min_f_statistic)
-    _non_negative(f"{field}.adaptive_torque_f_statistic", regressor.adaptive_torque_f_statistic)
-    _positive(f"{field}.observer_time_constant", regressor.observer_time_constant)
-    _positive(f"{field}.adaptive_drift", regressor.adaptive_drift)
-    _positive(f"{field}.adaptive_noise_time_constant", regressor.adaptive_noise_time_constant)
-    _non_negative(f"{field}.adaptive_preview", regressor.adaptive_preview)
-    _non_negative(f"{field}.adaptive_threshold", regressor.adaptive_threshold)
-    _non_negative(f"{field}.adaptive_min_fit_duration", regressor.adaptive_min_fit_duration)
-    _non_negative(f"{field}.adaptive_filter_max_frequency", regressor.adaptive_filter_max_frequency)
-    _non_negative(f"{field}.adaptive_filter_min_amplitude", regressor.adaptive_filter_min_amplitude)
-    _vector(f"{field}.adaptive_stride_profile", regressor.adaptive_stride_profile, 3, _unit_interval)
-    if regressor.adaptive_terms not in (1, 2):
-        _fail(f"{field}.adaptive_terms", regressor.adaptive_terms, "must be 1 or 2")
-    _non_negative(f"{field}.change_ratio", regressor.change_ratio)
-    for name in ("change_recent", "change_floor", "change_keep"):
-        _positive(f"{field}.{name}", getattr(regressor, name))
-    _non_negative(f"{field}.change_hold", regressor.change_hold)
-    _non_negative(f"{field}.drift_ratio", regressor.drift_ratio)
-    if regressor.change_ratio > 0 and regressor.change_recent >= regressor.window:
-        _fail(f"{field}.change_recent", regressor.change_recent,
-              f"must be below {field}.window = {regressor.window} (the rest of the window is its reference)")
+def check_residual(residual: ResidualConfig, field: str = "residual") -> None:
+    _vector(f"{field}.weights", residual.weights, STATE_SIZE, _non_negative)
+    if not any(w > 0 for w in residual.weights):
+        _fail(f"{field}.weights", list(residual.weights), "needs at least one weight > 0")
+
+
+def check_static_estimator(config: StaticEstimator, field: str = "estimator") -> None:
+    _positive(f"{field}.window", config.window)
+
+
+def check_periodic_estimator(config: "PeriodicEstimator | AdaptiveEstimator", field: str = "estimator") -> None:
+    _positive(f"{field}.window", config.window)
+    for name in ("min_fit_duration", "min_frequency", "min_f_statistic"):
+        _non_negative(f"{field}.{name}", getattr(config, name))
+    _positive(f"{field}.max_frequency", config.max_frequency)
+    if config.max_frequency <= config.min_frequency:
+        _fail(f"{field}.max_frequency", config.max_frequency, f"must be above {field}.min_frequency = {config.min_frequency}")
+
+
+def check_observer_estimator(config: ObserverEstimator, field: str = "estimator") -> None:
+    _positive(f"{field}.time_constant", config.time_constant)
+
+
+def check_adaptive_estimator(config: AdaptiveEstimator, field: str = "estimator") -> None:
+    check_periodic_estimator(config, field)
+    for name in ("torque_f_statistic", "preview", "threshold", "filter_max_frequency", "filter_min_amplitude",
+                 "change_ratio", "change_hold", "drift_ratio"):
+        _non_negative(f"{field}.{name}", getattr(config, name))
+    for name in ("drift", "noise_time_constant", "change_recent", "change_floor", "change_keep"):
+        _positive(f"{field}.{name}", getattr(config, name))
+    _vector(f"{field}.stride_profile", config.stride_profile, 3, _unit_interval)
+    if config.terms not in (1, 2):
+        _fail(f"{field}.terms", config.terms, "must be 1 or 2")
+    if config.change_ratio > 0 and config.change_recent >= config.window:
+        _fail(f"{field}.change_recent", config.change_recent,
+              f"must be below {field}.window = {config.window} (the rest of the window is its reference)")
+
+
+def check_estimator(scenario: Scenario) -> None:
+    """The estimator config in force (`estimator_config`); an explicit one must be of the controller's kind."""
+    given, kind = scenario.estimator, controller_of(scenario.estimator)
+    if given is not None and kind is None:
+        _fail("estimator", given, "must be None or one of " + ", ".join(c.__name__ for c in ESTIMATOR_CONFIGS.values()))
+    if given is not None and kind != scenario.controller:
+        raise ValueError(f"estimator = !{type(given).__name__} configures controller {kind!r}, not controller = "
+                         f"{scenario.controller!r}: select {kind!r} or drop the estimator config")
+    checks = {StaticEstimator: check_static_estimator, PeriodicEstimator: check_periodic_estimator,
+              ObserverEstimator: check_observer_estimator, AdaptiveEstimator: check_adaptive_estimator}
+    config = estimator_config(scenario)
+    if config is not None:
+        _check_bools(config, "estimator")
+        checks[type(config)](config)
 
 
 def check_sensor_noise(noise: SensorNoiseConfig, field: str = "sensor_noise") -> None:
@@ -217,7 +239,7 @@ _MEMORY_FRACTION = 0.125
 MAX_SOLVER_ITERATIONS = 2**31 - 1  # the solvers take a C int
 # Bytes the MPC holds per (12 N)² at horizon N: the condensed S_u, the Hessian and the solver's copies.
 _MPC_BYTES_PER_SQUARE = 4 * 8
-# Bytes per regressor window sample: its six axes and time in the discrete state, the fit's work
+# Bytes per sample of an estimator's window: its six axes and time in the discrete state, the fit's work
 # arrays (padded FFT, sines, design matrix) several times over.
 _WINDOW_BYTES_PER_SAMPLE = 512
 # Bytes of logs per simulated second: ~100 values at 500 Hz and the torques at every 1 ms step,
@@ -259,9 +281,9 @@ def check_bounds(scenario: Scenario) -> None:
               f"must be at most {max_horizon()} (the MPC's matrices would not fit in {_budget_gib()})")
     if scenario.mpc.solver_max_iterations > MAX_SOLVER_ITERATIONS:
         _fail("mpc.solver_max_iterations", scenario.mpc.solver_max_iterations, f"must be at most {MAX_SOLVER_ITERATIONS}")
-    samples = scenario.regressor.window / scenario.mpc.period
-    if samples > max_window_samples():
-        _fail("regressor.window", scenario.regressor.window,
+    window = getattr(estimator_config(scenario), "window", 0.0)
+    if window / scenario.mpc.period > max_window_samples():
+        _fail("estimator.window", window,
               f"must be at most {max_window_samples() * scenario.mpc.period:.0f} s at mpc.period = "
               f"{scenario.mpc.period} s (the window would not fit in {_budget_gib()})")
     if scenario.duration > max_duration():
@@ -270,13 +292,13 @@ def check_bounds(scenario: Scenario) -> None:
 
 
 def check_frequencies(scenario: Scenario) -> None:
-    """Every frequency below the Nyquist rate of the sampling that sees it: the MPC and the regressor
+    """Every frequency below the Nyquist rate of the sampling that sees it: the MPC and the estimators
     sample the robot once per mpc.period (and the plant steps far faster), so a disturbance above
     half that rate aliases into a slower one for every controller."""
     nyquist = 0.5 / scenario.mpc.period
     allowed = f"must be below the Nyquist rate 1 / (2 mpc.period) = {nyquist:.2f} Hz"
-    if scenario.regressor.max_frequency >= nyquist:
-        _fail("regressor.max_frequency", scenario.regressor.max_frequency, allowed)
+    if getattr(estimator_config(scenario), "max_frequency", 0.0) >= nyquist:
+        _fail("estimator.max_frequency", estimator_config(scenario).max_frequency, allowed)
     for i, term in enumerate(scenario.disturbance.terms):
         stop = scenario.duration if term.end_time is None else min(term.end_time, scenario.duration)
         highest = max(term.frequency + term.frequency_rate * max(term.start_time, 0.0),
@@ -369,7 +391,8 @@ def validate_scenario(scenario: Scenario) -> None:
     check_mpc(scenario.mpc)
     check_leg_control(scenario.leg_control)
     check_clock(scenario)
-    check_regressor(scenario.regressor)
+    check_residual(scenario.residual)
+    check_estimator(scenario)
     check_sensor_noise(scenario.sensor_noise)
     check_disturbance(scenario.disturbance)
     check_payload(scenario.payload)
