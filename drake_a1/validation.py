@@ -183,8 +183,8 @@ def check_estimator(scenario: Scenario) -> None:
     if given is not None and kind is None:
         _fail("estimator", given, "must be None or one of " + ", ".join(c.__name__ for c in ESTIMATOR_CONFIGS.values()))
     if given is not None and kind != scenario.controller:
-        raise ValueError(f"estimator = !{type(given).__name__} configures controller {kind!r}, not controller = "
-                         f"{scenario.controller!r}: select {kind!r} or drop the estimator config")
+        raise ValueError(f"estimator = !{type(given).__name__}: the config of controller {kind!r} contradicts "
+                         f"controller = {scenario.controller!r}")
     checks = {StaticEstimator: check_static_estimator, PeriodicEstimator: check_periodic_estimator,
               ObserverEstimator: check_observer_estimator, AdaptiveEstimator: check_adaptive_estimator}
     config = estimator_config(scenario)

@@ -12,6 +12,7 @@ import pytest
 from drake_a1.diagrams.cli import main
 from drake_a1.diagrams.simulation import run_scenario
 from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario
+from drake_a1.estimator_config import AdaptiveEstimator, PeriodicEstimator
 from drake_a1.validation import validate_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,9 +37,12 @@ CLI_CASES = [
     (text("{mpc: {time_varying_lever_arms: 'no'}}"), "time_varying_lever_arms"),
     (text("{mpc: {preset: magic}}"), "mpc.preset = 'magic'"),
     (text("{mpc: {period: 0.025}}"), "mpc.period = 0.025"),
-    (text("{regressor: {window: 1e7}}"), "regressor.window = 10000000.0: must be at most"),
-    (text("{regressor: {max_frequency: 30}}"), "regressor.max_frequency = 30.0: must be below the Nyquist"),
-    (text("{regressor: {compensate_torque: 1}}"), "compensate_torque"),
+    (text("{estimator: !PeriodicEstimator {window: 1e7}}"), "estimator.window = 10000000.0: must be at most"),
+    (text("{estimator: !PeriodicEstimator {max_frequency: 30}}"),
+     "estimator.max_frequency = 30.0: must be below the Nyquist"),
+    (text("{estimator: !PeriodicEstimator {compensate_torque: 1}}"), "compensate_torque"),
+    (text("{estimator: !SineEstimator {window: 5}}"), "SineEstimator"),
+    (text("{controller: static, estimator: !ObserverEstimator {}}"), "contradicts controller = 'static'"),
     (text("{duration: 1e9}"), "duration = 1000000000.0: must be at most"),
     (text("{duration: -1}"), "duration = -1.0"),
     (text("{duration: .nan}"), "duration = nan"),
@@ -126,7 +130,12 @@ API_CASES = [
     (None, "scenario = None"),
     ({"duration": 5}, "scenario = {'duration': 5}"),
     (_with(_set("mpc", None)), "mpc = None: must be a MpcConfig"),
-    (_with(_set("regressor", {"window": 5.0})), "regressor = {'window': 5.0}"),
+    (_with(_set("residual", {"weights": [1.0]})), "residual = {'weights': [1.0]}: must be a ResidualConfig"),
+    (_with(_set("estimator", {"window": 5.0})), "estimator = {'window': 5.0}: must be None or one of"),
+    (_with(_set("estimator", AdaptiveEstimator())), "contradicts controller = 'baseline'"),
+    (_with(lambda scenario: (_set("controller", "periodic")(scenario),
+                             _set("estimator", PeriodicEstimator(compensate_torque=1))(scenario))),
+     "estimator.compensate_torque = 1"),
     (_with(_set("plant_config", None)), "plant_config = None"),
     (_with(_set("mpc.horizon", True)), "mpc.horizon = True"),
     (_with(_set("mpc.horizon", 16.5)), "mpc.horizon = 16.5"),
@@ -166,7 +175,7 @@ def test_the_bounds_are_what_the_defaults_and_the_experiments_need():
     # Not so tight that a real experiment is refused: the protocol, a 10 s window, horizons to 100.
     scenario = load_scenario(TROT)
     scenario.mpc.horizon = 100
-    scenario.regressor.window = 60.0
+    scenario.controller, scenario.estimator = "periodic", PeriodicEstimator(window=60.0)
     scenario.duration = 600.0
     validate_scenario(copy.deepcopy(scenario))
 

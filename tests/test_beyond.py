@@ -4,7 +4,7 @@ recent-half fit against the plain observer, on the two cases they were built for
 import numpy as np
 import pytest
 
-from drake_a1.systems.disturbance_regressor import estimates_at_ticks
+from drake_a1.systems.disturbance_estimators import estimates_at_ticks
 from drake_a1.diagrams.cases import beyond_scenario
 from drake_a1.diagrams.simulation import run_scenario
 

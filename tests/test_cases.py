@@ -111,7 +111,7 @@ def test_scenario_text_applies_to_every_case_and_keeps_the_cases_own_disturbance
     # is each case's own.
     fast, slow = (run_cases("none", controllers=("observer",), workers=1, duration=2.0, progress=lambda line: None,
                             keep_series=True, scenario_text=text)
-                  for text in (None, "{regressor: {observer_time_constant: 1.0}}"))
+                  for text in (None, "{estimator: !ObserverEstimator {time_constant: 1.0}}"))
     spread = []
     for records in (fast, slow):
         series = next(r for r in records if r["case"] == "x constant -10 N")["series"]

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from drake_a1.config import CONTROLLERS, ForceTerm, Scenario, protocol_segments
+from drake_a1.estimator_config import AdaptiveEstimator, PeriodicEstimator
 from drake_a1.diagrams.cases import suite_cases
 from drake_a1.diagrams.experiments import PAPER_TABLE1, protocol_scenario
 from drake_a1.diagrams.simulation import run_scenario
@@ -11,7 +12,7 @@ from drake_a1.diagrams.sweep import sweep_run_scenario, sweep_scenario
 
 
 def estimate_at(result, t):
-    """(6, 4) regressor parameters logged at the MPC tick nearest t."""
+    """(6, 4) estimator parameters logged at the MPC tick nearest t."""
     k = int(np.argmin(np.abs(result.regressor_times - t)))
     return result.parameters[:, k].reshape(6, 4)
 
@@ -46,16 +47,19 @@ def test_each_controller_on_a_short_disturbed_scenario():
     results = {}
     for controller in CONTROLLERS:
         scenario = Scenario(duration=4.0, controller=controller)
-        scenario.regressor.min_fit_duration = 2.0
+        if controller == "periodic":
+            scenario.estimator = PeriodicEstimator(min_fit_duration=2.0)
         scenario.disturbance.terms = [ForceTerm(offset=-5.0, amplitude=10.0, frequency=1.0, direction=[1.0, 0.0, 0.0])]
         results[controller] = result = run_scenario(scenario)
         assert not result.summary.fell, controller
         assert np.all(np.isfinite(result.trunk_state)) and np.all(np.isfinite(result.parameters))
-        amplitude_fx = result.parameters[1, -1]
-        if controller in ("periodic", "adaptive"):
-            assert amplitude_fx > 5.0  # a 10 N sinusoid at 1 Hz is found within 4 s
+        assert result.residual.shape == (6, len(result.regressor_times))  # in every run
+        if controller in ("baseline", "oracle"):
+            assert result.parameters.size == 0  # no estimator
+        elif controller in ("periodic", "adaptive"):
+            assert result.parameters[1, -1] > 5.0  # a 10 N sinusoid at 1 Hz is found within 4 s
         else:
-            assert amplitude_fx == 0.0  # only the periodic and adaptive modes fit sinusoids
+            assert result.parameters[1, -1] == 0.0  # only the periodic and adaptive estimators fit sinusoids
     # Once the fit may start: 1000 × MSE of vx over [2, 4] s, measured 8.82 baseline, 9.21 static,
     # 2.30 periodic, 2.20 oracle, 2.40 observer. Compensation that did not reach the MPC would leave
     # every controller at the baseline's figure.
@@ -122,7 +126,7 @@ def test_adaptive_leads_on_the_planar_error_of_a_fast_sweep_push():
 
 
 def test_the_stride_profile_takes_the_sway_off_the_undisturbed_lateral_error():
-    # The option `adaptive_stride_profile` on fy (off by default): the filter no longer chases the
+    # The option `AdaptiveEstimator.stride_profile` on fy (off by default): the filter no longer chases the
     # trot's stride-locked sideways sway, so undisturbed the lateral error is lower (measured on
     # `lagged` at 1 ms: vy 0.422 against 0.553); its price, vx 0.574 against 0.554, is why it is
     # an option.
@@ -131,7 +135,7 @@ def test_the_stride_profile_takes_the_sway_off_the_undisturbed_lateral_error():
     scenario.controller = "adaptive"
     figures = {}
     for name, gains in (("default", [0.0, 0.0, 0.0]), ("profile", [0.0, 0.1, 0.0])):
-        scenario.regressor.adaptive_stride_profile = gains
+        scenario.estimator = AdaptiveEstimator(stride_profile=gains)
         summary = run_scenario(scenario, progress_interval=0).summary
         assert not summary.fell, name
         figures[name] = (summary.mse_vy_x1000, summary.mse_planar_x1000, summary.mse_vx_x1000)

@@ -91,7 +91,7 @@ def test_noise_off_adds_no_system_and_on_feeds_the_mpc_and_the_regressor():
     set_standing_state(diagram, handles, context)
     context.SetTime(3 * PERIOD)
     true = handles.body_state.get_body_state_output_port().Eval(handles.body_state.GetMyContextFromRoot(context))
-    for system in (handles.mpc, handles.estimator):
+    for system in (handles.mpc, handles.regressor):
         measured = system.get_body_state_input_port().Eval(system.GetMyContextFromRoot(context))
         np.testing.assert_allclose(measured - true, handles.sensor_noise.noise(3), atol=1e-12)
 

@@ -98,4 +98,5 @@ def test_every_python_leaf_system_of_the_package_derives_from_it():
             if issubclass(cls, LeafSystem) and cls.__module__ == module.__name__ and cls is not WitnessFreeLeafSystem:
                 found.append(cls)
                 assert issubclass(cls, WitnessFreeLeafSystem), cls.__name__
-    assert len(found) >= 7  # body state, MPC, regressor, arrow, gait, leg controller, force source, noise
+    # body state, MPC, regressor, the estimators, arrow, gait, leg controller, force source, noise
+    assert len(found) >= 11

@@ -131,7 +131,9 @@ def test_a_user_estimator_feeds_the_mpc():
     # Measured: 6.32 baseline, 0.65 with the observer; without the estimate reaching the MPC the two
     # would be equal.
     assert observed.summary.mse_vx_x1000 < 0.5 * baseline.mse_vx_x1000
-    assert observed.parameters.size == 0 and "regressor update: median n/a" in observed.summary.format()
+    # The user's estimator logs no parameters; the regressor, in every run, logs its residual.
+    assert observed.parameters.size == 0 and observed.residual.shape == (6, len(observed.regressor_times))
+    assert len(observed.regressor_update_times) == len(observed.regressor_times)
 
 
 def test_no_estimator_leaves_the_mpc_without_a_disturbance():
