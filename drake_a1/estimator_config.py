@@ -92,8 +92,8 @@ class AdaptiveEstimator:
     # Hz (≥ 0), and from all three forces where that sinusoid is of filter_min_amplitude, N (≥ 0).
     filter_max_frequency: float = 0.8
     filter_min_amplitude: float = 2.5
-    # Per force axis (fx fy fz), the gain in [0, 1] a stride of the learned stride-locked pattern
-    # taken out of the filter's input (0: off; needs the gait's stride).
+    # Per force axis (fx fy fz), the gain per stride, in [0, 1], with which the filter's mean input
+    # at each tick of the stride is learned and taken out of it (0: off; needs the trot's stride).
     stride_profile: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     # Sinusoids per axis: 1 or 2 (the second fitted to what the first leaves, where it is kept).
     terms: int = 2

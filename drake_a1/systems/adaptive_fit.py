@@ -69,7 +69,9 @@ class AdaptiveFit(PeriodicFit):
     - Drift: a force axis whose whole-window fit leaves ``drift_ratio`` times the residual of a fit
       of the window's recent half (over that half) takes the recent half's fit.
     - Only frequencies of which half a period fits in the window are searched (a whole one once the
-      window has started over after a change).
+      window has started over after a change), and so the fit may start sooner (the default
+      ``min_fit_duration`` is half the periodic fit's; the change and drift checks wait for as many
+      samples and twice as many).
     - Torques (``fit_torque``): fitted, and fed to the MPC where their sinusoid is kept, which for a
       torque takes an F statistic of ``torque_f_statistic``.
 
