@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import logging
 import time
 from dataclasses import dataclass, field
@@ -9,11 +10,6 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
-# numba's compiled linear algebra (Cholesky, lstsq, inverses) calls scipy's LAPACK, which would be
-# loaded at the first call of such a kernel: inside the first run's `threadpool_limits`, which
-# limits only the libraries already loaded, so that the first second of the first run in a process
-# ran with several BLAS threads and other rounding than every later run. Loaded here, up front.
-import scipy.linalg.cython_lapack  # noqa: F401
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from threadpoolctl import threadpool_limits
@@ -27,6 +23,11 @@ from drake_a1.leg_kinematics import LegChains, body_states_batch
 from drake_a1.diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
 _log = logging.getLogger(__name__)
+# numba's compiled linear algebra (Cholesky, lstsq, inverses) calls scipy's LAPACK, which would be
+# loaded at the first call of such a kernel: inside the first run's `threadpool_limits`, which
+# limits only the libraries already loaded, so that the first second of the first run in a process
+# ran with several BLAS threads and other rounding than every later run. Loaded here, up front.
+importlib.import_module("scipy.linalg.cython_lapack")
 
 
 @dataclass

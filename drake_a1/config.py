@@ -18,7 +18,10 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, ResidualConfig,
                                        StaticEstimator, controller_of)
-from drake_a1.srb_model import FORCE_REFERENCES  # noqa: F401  (checked in validation, defined with the cost)
+from drake_a1 import srb_model
+
+# The allowed values of `MpcConfig.force_reference` (defined with the cost; checked in validation).
+FORCE_REFERENCES = srb_model.FORCE_REFERENCES
 
 # The allowed values of the string fields below (checked in `drake_a1.validation`).
 GAIT_KINDS = ("trot", "stand")
