@@ -168,8 +168,9 @@ def test_the_prebuild_hook_sees_the_builder_and_every_signal():
         seen["logger"] = LogVectorOutput(handles.station.signals["contact"], builder, publish_period=0.026)
         seen["names"] = set(handles.station.signals)
 
-    diagram, _ = build_quadruped_diagram(Scenario(duration=1.0), prebuild=log_contact)
-    assert {"state", "body_state", "forces", "actuation", "disturbance", "wrench", "command"} <= seen["names"]
+    diagram, _ = build_quadruped_diagram(Scenario(duration=1.0, controller="periodic"), prebuild=log_contact)
+    assert {"state", "body_state", "forces", "actuation", "sample", "residual", "disturbance", "parameters", "wrench",
+            "command"} <= seen["names"]
     assert seen["logger"] in diagram.GetSystems()
 
 
