@@ -171,7 +171,8 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, 
         mpc, leg_controller, regressor, estimator: factories ``(scenario, station) -> System`` of
             the controller blocks (see the module); today's blocks by default. A regressor or
             estimator factory may return None (no such block).
-        disturbance_source: factory ``(scenario, plant, model_instance) -> System`` of the source.
+        disturbance_source: factory ``(scenario, plant, model_instance) -> System`` of the source, or of a
+            function that adds it (`drake_a1.diagrams.station.DisturbanceSourceFactory`).
         prebuild: called with the builder and the handles just before ``Build()`` (to add and
             connect systems of your own; ``handles.station.signals`` has every output by name).
     Returns the Diagram and the handles of its parts. Raises ValueError for an invalid scenario or

@@ -29,6 +29,8 @@ class StaticEstimator:
 
     # Length of the window of residual samples, s (> 0).
     window: float = 10.0
+    # Feed the mean torques to the MPC too (False: forces only).
+    compensate_torque: bool = False
 
 
 @dataclass
@@ -55,6 +57,8 @@ class ObserverEstimator:
 
     # Time constant of the low-pass, s (> 0).
     time_constant: float = 0.026
+    # Feed the low-passed torques to the MPC too (False: forces only).
+    compensate_torque: bool = False
 
 
 @dataclass

@@ -124,3 +124,12 @@ def test_observer_is_a_first_order_low_pass_of_the_residual_held_over_the_horizo
     np.testing.assert_allclose(horizon, np.tile(np.concatenate([expected[:3], np.zeros(3)]), (H, 1)), atol=1e-12)
     # It lags the wrench it follows by about tau, but is close to it: within 1.5 N of the truth here.
     assert abs(expected[0] - wrench_at(2.0 - 0.5 * DT - 0.05)[0]) < 1.5
+
+
+@pytest.mark.parametrize("block, config", BLOCKS[:3:2], ids=lambda item: getattr(item, "__name__", ""))
+def test_the_mean_and_the_observer_feed_the_torques_when_told(body, block, config):
+    for compensate in (False, True):
+        estimator = block(config(compensate_torque=compensate), DT, H)
+        context, _ = drive(estimator, body, 3.0)
+        ty = estimator.get_disturbance_output_port().Eval(context).reshape(H, 6)[:, 4]
+        np.testing.assert_allclose(ty, 0.5 if compensate else 0.0, atol=1e-3)

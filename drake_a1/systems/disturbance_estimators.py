@@ -99,7 +99,7 @@ class _WindowEstimator(DisturbanceEstimator):
 
 class WindowMean(_WindowEstimator):
     """Controller "static": the mean of the window's samples per axis, held over the horizon
-    (forces only).
+    (forces only, unless ``compensate_torque``).
 
     .. pydrake_system::
 
@@ -116,6 +116,8 @@ class WindowMean(_WindowEstimator):
     def __init__(self, config: StaticEstimator, mpc_period: float, horizon: int):
         check_static_estimator(config)
         super().__init__(config.window, mpc_period, horizon)
+        if config.compensate_torque:
+            self._output_mask = np.ones(WRENCH_SIZE)
 
     def _update(self, context, discrete_state, sample):
         self._window.push(discrete_state, context.get_time(), sample)
@@ -129,7 +131,8 @@ class WindowMean(_WindowEstimator):
 class LowPassObserver(DisturbanceEstimator):
     """Controller "observer": each sample through a first-order low-pass of time constant
     ``time_constant``, ``e += a (w* − e)`` with ``a = dt / (tau + dt)`` (e is 0 before the first
-    sample), held over the horizon as the offset of ``parameters`` (forces only). No window.
+    sample), held over the horizon as the offset of ``parameters`` (forces only, unless
+    ``compensate_torque``). No window.
 
     .. pydrake_system::
 
@@ -146,6 +149,8 @@ class LowPassObserver(DisturbanceEstimator):
     def __init__(self, config: ObserverEstimator, mpc_period: float, horizon: int):
         check_observer_estimator(config)
         super().__init__(mpc_period, horizon)
+        if config.compensate_torque:
+            self._output_mask = np.ones(WRENCH_SIZE)
         self._gain = mpc_period / (config.time_constant + mpc_period)
         self._estimate_index = self.DeclareDiscreteState(WRENCH_SIZE)
 
