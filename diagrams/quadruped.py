@@ -1,6 +1,6 @@
 """The trotting A1's closed loop: the station, the controller blocks, loggers and a visualizer.
 
-`build_quadruped_diagram(scenario)` builds today's controller; each controller block is made by a
+`build_quadruped_diagram(scenario)` builds the package's controller; each controller block is made by a
 factory given as a keyword argument, so one block of your own replaces one of ours:
 
     def my_mpc(scenario, station):
@@ -169,7 +169,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, 
 
     Args:
         mpc, leg_controller, regressor, estimator: factories ``(scenario, station) -> System`` of
-            the controller blocks (see the module); today's blocks by default. A regressor or
+            the controller blocks (see the module); the package's blocks by default. A regressor or
             estimator factory may return None (no such block).
         disturbance_source: factory ``(scenario, plant, model_instance) -> System`` of the source, or of a
             function that adds it (`drake_a1.diagrams.station.DisturbanceSourceFactory`).

@@ -270,10 +270,9 @@ class Scenario:
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     # A load welded to the trunk (none by default).
     payload: PayloadConfig = field(default_factory=PayloadConfig)
-    # What the MPC's disturbance input gets: "baseline" (nothing), "static" (the regressor's window
-    # mean), "periodic" (the regressor's offset + sinusoid fit), "oracle" (the true applied wrench),
-    # "observer" (the regressor's residual through a first-order low-pass, held over the horizon),
-    # "adaptive" (the periodic fit plus a noise-aware observer of what it does not explain).
+    # What the MPC's disturbance input gets (`CONTROLLERS`): "baseline" nothing, "oracle" the true
+    # wrench over the horizon, "static", "periodic", "observer" or "adaptive" that estimator's
+    # forecast (docs/method.md, "The estimators").
     controller: str = "baseline"
     # The residual of the MPC's model (paper eq. 10), in every run.
     residual: ResidualConfig = field(default_factory=ResidualConfig)
