@@ -16,7 +16,8 @@ from pydrake.trajectories import PiecewisePolynomial
 from threadpoolctl import threadpool_limits
 
 from drake_a1.config import Scenario
-from drake_a1.model import nominal_positions, standing_torques
+from drake_a1.model import TRUNK_BODY, nominal_positions, standing_torques
+from drake_a1.systems.periodic_force_source import PeriodicForceSource
 from drake_a1.leg_kinematics import LegChains
 from drake_a1.diagrams.contact_study import with_plant_settings
 from drake_a1.diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
@@ -131,11 +132,11 @@ class SteppedRun(_Stepped):
     """A closed-loop run advanced a simulated second at a time by the caller (to take turns with
     another run); `result()` collects it as `run_scenario` would."""
 
-    def __init__(self, scenario: Scenario):
+    def __init__(self, scenario: Scenario, **blocks):
         from drake_a1.diagrams.simulation import _start
 
         self.scenario = scenario
-        self._simulator, self._handles = _start(scenario, None, record=False)
+        self._simulator, self._handles = _start(scenario, None, record=False, **blocks)
 
     def result(self) -> RunResult:
         from drake_a1.diagrams.simulation import _collect
@@ -150,6 +151,22 @@ def beside_reference(scenario: Scenario) -> tuple[RunResult, RunResult]:
     reference = SteppedRun(with_plant_settings(scenario, REFERENCE_PLANT))
     run = run_scenario(scenario, progress_interval=0, between_seconds=lambda: reference.step(1.0))
     return run, reference.result()
+
+
+def leaf_force_source(scenario: Scenario, plant, model_instance) -> PeriodicForceSource:
+    """A disturbance-source factory: the `PeriodicForceSource` LeafSystem alone, every port (the
+    plant's input among them, read at every plant step) computed in Python."""
+    trunk = plant.GetBodyByName(TRUNK_BODY, model_instance)
+    return PeriodicForceSource(scenario.disturbance, plant, trunk.index(), scenario.mpc.horizon, scenario.mpc.period)
+
+
+def beside_leaf_source(scenario: Scenario) -> tuple[RunResult, RunResult]:
+    """The closed loop of `scenario` (its source added by `PeriodicForceSource.AddToBuilder`, the
+    plant's input through Drake's compiled systems) and the same with the source's LeafSystem
+    alone (`leaf_force_source`), taking turns a simulated second each; returns both runs."""
+    leaf = SteppedRun(scenario, disturbance_source=leaf_force_source)
+    run = run_scenario(scenario, progress_interval=0, between_seconds=lambda: leaf.step(1.0))
+    return run, leaf.result()
 
 
 def time_shares(result: RunResult, replay_realtime_factor: float) -> dict:
@@ -207,6 +224,9 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     progress("the closed loop beside the same on Drake's default plant settings "
              f"({_settings(REFERENCE_PLANT)}), taking turns second by second ...")
     beside, reference = beside_reference(scenario)
+    progress("the closed loop beside the same with the force source's LeafSystem alone (its ports in Python), "
+             "taking turns second by second ...")
+    compiled, leaf = beside_leaf_source(scenario)
     figures = {
         "closed_loop": {"realtime_factor": result.summary.realtime_factor, "wall_s": result.summary.wall_time,
                         "mse_vx_x1000": result.summary.mse_vx_x1000},
@@ -223,6 +243,10 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
                              "mse_vx_x1000": beside.summary.mse_vx_x1000,
                              "reference_mse_vx_x1000": reference.summary.mse_vx_x1000,
                              "fell": beside.summary.fell, "reference_fell": reference.summary.fell},
+        "force_source": {"realtime_factor": compiled.summary.realtime_factor,
+                         "leaf_system_alone_realtime_factor": leaf.summary.realtime_factor,
+                         "speedup": compiled.summary.realtime_factor / leaf.summary.realtime_factor,
+                         "max_body_state_difference": float(np.max(np.abs(compiled.body_state - leaf.body_state)))},
         "time_shares": time_shares(result, replay_rtf),
         "leg_controller": stats_ms(result.leg_controller_update_times),
         "regressor_periodic_10s_window": stats_ms(result.regressor_update_times),
@@ -287,6 +311,11 @@ def format_benchmark(figures: dict) -> str:
                  f"| {beside['realtime_factor']:.2f} against {beside['reference_realtime_factor']:.2f} | | "
                  f"**{beside['speedup']:.2f} ×**; 1000 × MSE vx {beside['mse_vx_x1000']:.3f} against "
                  f"{beside['reference_mse_vx_x1000']:.3f} |")
+    source = figures["force_source"]
+    lines.append(f"| real-time factor, closed loop with the force source's compiled path beside its LeafSystem "
+                 f"alone, second by second | {source['realtime_factor']:.2f} against "
+                 f"{source['leaf_system_alone_realtime_factor']:.2f} | | {source['speedup']:.2f} ×; body states differ by "
+                 f"{source['max_body_state_difference']:.0e} |")
     shares = figures["time_shares"]
     parts = ", ".join(f"{name.replace('_', ' ')} {100 * part['fraction']:.0f} %"
                       for name, part in shares["parts"].items())

@@ -147,3 +147,47 @@ def test_the_closed_loop_beside_drakes_default_settings_runs_both_as_they_run_al
     assert parts["plant"]["s"] == pytest.approx(0.1)
     assert sum(part["s"] for part in parts.values()) == pytest.approx(shares["per_simulated_second_s"])
     assert parts["leg_controller"]["s"] > 0 and parts["mpc"]["s"] > 0
+
+
+def test_the_force_source_alone_drives_the_same_loop_as_its_compiled_path():
+    from drake_a1.diagrams.benchmark import beside_leaf_source
+    from drake_a1.systems.periodic_force_source import PeriodicForceSource
+
+    scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
+    scenario.duration = 2.0
+    compiled, leaf = beside_leaf_source(scenario)
+    # The default diagram adds Drake's Sine and gains for the plant's input; the other has the
+    # LeafSystem alone feeding the plant.
+    assert any(type(system).__name__ == "Sine" for system in _systems(compiled.scenario, None))
+    assert not any(type(system).__name__ == "Sine" for system in _systems(scenario, leaf_source_factory()))
+    assert isinstance(_source(scenario, leaf_source_factory()), PeriodicForceSource)
+    np.testing.assert_allclose(leaf.body_state, compiled.body_state, atol=1e-6)
+    np.testing.assert_allclose(leaf.disturbance, compiled.disturbance, atol=1e-9)
+    # ... and it is the push that moves the robot: undisturbed, the trajectory is another.
+    undisturbed = run_scenario(_undisturbed(scenario), progress_interval=0)
+    assert np.max(np.abs(undisturbed.body_state - leaf.body_state)) > 1e-3
+
+
+def leaf_source_factory():
+    from drake_a1.diagrams.benchmark import leaf_force_source
+
+    return leaf_force_source
+
+
+def _systems(scenario, source_factory):
+    blocks = {} if source_factory is None else {"disturbance_source": source_factory}
+    diagram, _ = build_quadruped_diagram(scenario, **blocks)
+    return diagram.GetSystems()
+
+
+def _source(scenario, source_factory):
+    _, handles = build_quadruped_diagram(scenario, disturbance_source=source_factory)
+    return handles.disturbance_source
+
+
+def _undisturbed(scenario):
+    from dataclasses import replace
+
+    from drake_a1.config import DisturbanceConfig
+
+    return replace(scenario, disturbance=DisturbanceConfig())
