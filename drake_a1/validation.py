@@ -242,8 +242,8 @@ _MPC_BYTES_PER_SQUARE = 4 * 8
 # Bytes per sample of an estimator's window: its six axes and time in the discrete state, the fit's work
 # arrays (padded FFT, sines, design matrix) several times over.
 _WINDOW_BYTES_PER_SAMPLE = 512
-# Bytes of logs per simulated second: ~100 values at 500 Hz and the torques at every 1 ms step,
-# doubled by the loggers' growth.
+# Bytes of logs per simulated second: ~100 values at 500 Hz and the torques at every plant step (a 1 ms
+# step at the finest), doubled by the loggers' growth.
 _LOG_BYTES_PER_SECOND = 2 * 8 * (100 * 500 + 12 * 1000)
 
 

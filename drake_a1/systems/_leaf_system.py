@@ -12,7 +12,7 @@ class WitnessFreeLeafSystem(LeafSystem):
     """A `LeafSystem` written in Python that declares no witness functions.
 
     The Simulator asks every system for its witness functions after each unrestricted update, and a
-    MultibodyPlant in discrete mode steps by one: at 1 kHz here. For a Python system pydrake's
+    MultibodyPlant in discrete mode steps by one: at every plant step (500 Hz by default). For a Python system pydrake's
     trampoline then looks for a Python method ``DoGetWitnessFunctions``; when the class has none,
     the failed attribute lookup raises and clears an ``AttributeError`` each time (4 % of a
     closed-loop run with five such systems, measured with ``perf``). pybind11 remembers a method
