@@ -36,11 +36,12 @@ def process_words(text: str) -> list[tuple[int, str, str]]:
 
 
 def scanned_files() -> list[Path]:
-    """The tracked text files of the product (docs/results/ excepted: generated and stamped)."""
+    """The tracked text files of the product (docs/results/ excepted: generated and stamped; and
+    this file, whose examples are the patterns' own)."""
     listed = subprocess.run(["git", "-C", str(ROOT), "ls-files", *_SCANNED], capture_output=True, text=True,
                             check=True).stdout.split()
-    return [ROOT / name for name in listed
-            if not name.startswith("docs/results/") and Path(name).suffix in _TEXT_SUFFIXES]
+    return [ROOT / name for name in listed if not name.startswith("docs/results/") and Path(name).suffix in _TEXT_SUFFIXES
+            and ROOT / name != Path(__file__).resolve()]
 
 
 def test_the_product_has_no_word_of_how_it_was_made():
