@@ -380,7 +380,7 @@ def main(argv: list[str] | None = None) -> int:
     add_table1_arguments(table1)
     table1.set_defaults(handler=table1_from_args)
     cases = commands.add_parser("cases", help="run a named suite of disturbances with every controller, every "
-                                              "direction's error (frequency, noise, lateral, none)")
+                                              "direction's error (frequency, noise, lateral, none, beyond)")
     add_cases_arguments(cases)
     cases.set_defaults(handler=cases_from_args)
     bench = commands.add_parser("bench", help="time the MPC, regressor, leg controller and closed loop")

@@ -32,3 +32,31 @@ def test_the_wiring_installs_under_the_projects_own_name():
     import drake_a1.diagrams
 
     assert Path(drake_a1.diagrams.__file__).resolve().parent == ROOT / "diagrams"
+
+
+def test_the_four_blocks_the_design_names_are_leaf_systems():
+    from pydrake.systems.framework import LeafSystem
+
+    from drake_a1.systems.convex_mpc import ConvexMpc
+    from drake_a1.systems.disturbance_regressor import DisturbanceRegressor
+    from drake_a1.systems.gait_scheduler import GaitScheduler
+    from drake_a1.systems.periodic_force_source import PeriodicForceSource
+
+    for block in (GaitScheduler, ConvexMpc, DisturbanceRegressor, PeriodicForceSource):
+        assert issubclass(block, LeafSystem), block.__name__
+
+
+def test_no_estimator_branches_on_a_controller_name():
+    """Each estimator is its own block: none compares anything with a controller's name."""
+    from drake_a1.config import CONTROLLERS
+
+    modules = ["disturbance_regressor.py", "disturbance_estimators.py", "adaptive_fit.py", "sample_window.py"]
+    found = []
+    for name in modules:
+        path = ROOT / "drake_a1" / "systems" / name
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Compare):
+                for operand in [node.left, *node.comparators]:
+                    if isinstance(operand, ast.Constant) and operand.value in CONTROLLERS + ("none",):
+                        found.append(f"{name}:{node.lineno}: {operand.value!r}")
+    assert not found, found
