@@ -28,16 +28,41 @@ def at_least_one(text: str) -> int:
 
 def output_file(text: str) -> Path:
     """An argparse type: a file to write at the end of a run, checked before the run (its directory
-    must exist and be writable, and it must not be a directory); else the one-line usage error."""
+    must exist and be writable, and it must be a regular file or not exist yet: not a directory,
+    a device or ``-``); else the one-line usage error."""
     path = Path(text)
     directory = path.parent if str(path.parent) else Path(".")
+    if text == "-":
+        raise argparse.ArgumentTypeError("'-' is not a file name (this option writes a file, not to standard output)")
     if path.is_dir():
         raise argparse.ArgumentTypeError(f"{text} is a directory")
+    if (path.exists() and not path.is_file()) or str(path.absolute()).startswith(("/dev/", "/proc/")):
+        raise argparse.ArgumentTypeError(f"{text} is not a regular file")
     if not directory.is_dir():
         raise argparse.ArgumentTypeError(f"{text}: directory {directory} does not exist")
     if not os.access(directory, os.W_OK):
         raise argparse.ArgumentTypeError(f"{text}: directory {directory} is not writable")
     return path
+
+
+def npz_file(text: str) -> Path:
+    """An argparse type: the `.npz` file `--npz` writes (".npz" appended when it lacks it, as the
+    logs are saved), checked as `output_file`."""
+    path = Path(text)
+    if path.is_dir() or not path.name:
+        raise argparse.ArgumentTypeError(f"{text} is a directory")
+    return output_file(str(path if path.suffix == ".npz" else path.with_name(path.name + ".npz")))
+
+
+def check_outputs_are_not_inputs(inputs: list, outputs: list) -> None:
+    """Refuses (ValueError) an output file that is one of the inputs the command reads: writing it
+    would destroy what it was run from."""
+    for output in outputs:
+        if output is None or not Path(output).exists():
+            continue
+        for given in inputs:
+            if given is not None and Path(given).exists() and Path(output).resolve() == Path(given).resolve():
+                raise ValueError(f"{output} is the scenario this command reads: writing it would overwrite it")
 
 
 def check_output_directory(path: Path) -> Path:
@@ -69,7 +94,8 @@ def add_run_arguments(parser: argparse.ArgumentParser, default_scenario: Path | 
                         help="write a self-contained Meshcat recording of the run to this HTML file")
     parser.add_argument("--meshcat", action="store_true",
                         help="serve a live Meshcat viewer (runs at real time; Ctrl+C to quit at the end)")
-    parser.add_argument("--npz", type=output_file, default=None, help="write the logs to this .npz file")
+    parser.add_argument("--npz", type=npz_file, default=None,
+                        help="write the logs to this .npz file (.npz appended when it lacks it)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
@@ -85,6 +111,7 @@ def run_from_args(args: argparse.Namespace, **blocks) -> int:
     from drake_a1.diagrams.simulation import run_scenario
 
     try:
+        check_outputs_are_not_inputs([args.scenario], [args.html, args.npz])
         scenario = load_scenario(args.scenario, args.scenario_text)
     except (ValueError, OSError) as error:
         print(f"error: {error}", file=sys.stderr)
@@ -121,6 +148,7 @@ def write_graphviz(args: argparse.Namespace) -> int:
     from drake_a1.diagrams.quadruped import build_quadruped_diagram
     from drake_a1.validation import validate_scenario
 
+    check_outputs_are_not_inputs([args.scenario], [args.output])
     scenario = load_scenario(args.scenario, args.scenario_text)
     validate_scenario(scenario)
     diagram, _ = build_quadruped_diagram(scenario)

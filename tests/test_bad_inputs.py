@@ -240,3 +240,37 @@ def test_lift_off_is_the_com_far_up_or_every_foot_up_too_long():
     assert lift_off_time(times, body, 0.28, feet) is None
     body[5, times >= 0.7] = 0.28 + 1.1 * LIFT_HEIGHT
     assert lift_off_time(times, body, 0.28, feet) == pytest.approx(0.7)
+
+
+@pytest.mark.parametrize("arguments", [
+    ["run", "s.yaml", "--html", "s.yaml"],
+    ["run", "s.yaml", "--html", "./sub/../s.yaml"],
+    ["graphviz", "s.yaml", "--scenario", "s.yaml"],
+], ids=["run --html", "run --html by another path", "graphviz"])
+def test_no_output_overwrites_the_scenario_it_reads(arguments, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub").mkdir()
+    scenario = tmp_path / "s.yaml"
+    scenario.write_text(Path(TROT).read_text())
+    assert main(arguments) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "would overwrite it" in err[0]
+    assert scenario.read_text() == Path(TROT).read_text()
+
+
+@pytest.mark.parametrize("arguments, expected", [
+    (["run", TROT, "--npz", "logs"], "logs.npz is a directory"),
+    (["run", TROT, "--html", "/dev/full"], "/dev/full is not a regular file"),
+    (["graphviz", "-"], "'-' is not a file name"),
+    (["graphviz", "/dev/stdout"], "/dev/stdout is not a regular file"),
+], ids=["npz name of a directory", "html to a device", "graphviz -", "graphviz /dev/stdout"])
+def test_an_output_that_is_not_a_regular_file_is_refused_before_the_run(arguments, expected, tmp_path, monkeypatch,
+                                                                         capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "logs.npz").mkdir()
+    with pytest.raises(SystemExit) as exit_:
+        main(arguments)
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expected in err[0], err
+    assert [p.name for p in tmp_path.iterdir()] == ["logs.npz"]
