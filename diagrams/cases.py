@@ -36,6 +36,7 @@ from drake_a1.systems.disturbance_estimators import estimates_at_ticks
 from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
 from drake_a1.diagrams._pool import local_pool
+from drake_a1.diagrams.report import json_safe
 
 _log = logging.getLogger(__name__)
 
@@ -202,12 +203,14 @@ def cases_markdown(records: list[dict]) -> str:
 
 
 def write_cases(records: list[dict], directory: str | Path) -> list[Path]:
-    """Writes `cases.md` and `cases.json` into `directory`; returns their paths."""
+    """Writes `cases.md` and `cases.json` into `directory` (a figure that is not a number, as of a
+    run too short for the metric window, is null in the JSON); returns their paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     markdown, data = directory / "cases.md", directory / "cases.json"
     markdown.write_text(cases_markdown(records) + "\n")
-    data.write_text(json.dumps([{key: record[key] for key in RECORD_KEYS} for record in records], indent=2) + "\n")
+    records = [{key: record[key] for key in RECORD_KEYS} for record in records]
+    data.write_text(json.dumps(json_safe(records), indent=2, allow_nan=False) + "\n")  # NaN (no figure): null
     return [markdown, data]
 
 

@@ -60,19 +60,19 @@ def write_report(directory: str | Path, name: str, title: str, markdown: str, da
     paths[0].write_text(f"# {title}\n\n{line}\n\n{markdown.rstrip()}\n")
     if data is not None:
         paths.append(directory / f"{name}.json")
-        paths[1].write_text(json.dumps({"stamp": line, **_json_safe(data)}, indent=2, allow_nan=False) + "\n")
+        paths[1].write_text(json.dumps({"stamp": line, **json_safe(data)}, indent=2, allow_nan=False) + "\n")
     return paths
 
 
-def _json_safe(value):
+def json_safe(value):
     """`value` with every non-finite float as None (JSON has no NaN) and numpy scalars and arrays as
     Python numbers and lists."""
     if isinstance(value, dict):
-        return {str(key): _json_safe(item) for key, item in value.items()}
+        return {str(key): json_safe(item) for key, item in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_json_safe(item) for item in value]
+        return [json_safe(item) for item in value]
     if hasattr(value, "tolist"):  # numpy arrays and scalars
-        return _json_safe(value.tolist())
+        return json_safe(value.tolist())
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value

@@ -215,8 +215,8 @@ def check_disturbance(disturbance: DisturbanceConfig, field: str = "disturbance"
         _non_negative(f"{where}.ramp_time", term.ramp_time)
         _finite(f"{where}.frequency_rate", term.frequency_rate)
         direction = np.asarray(term.direction, dtype=float) if len(term.direction) == 3 else None
-        if direction is None or not np.all(np.isfinite(direction)) or np.linalg.norm(direction) < 1e-9:
-            _fail(f"{where}.direction", list(term.direction), "must be a finite 3-vector of non-zero length")
+        if direction is None or not np.all(np.isfinite(direction)) or not 1e-9 <= np.hypot.reduce(direction) < 1e150:
+            _fail(f"{where}.direction", list(term.direction), "must be a 3-vector of length in [1e-9, 1e150)")
 
 
 # The heaviest payload accepted, kg (about 1.5 × the robot's own mass): a bound that catches a
@@ -301,8 +301,8 @@ def check_frequencies(scenario: Scenario) -> None:
         _fail("estimator.max_frequency", estimator_config(scenario).max_frequency, allowed)
     for i, term in enumerate(scenario.disturbance.terms):
         stop = scenario.duration if term.end_time is None else min(term.end_time, scenario.duration)
-        highest = max(term.frequency + term.frequency_rate * max(term.start_time, 0.0),
-                      term.frequency + term.frequency_rate * stop)
+        highest = max(abs(term.frequency + term.frequency_rate * max(term.start_time, 0.0)),  # |f + r t|: linear,
+                      abs(term.frequency + term.frequency_rate * stop))  # so largest at an end; below 0 it aliases too
         if highest >= nyquist:
             name = "frequency" if term.frequency_rate == 0 else "frequency + frequency_rate · t"
             _fail(f"disturbance.terms[{i}].{name}", highest, allowed + " over the run")

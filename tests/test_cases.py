@@ -121,3 +121,16 @@ def test_scenario_text_applies_to_every_case_and_keeps_the_cases_own_disturbance
     assert spread[1] < 0.2 * spread[0]
     with pytest.raises(ValueError, match="bogus"):
         run_cases("none", controllers=("observer",), duration=2.0, scenario_text="{bogus: 1}")
+
+
+def test_cases_json_is_json_when_a_figure_is_not_a_number(tmp_path):
+    import json
+    import math
+
+    from drake_a1.diagrams.cases import RECORD_KEYS, write_cases
+
+    record = {key: math.nan for key in RECORD_KEYS} | {"case": "short", "controller": "baseline", "fell": False}
+    _, data = write_cases([record], tmp_path)
+    text = data.read_text()
+    assert "NaN" not in text
+    assert json.loads(text)[0]["mse_vx_x1000"] is None
