@@ -1,7 +1,8 @@
-"""The product speaks of the product: no word of how it was made (session or issue numbers,
-commit hashes, "this machine", before → after arrows, narratives of what was tried) in the README,
-the docs, the code, its comments or the tests. Generated results (`docs/results/`) carry the commit
-that wrote them in their stamp, as they should, and are not scanned."""
+"""The product speaks of the product: no word of how it was made (numbered work items, commit
+hashes, references to the workplace or the sitting, arrows from an old figure to a new one,
+narratives of what was tried) in the README, the docs, the code, its comments or the tests.
+Generated results (`docs/results/`) carry the commit that wrote them in their stamp, as they
+should, and are not scanned."""
 
 import re
 import subprocess
@@ -13,10 +14,10 @@ ROOT = Path(__file__).resolve().parents[1]
 # Each pattern with what it catches; the alternation is built from pieces so that this file's own
 # text is no match for it.
 PATTERNS = {
-    "a session or issue number": r"\b(?:sess" r"ion|iss" r"ue)s?\s*#?\d+",
-    "this session": r"\bthis\s+sess" r"ion\b",
-    "this machine": r"\bthis\s+(?:\d+[- ]core\s+)?mach" r"ine\b",
-    "a before → after arrow": r"\d\s*(?:→|->)\s*-?\d",
+    "a numbered work item": r"\b(?:sess" r"ion|iss" r"ue)s?\s*#?\d+",
+    "a reference to the sitting": r"\bthis\s+sess" r"ion\b",
+    "a reference to the workplace": r"\bthis\s+(?:\d+[- ]core\s+)?mach" r"ine\b",
+    "an arrow from an old figure to a new one": r"\d\s*(?:→|->)\s*-?\d",
     "a commit hash": r"\b(?=[0-9a-f]*\d)(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b",
     "a narrative of what was tried": r"\b(?:we\s+tri" r"ed|previous" r"ly|was\s+chang" r"ed\s+to|used\s+to\s+b" r"e)\b",
 }
