@@ -10,6 +10,9 @@ does sideways. The suites:
 - ``lateral``: along world y, −8 N + 10 N at 0.6 Hz, trotting at 0.5 m/s for 30 s; and at 45° in
   the plane, 6 N + 14 N at 0.3 Hz, the protocol;
 - ``none``: no disturbance, the protocol; and Table 1's A = 0 row (−10 N, constant);
+- ``turning``: trotting at 0.3 m/s for 30 s straight, and on a circle at 0.4 rad/s: undisturbed,
+  and pushed along world x (−5 N + 10 N at 0.5 Hz, so the push turns in the heading frame); and
+  straight under a torque about z (4 N·m + 3 N·m at 0.5 Hz) that turns the heading;
 - ``beyond``: the scenario files of ``examples/scenarios/beyond/`` (`BEYOND_CASES`):
   torques about z and x, two frequencies, a chirp, a push switched on, one switched off, a step in
   frequency, a payload welded to the trunk. Read from the source tree, so it needs the editable install (``pip install -e``).
@@ -30,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, protocol_segments
+from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, given_keys, protocol_segments
 from drake_a1.estimator_config import with_controller
 from drake_a1.systems.disturbance_estimators import estimates_at_ticks
 from drake_a1.validation import validate_scenario
@@ -40,7 +43,7 @@ from drake_a1.diagrams.report import json_safe
 
 _log = logging.getLogger(__name__)
 
-SUITES = ("frequency", "noise", "lateral", "none", "beyond")
+SUITES = ("frequency", "noise", "lateral", "none", "turning", "beyond")
 # The suite "beyond": its scenario files, in examples/scenarios/beyond/ of the source tree, in order.
 BEYOND_CASES = ("yaw_torque", "roll_torque", "two_freq", "chirp", "onset", "switch_off", "freq_step", "payload")
 _BEYOND_DIRECTORY = Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "beyond"
@@ -62,6 +65,14 @@ def protocol_case(terms: list[ForceTerm]) -> Scenario:
     """The protocol (30 s at 0 / 0.3 / 0.7 m/s) under `terms`."""
     scenario = Scenario(duration=30.0)
     scenario.command.segments = protocol_segments()
+    scenario.disturbance.terms = terms
+    return scenario
+
+
+def walk(vx: float, yaw_rate: float, terms: list[ForceTerm], duration: float = 30.0) -> Scenario:
+    """Trotting at `vx` (m/s) and `yaw_rate` (rad/s) from standing, for `duration` (s), under `terms`."""
+    scenario = Scenario(duration=duration)
+    scenario.command.segments = [CommandSegment(duration=duration, vx=vx, yaw_rate=yaw_rate)]
     scenario.disturbance.terms = terms
     return scenario
 
@@ -91,9 +102,30 @@ def suite_cases(suite: str) -> list[Case]:
     if suite == "none":
         return [Case("no disturbance", protocol_case([])),
                 Case("x constant -10 N", protocol_case([ForceTerm(offset=-10.0, frequency=0.33)]))]
+    if suite == "turning":
+        push = ForceTerm(offset=-5.0, amplitude=10.0, frequency=0.5)
+        torque = ForceTerm(kind="torque", offset=4.0, amplitude=3.0, frequency=0.5, direction=[0.0, 0.0, 1.0])
+        return [Case("straight 0.3 m/s", walk(0.3, 0.0, [])), Case("circle 0.3 m/s, 0.4 rad/s", walk(0.3, 0.4, [])),
+                Case("circle, x -5 N + 10 N 0.5 Hz", walk(0.3, 0.4, [push])),
+                Case("z torque 4 + 3 N·m 0.5 Hz, 0.3 m/s", walk(0.3, 0.0, [torque]))]
     if suite == "beyond":
         return [Case(name, beyond_scenario(name)) for name in BEYOND_CASES]
     raise ValueError(f"suite = {suite!r}: must be one of {', '.join(SUITES)}")
+
+
+# What `--scenario_text` may not set in a suite: each case sets its own disturbance, command and
+# duration (`--duration` shortens them all), each column its controller.
+CASE_KEYS = ("disturbance", "command", "duration", "controller")
+
+
+def refuse_keys(scenario_text: str | None, keys: tuple, what: str) -> None:
+    """ValueError of one line when `scenario_text` sets one of `keys`, which `what` sets itself."""
+    if not scenario_text:
+        return
+    taken = [key for key in given_keys(scenario_text) if key in keys]
+    if taken:
+        raise ValueError(f"--scenario_text sets {', '.join(taken)}: {what} sets {', '.join(keys)} itself "
+                         "(drake-a1 run takes a scenario of your own)")
 
 
 def beyond_scenario(name: str) -> Scenario:
@@ -148,10 +180,11 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s), `preset`
     its MPC weight set (`drake_a1.config.WEIGHT_PRESETS`), `scenario_text` YAML applied on top of each
     case (e.g. ``"{estimator: !ObserverEstimator {time_constant: 0.05}}"``, which the observer runs
-    take and the others not; the case's disturbance, command and duration are the case's unless it
-    sets them).
+    take and the others not); a text that sets one of CASE_KEYS is refused. Every run's scenario is
+    checked before the first starts.
     `keep_series` adds to each record a "series" of the applied force and the estimate (for
     `plot_cases`)."""
+    refuse_keys(scenario_text, CASE_KEYS, f"the suite {suite!r}")
     cases = suite_cases(suite)
     for controller in controllers:
         if controller not in CONTROLLERS:
@@ -165,7 +198,8 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
             case.scenario.duration = duration
         if preset is not None:
             case.scenario.mpc.preset = preset
-        validate_scenario(case.scenario)
+        for controller in controllers:
+            validate_scenario(with_controller(case.scenario, controller))
     jobs = [(case.name, yaml_dump_typed(case.scenario), controller, keep_series) for case in cases
             for controller in controllers]
     own = executor is None

@@ -164,23 +164,16 @@ def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plot", action="store_true",
                         help="also write figure4_velocity.png and disturbance_estimate.png")
     parser.add_argument("--scenario_text", default=None,
-                        help="YAML applied to the default Scenario before each run, e.g. \"{mpc: {horizon: 10}}\"")
+                        help="YAML applied to Table 1's base before each run, e.g. \"{mpc: {horizon: 10}}\" "
+                             "(not duration, command, disturbance or controller: the table sets them)")
     add_report_argument(parser, "table1")
 
 
 def table1_from_args(args: argparse.Namespace) -> int:
     """Runs the paper's Table 1 (6 rows × 6 controllers) and prints and writes the table."""
-    from drake_a1.diagrams.experiments import plot_table1, run_table1, table1_base
+    from drake_a1.diagrams.experiments import plot_table1, run_table1, table1_base_from_text
 
-    from drake_a1.validation import validate_scenario
-
-    base = None
-    if args.scenario_text:
-        base = load_scenario(scenario_text=args.scenario_text, defaults=table1_base())
-        from drake_a1.config import protocol_segments
-        base.duration = 30.0
-        base.command.segments = protocol_segments()
-        validate_scenario(base)  # here, not in the 36 workers
+    base = table1_base_from_text(args.scenario_text) if args.scenario_text else None  # every run checked here
     check_output_directory(args.out).mkdir(parents=True, exist_ok=True)
     if args.report is not None:
         check_output_directory(args.report)
@@ -215,7 +208,8 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--preset", choices=WEIGHT_PRESETS, default=None,
                         help="the MPC's weight set for every case (default: the Scenario's, all_directions)")
     parser.add_argument("--scenario_text", default=None,
-                        help='YAML applied on top of each case, e.g. "{estimator: !ObserverEstimator {time_constant: 0.05}}"')
+                        help='YAML applied on top of each case, e.g. "{estimator: !ObserverEstimator {time_constant: 0.05}}" '
+                             '(not duration, command, disturbance or controller: each case sets them)')
     parser.add_argument("--plot", action="store_true",
                         help="also write estimates.png: each case's applied force and the estimates of it")
     add_report_argument(parser, "cases_SUITE")

@@ -14,7 +14,9 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import ForceTerm, Scenario, protocol_segments
+from drake_a1.metrics import heading_velocity
 from drake_a1.estimator_config import with_controller
+from drake_a1.validation import validate_scenario
 from drake_a1.systems.disturbance_estimators import estimates_at_ticks
 from drake_a1._kernels import compile_kernels
 from drake_a1.diagrams._pool import local_pool
@@ -70,6 +72,33 @@ def table1_base() -> Scenario:
     return scenario
 
 
+# What a base of Table 1 may not set: the protocol's duration and command, each row's disturbance,
+# each column's controller.
+TABLE1_KEYS = ("duration", "command", "disturbance", "controller")
+
+
+def table1_base_from_text(scenario_text: str) -> Scenario:
+    """`table1_base()` with `scenario_text` applied; ValueError of one line if the text sets one of
+    TABLE1_KEYS or makes any of the table's runs invalid (said before any run)."""
+    from drake_a1.config import load_scenario
+    from drake_a1.diagrams.cases import refuse_keys
+
+    refuse_keys(scenario_text, TABLE1_KEYS, "Table 1")
+    base = load_scenario(scenario_text=scenario_text, defaults=table1_base())
+    check_table1(base)
+    return base
+
+
+def check_table1(base: Scenario | None, rows=PAPER_TABLE1, controllers=TABLE1_CONTROLLERS) -> None:
+    """Validates the scenario of every row × controller (ValueError naming the first bad one)."""
+    for row in rows:
+        for controller in controllers:
+            try:
+                validate_scenario(protocol_scenario(row, controller, base))
+            except ValueError as error:
+                raise ValueError(f"Table 1, row {row.label}, {controller}: {error}") from None
+
+
 def protocol_scenario(row: PaperRow, controller: str, base: Scenario | None = None) -> Scenario:
     """The protocol (30 s at 0 / 0.3 / 0.7 m/s) under ``d_s + A sin(2 pi f t)`` along world x.
 
@@ -115,7 +144,7 @@ def _run_one(row: PaperRow, controller: str, base_yaml: str | None, npz_dir: str
     s = result.summary
     return TableRun(row=row, controller=controller, mse=s.mse_vx_x1000, segment_mse=s.segment_mse_vx_x1000,
                     fell=s.fell, fell_at=s.fell_at, wall_time=s.wall_time, times=result.times[::step],
-                    vx=result.trunk_state[9, ::step], vx_command=result.command[0, ::step],
+                    vx=heading_velocity(result.trunk_state)[0, ::step], vx_command=result.command[0, ::step],
                     applied_fx=result.disturbance[0, ::step], estimate_times=t_est, parameters_fx=p,
                     estimated_fx=estimated)
 
@@ -151,7 +180,7 @@ class Table1:
                          + f" | {ratio} | {row.static:.3f} | {row.periodic:.3f} | {row.baseline:.3f} "
                          f"| {row.ratio:.2f} |")
         lines.append("")
-        lines.append(f"1000 × MSE of the trunk's world-frame vx over [1, 30] s. {len(self.runs)} runs in "
+        lines.append(f"1000 × MSE of the trunk's vx in its heading frame over [1, 30] s. {len(self.runs)} runs in "
                      f"{self.wall_time:.0f} s of wall time on {self.workers} worker process(es).")
         return "\n".join(lines)
 
@@ -159,11 +188,13 @@ class Table1:
 def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PAPER_TABLE1,
                controllers=TABLE1_CONTROLLERS, npz_dir: str | Path | None = None, executor: Executor | None = None,
                progress=None) -> Table1:
-    """Runs every row × controller, in parallel; `progress(text)` is called as each run finishes."""
-    workers = workers or os.cpu_count() or 1
+    """Runs every row × controller, in parallel (every run's scenario checked first);
+    `progress(text)` is called as each run finishes."""
+    check_table1(base, rows, controllers)
+    jobs = [(row, controller) for row in rows for controller in controllers]
+    workers = min(workers or os.cpu_count() or 1, len(jobs))
     if npz_dir is not None:
         Path(npz_dir).mkdir(parents=True, exist_ok=True)
-    jobs = [(row, controller) for row in rows for controller in controllers]
     table = Table1(workers=workers)
     start = time.perf_counter()
     own = executor is None

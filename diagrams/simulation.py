@@ -18,7 +18,7 @@ from drake_a1._compile_notice import compile_seconds
 from drake_a1._kernels import compile_kernels
 from drake_a1.config import Scenario
 from drake_a1.validation import validate_scenario
-from drake_a1.metrics import RunSummary, failure_time, summarize
+from drake_a1.metrics import RunSummary, failure_time, heading_velocity, summarize
 from drake_a1.leg_kinematics import LegChains, body_states_batch
 from drake_a1.diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
@@ -66,7 +66,8 @@ class RunResult:
     second_term: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def save_npz(self, filename: str | Path) -> Path:
-        """Writes the logs to `filename` (numpy adds ".npz" when it lacks it) and returns the path written."""
+        """Writes the logs to `filename` (numpy adds ".npz" when it lacks it) and returns the path
+        written; `velocity_heading` is the trunk's [vx, vy] in its heading frame, the command's."""
         path = Path(filename)
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
@@ -75,7 +76,7 @@ class RunResult:
                             actuation_times=self.actuation_times, contact=self.contact,
                             disturbance=self.disturbance, regressor_times=self.regressor_times,
                             parameters=self.parameters, second_term=self.second_term, residual=self.residual,
-                            plant_states=self.plant_states)
+                            plant_states=self.plant_states, velocity_heading=heading_velocity(self.trunk_state))
         return path
 
 

@@ -24,7 +24,7 @@ run's row goes into the sweep's store (`diagrams/sweep_store.py`: SQLite, one tr
 ``UNIQUE(index, controller)``, the sweep's fingerprint checked on every open) as it finishes, with
 the columns of `COLUMNS` (`diagrams/sweep_results.py`, which also reads stores back, exports them
 to CSV or Parquet and summarises them): the scenario (index, seed, amplitude N, frequency Hz,
-offset N, phase rad, direction_deg, speed m/s, duration s), 1000 × MSE of world-frame vx, vy and
+offset N, phase rad, direction_deg, speed m/s, duration s), 1000 × MSE of heading-frame vx, vy and
 yaw rate over [METRIC_START, duration] (the run has a single command segment, so there are no
 per-segment figures), whether and when the robot fell, whether any logged state was non-finite
 (`nan`), the failed MPC solves, wall time and real-time factor, and `error` (empty, or the

@@ -378,3 +378,8 @@ def _check_yaml(text: str, where: str) -> tuple:
 def protocol_segments(speeds=(0.0, 0.3, 0.7), duration: float = 10.0) -> "list[CommandSegment]":
     """The experiment protocol's command: one forward-velocity segment per speed."""
     return [CommandSegment(duration=duration, vx=speed) for speed in speeds]
+
+
+def given_keys(scenario_text: str) -> tuple:
+    """The top-level keys a YAML scenario text sets (ValueError of one line for bad YAML)."""
+    return _check_yaml(scenario_text, "scenario text")

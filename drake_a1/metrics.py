@@ -8,7 +8,10 @@ import numpy as np
 
 from drake_a1.model import model_geometry
 
-# A trunk below this height (m), touching the ground, or tilted past FALL_TILT counts as a fall.
+# A trunk origin more than FALL_DROP (m) below the commanded CoM height (below FALL_HEIGHT, m,
+# where no height is commanded), touching the ground, or tilted past FALL_TILT counts as a fall.
+# 0.13 m below the default 0.28 m is 0.15 m: the knees folded, the trunk resting on the legs.
+FALL_DROP = 0.13
 FALL_HEIGHT = 0.15
 FALL_TILT = np.radians(60.0)
 # Metrics start after this time, s (the protocol's [1, T] window).
@@ -25,6 +28,14 @@ def velocity_mse(times: np.ndarray, commanded: np.ndarray, measured: np.ndarray,
     if not np.any(mask):
         return float("nan")
     return float(np.mean((commanded[mask] - measured[mask]) ** 2))
+
+
+def heading_velocity(trunk_state: np.ndarray) -> np.ndarray:
+    """The trunk's horizontal velocity in its heading frame (W rotated by the trunk's yaw), (2, n),
+    m/s, from trunk states (12, n): the frame of the command's vx and vy."""
+    yaw, vx, vy = trunk_state[2], trunk_state[9], trunk_state[10]
+    cos, sin = np.cos(yaw), np.sin(yaw)
+    return np.stack([cos * vx + sin * vy, -sin * vx + cos * vy])
 
 
 def lowest_trunk_corner(trunk_state: np.ndarray) -> np.ndarray:
@@ -68,11 +79,12 @@ def lift_off_time(times: np.ndarray, body_state: np.ndarray, commanded_height: f
     return first
 
 
-def fall_time(times: np.ndarray, trunk_state: np.ndarray) -> float | None:
-    """First time the trunk is below FALL_HEIGHT, touches the ground, or has |roll| or |pitch| past
-    FALL_TILT; None if it never does."""
+def fall_time(times: np.ndarray, trunk_state: np.ndarray, commanded_height: float = float("nan")) -> float | None:
+    """First time the trunk is FALL_DROP below `commanded_height` (m; below FALL_HEIGHT where it is
+    NaN), touches the ground, or has |roll| or |pitch| past FALL_TILT; None if it never does."""
+    lowest = commanded_height - FALL_DROP if np.isfinite(commanded_height) else FALL_HEIGHT
     tilted = (np.abs(trunk_state[0]) > FALL_TILT) | (np.abs(trunk_state[1]) > FALL_TILT)
-    fallen = (trunk_state[5] < FALL_HEIGHT) | (lowest_trunk_corner(trunk_state) < 0.0) | tilted
+    fallen = (trunk_state[5] < lowest) | (lowest_trunk_corner(trunk_state) < 0.0) | tilted
     if not np.any(fallen):
         return None
     return float(times[np.argmax(fallen)])
@@ -82,7 +94,7 @@ def failure_time(times: np.ndarray, trunk_state: np.ndarray, body_state: np.ndar
                  feet: np.ndarray | None = None) -> tuple[float | None, str]:
     """(first time, "fell" or "left the ground") of a fall (`fall_time`) or a lift-off
     (`lift_off_time`), whichever came first; (None, "") if neither."""
-    fall, lift = fall_time(times, trunk_state), lift_off_time(times, body_state, commanded_height, feet)
+    fall, lift = fall_time(times, trunk_state, commanded_height), lift_off_time(times, body_state, commanded_height, feet)
     if fall is not None and (lift is None or fall <= lift):
         return fall, "fell"
     return (lift, "left the ground") if lift is not None else (None, "")
@@ -90,7 +102,8 @@ def failure_time(times: np.ndarray, trunk_state: np.ndarray, body_state: np.ndar
 
 @dataclass
 class RunSummary:
-    """Figures of one run. MSE figures are 1000 × mean squared error of world-frame vx, (m/s)²."""
+    """Figures of one run. MSE figures are 1000 × mean squared errors, (m/s)² for velocities: vx and
+    vy in the heading frame (`heading_velocity`), the command's frame; the yaw rate about W's z."""
 
     duration: float  # simulated, s
     wall_time: float  # s
@@ -188,14 +201,15 @@ def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, b
               feet: np.ndarray | None = None) -> RunSummary:
     """The RunSummary of logged signals (each (dim, n) against `times`).
 
-    The command is in the heading frame; the measured velocities are the trunk's in W, compared
-    directly (the runs this is meant for keep the heading near zero, as the paper's protocol does).
+    The command is in the heading frame, and so are the measured vx and vy it is compared with (the
+    trunk's velocity rotated by its measured yaw); the yaw rate is the trunk's about W's z.
     """
     duration = float(times[-1]) if len(times) else 0.0
     start = METRIC_START
-    mse = [1000 * velocity_mse(times, command[i], trunk_state[9 + i] if i < 2 else trunk_state[8], start)
+    velocity = heading_velocity(trunk_state)
+    mse = [1000 * velocity_mse(times, command[i], velocity[i] if i < 2 else trunk_state[8], start)
            for i in range(3)]
-    segments = [1000 * velocity_mse(times, command[0], trunk_state[9], max(a, start), b) for a, b in segment_bounds
+    segments = [1000 * velocity_mse(times, command[0], velocity[0], max(a, start), b) for a, b in segment_bounds
                 if b > start and a < duration]
     mask = times >= start
     roll_rate = 1000 * velocity_mse(times, np.zeros(len(times)), trunk_state[6], start)

@@ -28,7 +28,12 @@ def test_the_suites_hold_the_cases_the_issue_names():
     assert none.scenario.disturbance.terms == [] and constant.scenario.disturbance.terms[0].amplitude == 0.0
     with pytest.raises(ValueError, match="suite = 'x'"):
         suite_cases("x")
-    assert set(SUITES) == {"frequency", "noise", "lateral", "none", "beyond"}
+    assert set(SUITES) == {"frequency", "noise", "lateral", "none", "turning", "beyond"}
+    straight, circle, pushed, torque = (case.scenario for case in suite_cases("turning"))
+    assert [(s.vx, s.yaw_rate) for c in (straight, circle, pushed, torque) for s in c.command.segments] == [
+        (0.3, 0.0), (0.3, 0.4), (0.3, 0.4), (0.3, 0.0)]
+    assert [t.kind for t in pushed.disturbance.terms] == ["force"] and not circle.disturbance.terms
+    assert torque.disturbance.terms[0].kind == "torque" and list(torque.disturbance.terms[0].direction) == [0, 0, 1]
 
 
 def test_the_beyond_suite_is_its_scenario_files():
@@ -134,3 +139,22 @@ def test_cases_json_is_json_when_a_figure_is_not_a_number(tmp_path):
     text = data.read_text()
     assert "NaN" not in text
     assert json.loads(text)[0]["mse_vx_x1000"] is None
+
+
+@pytest.mark.parametrize("text", ["{duration: 5}", "{disturbance: {terms: []}}", "{controller: baseline}",
+                                  "{command: {segments: [{duration: 30, vx: 1}]}}"])
+def test_scenario_text_may_not_set_what_each_case_sets(text):
+    with pytest.raises(ValueError, match="--scenario_text sets .*: the suite 'none' sets disturbance, command"):
+        run_cases("none", controllers=("baseline",), scenario_text=text)
+
+
+def test_a_turn_is_measured_in_the_heading_frame_as_well_as_a_straight_walk():
+    # 12 s at 0.3 m/s, on a circle at 0.4 rad/s and straight: the same tracking task in the frame
+    # of the command; compared in W the circle's planar error is about 200 (heading swept 4.4 rad).
+    records = run_cases("turning", workers=2, duration=12.0, progress=lambda line: None)
+    figure = {(r["case"], r["controller"]): r for r in records}
+    for controller in {r["controller"] for r in records}:
+        straight, circle = (figure[(case, controller)] for case in ("straight 0.3 m/s", "circle 0.3 m/s, 0.4 rad/s"))
+        assert not straight["fell"] and not circle["fell"]
+        assert circle["mse_planar_x1000"] <= 2.0 * straight["mse_planar_x1000"], controller
+    assert not any(r["fell"] for r in records)

@@ -37,3 +37,21 @@ def test_a_row_of_table1_with_its_four_controllers():
     assert mse["oracle"] < mse["static"]
     assert mse["baseline"] / mse["periodic"] >= ROW.ratio
     assert mse["periodic"] <= 1.1 * mse["oracle"]
+
+
+def test_every_run_of_table1_is_checked_before_the_first():
+    import time
+
+    from drake_a1.diagrams.experiments import run_table1, table1_base, table1_base_from_text
+    from drake_a1.estimator_config import AdaptiveEstimator
+
+    # Valid for every column but adaptive, whose estimator config it is.
+    base = table1_base()
+    base.controller, base.estimator = "adaptive", AdaptiveEstimator(window=1e9)
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match="Table 1, row f=0.33Hz ds=0N A=15N, adaptive: .*window"):
+        run_table1(base=base, workers=1)
+    assert time.perf_counter() - start < 5.0
+    with pytest.raises(ValueError, match="--scenario_text sets duration: Table 1 sets duration, command"):
+        table1_base_from_text("{duration: 5}")
+    assert table1_base_from_text("{mpc: {horizon: 12}}").mpc.horizon == 12

@@ -2,7 +2,7 @@ import pytest
 import numpy as np
 from pydrake.math import RollPitchYaw, RigidTransform
 
-from drake_a1.metrics import fall_time, lowest_trunk_corner
+from drake_a1.metrics import FALL_DROP, FALL_HEIGHT, fall_time, heading_velocity, lowest_trunk_corner, summarize
 from drake_a1.model import model_geometry
 
 
@@ -27,8 +27,37 @@ def test_fall_time_is_the_first_fallen_sample():
     assert fall_time(times, trunk) == times[1]
 
 
+def test_the_fall_height_is_below_the_commanded_height():
+    times = np.arange(3) * 0.1
+    trunk = np.zeros((12, 3))
+    trunk[5] = 0.13  # a level trunk standing low: the box clears the ground
+    assert lowest_trunk_corner(trunk).min() > 0.0
+    assert fall_time(times, trunk, commanded_height=0.14) is None  # commanded that low: standing
+    assert fall_time(times, trunk, commanded_height=0.28) == 0.0  # commanded 0.28 m: collapsed
+    assert fall_time(times, trunk) == 0.0  # no command: the absolute FALL_HEIGHT
+    assert 0.28 - FALL_DROP == pytest.approx(FALL_HEIGHT)  # the same test at the default height
+
+
+def test_the_heading_frame_follows_the_measured_yaw():
+    # A trunk walking a circle at 0.3 m/s, 0.4 rad/s: in W its velocity turns, in its heading frame
+    # it is the command, whatever the yaw's wrapping (it passes ±π twice).
+    times = np.arange(0.0, 20.0, 0.002)
+    yaw = 0.4 * times
+    trunk = np.zeros((12, len(times)))
+    trunk[2] = np.angle(np.exp(1j * yaw))  # wrapped to (−π, π], as RollPitchYaw gives it
+    trunk[5], trunk[8] = 0.28, 0.4
+    trunk[9], trunk[10] = 0.3 * np.cos(yaw), 0.3 * np.sin(yaw)
+    np.testing.assert_allclose(heading_velocity(trunk), [np.full(len(times), 0.3), np.zeros(len(times))], atol=1e-12)
+    command = np.stack([np.full(len(times), 0.3), np.zeros(len(times)), np.full(len(times), 0.4)])
+    summary = summarize(times, command, trunk, trunk, [(0.0, 20.0)], 1.0, np.zeros(0), commanded_height=0.28)
+    assert summary.mse_planar_x1000 == pytest.approx(0.0, abs=1e-20)
+    assert summary.mse_yaw_rate_x1000 == pytest.approx(0.0, abs=1e-20)
+    # Compared in W, the same walk is 2 × 1000 × 0.3² off on average.
+    world = 1000 * np.mean((0.3 - trunk[9]) ** 2 + trunk[10] ** 2)
+    assert world > 100.0
+
+
 def test_the_planar_error_is_the_mean_of_both_squared_velocity_errors():
-    from drake_a1.metrics import summarize
 
     times = np.arange(0.0, 3.0, 0.002)
     command = np.zeros((3, len(times)))
