@@ -35,6 +35,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, given_keys, protocol_segments
 from drake_a1.estimator_config import with_controller
+from drake_a1.metrics import METRIC_START, MIN_METRIC_WINDOW
 from drake_a1.systems.disturbance_estimators import estimates_at_ticks
 from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
@@ -185,6 +186,9 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     `keep_series` adds to each record a "series" of the applied force and the estimate (for
     `plot_cases`)."""
     refuse_keys(scenario_text, CASE_KEYS, f"the suite {suite!r}")
+    if duration is not None and not duration >= METRIC_START + MIN_METRIC_WINDOW:
+        raise ValueError(f"duration = {duration!r}: a suite's figures are over [{METRIC_START:g}, T] s and need "
+                         f"T ≥ {METRIC_START + MIN_METRIC_WINDOW:g} s")
     cases = suite_cases(suite)
     for controller in controllers:
         if controller not in CONTROLLERS:

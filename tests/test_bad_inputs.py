@@ -80,6 +80,7 @@ CLI_CASES = [
     (["cases", "none", "--workers", "-2"], "--workers: -2 must be ≥ 1"),
     (["cases", "none", "--out", "/proc/1/none"], "--out /proc/1/none: not a writable directory"),
     (["cases", "none", "--duration", "-1"], "duration = -1.0"),
+    (["cases", "none", "--duration", "1e-300"], "duration = 1e-300: a suite's figures are over [1, T] s"),
     (["table1", "--out", "/proc/1/table1"], "table1"),
     (["bench", "--ratio-runs", "0"], "--ratio-runs: 0 must be ≥ 1"),
     (["bench", "--json", "/nonexistent/b.json"], "directory /nonexistent does not exist"),
