@@ -9,6 +9,12 @@ settings is refused instead of mixed in. CSV and Parquet stay as exports (`expor
 
 A run that raised is stored with its message and counts as not done: the next resume runs it again
 and replaces the row. A finished run is never replaced.
+
+Every open checks the file first, without writing beside it or into it: an SQLite file, whole (a
+whole number of pages, as many as its header says), a sweep store of this version, every row's
+index and controller present and every value of its column's type. Only then is a store to record
+into opened for writing; a store to read (a summary, an export) is only ever opened read-only, so
+that one in a read-only directory, or on read-only media, is read as any other.
 """
 
 from __future__ import annotations
@@ -25,6 +31,12 @@ STORE_SUFFIXES = (".sqlite", ".db")
 _FORMAT = "drake-a1 sweep store 1"
 _SQLITE_MAGIC = b"SQLite format 3\x00"
 _BUSY_TIMEOUT_MS = 60_000  # another process holding the write lock: wait this long, then fail
+_HEADER_SIZE = 100  # bytes: the SQLite file header
+# The SQLite types each kind of column holds (a float column holds NULL for NaN, and may hold an
+# integer that SQLite stored as one).
+_SQL_TYPES = {"int": ("integer",), "bool": ("integer",), "float": ("real", "integer", "null"),
+              "optional": ("real", "integer", "null"), "str": ("text", "null")}
+_KEYS = ("index", "controller")  # never NULL: a row is a run of one scenario with one controller
 
 
 def sweep_fingerprint(base_yaml: str, seed: int, duration: float) -> str:
@@ -48,8 +60,8 @@ class SweepStore:
             reading only (any fingerprint).
 
     Raises:
-        ValueError: the file exists and is not a sweep store, holds another sweep, or has other
-            columns.
+        ValueError: the file exists and is not a sweep store, is damaged, holds another sweep, or
+            has other columns (the file then left as it was).
     """
 
     def __init__(self, path: str | Path, columns: dict[str, str], fingerprint: str | None = None):
@@ -62,9 +74,16 @@ class SweepStore:
                 raise ValueError(f"'{self.path}': no such sweep store")
             self._create(fingerprint)
         _check_sqlite(self.path)
-        self._db = sqlite3.connect(self.path, timeout=_BUSY_TIMEOUT_MS / 1000, isolation_level=None)
+        self._db = _connect_read_only(self.path)
         try:
             self._open(fingerprint)
+            if fingerprint is not None:  # checked: now opened to record runs into
+                self._db.close()
+                self._db = sqlite3.connect(self.path, timeout=_BUSY_TIMEOUT_MS / 1000, isolation_level=None)
+                self._db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
+        except sqlite3.Error as error:
+            self._db.close()
+            raise ValueError(f"'{self.path}': not a readable sweep store ({error})") from error
         except BaseException:
             self._db.close()
             raise
@@ -97,7 +116,6 @@ class SweepStore:
     def _open(self, fingerprint: str | None) -> None:
         db = self._db
         try:
-            db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
             meta = dict(db.execute("SELECT key, value FROM meta").fetchall())
             columns = [row[1] for row in db.execute('PRAGMA table_info("runs")')]
         except sqlite3.DatabaseError as error:
@@ -106,10 +124,23 @@ class SweepStore:
             raise ValueError(f"'{self.path}': not a sweep store (format {meta.get('format')!r})")
         if columns != list(self._columns):
             raise ValueError(f"'{self.path}': a sweep store of another version (columns {', '.join(columns)})")
+        self._check_values()
         if fingerprint is not None and meta.get("fingerprint") != fingerprint:
             raise ValueError(f"'{self.path}' holds a sweep with another base scenario, seed or duration "
                              f"(seed {meta.get('seed')}, duration {meta.get('duration')} s): use another store")
         self.meta = meta
+
+    def _check_values(self) -> None:
+        """ValueError for a row whose index or controller is missing, or a value of another type
+        than its column's (a store edited by hand or damaged)."""
+        for name, kind in self._columns.items():
+            allowed = tuple(t for t in _SQL_TYPES[kind] if not (name in _KEYS and t == "null"))
+            marks = ", ".join("?" * len(allowed))
+            found = self._db.execute(f'SELECT rowid, typeof("{name}") FROM runs WHERE typeof("{name}") NOT IN ({marks}) '
+                                     "LIMIT 1", allowed).fetchone()
+            if found is not None:
+                raise ValueError(f"'{self.path}': a damaged sweep store (row {found[0]}: {name} is {found[1]}, "
+                                 f"not {' or '.join(allowed)})")
 
     def _transaction(self):
         return _Transaction(self._db)
@@ -125,9 +156,12 @@ class SweepStore:
         """Every stored row, typed as the columns say, in (index, controller) order."""
         names = list(self._columns)
         quoted = ", ".join(f'"{name}"' for name in names)
-        cursor = self._db.execute(f'SELECT {quoted} FROM runs ORDER BY "index", "controller"')
-        return [{name: _from_sql(self._columns[name], value) for name, value in zip(names, record)}
-                for record in cursor]
+        try:
+            cursor = self._db.execute(f'SELECT {quoted} FROM runs ORDER BY "index", "controller"')
+            return [{name: _from_sql(self._columns[name], value) for name, value in zip(names, record)}
+                    for record in cursor]
+        except sqlite3.DatabaseError as error:
+            raise ValueError(f"'{self.path}': a damaged sweep store ({error})") from error
 
     def record(self, row: dict) -> bool:
         """Stores one run's row in one transaction; returns whether it was stored. A row already
@@ -166,10 +200,47 @@ class _Transaction:
 
 
 def _check_sqlite(path: Path) -> None:
+    """ValueError unless `path` is an SQLite file, whole: its header, a whole number of pages and
+    at least as many as the header counts (a file cut short, by a full disk or a copy, is not)."""
     with path.open("rb") as file:
-        head = file.read(len(_SQLITE_MAGIC))
-    if head != _SQLITE_MAGIC:
-        raise ValueError(f"'{path}': not a sweep store (not an SQLite file); refusing to write into it")
+        header = file.read(_HEADER_SIZE)
+        size = os.fstat(file.fileno()).st_size
+    if not header.startswith(_SQLITE_MAGIC) or len(header) < _HEADER_SIZE:
+        raise ValueError(f"'{path}': not a sweep store (not an SQLite file)")
+    page_size = int.from_bytes(header[16:18], "big")
+    page_size = 65536 if page_size == 1 else page_size
+    pages = int.from_bytes(header[28:32], "big")
+    counted = header[24:28] == header[92:96]  # the header's page count is valid
+    if page_size < 512 or page_size & (page_size - 1):
+        raise ValueError(f"'{path}': not a sweep store (an SQLite header with a page size of {page_size} bytes)")
+    if size % page_size or (counted and size < pages * page_size):
+        raise ValueError(f"'{path}': a damaged sweep store ({size} bytes, not the "
+                         f"{pages if counted else 'whole'} pages of {page_size} bytes its header gives: cut short?)")
+
+
+def _connect_read_only(path: Path) -> sqlite3.Connection:
+    """A read-only connection that creates nothing beside the store. A store being written has its
+    write-ahead log beside it: then a read-only connection that takes the readers' locks. Otherwise
+    the file is all there is: opened as immutable (no lock files, nothing written, so in a
+    read-only directory too)."""
+    uri = Path(path).absolute().as_uri()
+    if Path(f"{path}-wal").exists():
+        db = sqlite3.connect(f"{uri}?mode=ro", uri=True, timeout=_BUSY_TIMEOUT_MS / 1000, isolation_level=None)
+        db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
+        return db
+    return sqlite3.connect(f"{uri}?mode=ro&immutable=1", uri=True, isolation_level=None)
+
+
+def stored_runs(path: str | Path) -> int:
+    """How many rows the sweep store at `path` holds; 0 when it is missing or unreadable (read-only,
+    creating nothing)."""
+    path = Path(path)
+    try:
+        _check_sqlite(path)
+        with contextlib.closing(_connect_read_only(path)) as db:
+            return int(db.execute("SELECT count(*) FROM runs").fetchone()[0])
+    except (OSError, ValueError, sqlite3.Error):
+        return 0
 
 
 def _to_sql(kind: str, value):
