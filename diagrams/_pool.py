@@ -7,23 +7,42 @@ KeyboardInterrupt as SIGINT does (main thread only); on that or any other except
 jobs are cancelled and the workers terminated, not waited for. In the workers SIGTERM keeps its
 default (it ends them) and SIGINT is ignored (Ctrl+C reaches the whole process group; the parent
 stops them).
+
+A pool is never larger than its jobs (`pool_size`): on Linux the pool forks all its workers at the
+first job, and a worker without a job only holds memory (a Drake process is a few hundred MB). Nor
+larger than `MAX_WORKERS`.
 """
 
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import threading
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 
 
+# The most worker processes of one local pool: 256 × a few hundred MB is what a large workstation
+# holds; more processes than that are a cluster's (`drake-a1 sweep --scheduler`).
+MAX_WORKERS = 256
+
+
+def pool_size(workers: int | None, jobs: int | None = None) -> int:
+    """The processes of a pool for `jobs` jobs when `workers` are asked for (None: one per core):
+    at least 1, at most `jobs` and `MAX_WORKERS`."""
+    size = workers or os.cpu_count() or 1
+    if jobs is not None:
+        size = min(size, jobs)
+    return max(1, min(size, MAX_WORKERS))
+
+
 @contextlib.contextmanager
-def local_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
-    """A ProcessPoolExecutor of `workers` processes, shut down at the end: waited for if the body
-    finished, stopped if it raised (or was interrupted)."""
+def local_pool(workers: int, jobs: int | None = None) -> Iterator[ProcessPoolExecutor]:
+    """A ProcessPoolExecutor of `pool_size(workers, jobs)` processes, shut down at the end: waited
+    for if the body finished, stopped if it raised (or was interrupted)."""
     with signals_interrupt():
-        executor = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+        executor = ProcessPoolExecutor(max_workers=pool_size(workers, jobs), initializer=_worker_signals)
         stopped = True
         try:
             yield executor

@@ -34,18 +34,25 @@ Resuming: when the store exists, the (index, controller) pairs already in it are
 runs that raised, which run again. A store holds one sweep (base scenario, seed, duration); other
 settings are refused. Two sweeps may share one store: each pair is stored once, the first to
 finish kept. SIGINT or SIGTERM stops the workers; the rows stored so far stay, whole.
+
+Bounds, checked before any run: at most `MAX_SCENARIOS` scenarios (a million scenarios of the five
+controllers are 5 million runs of about 8 s of CPU each, some 460 CPU-days: a large cluster's
+allocation, and a store of about a gigabyte); a seed in [0, 2^63 − 1] (each row stores it as
+SQLite's 64-bit integer; numpy's seeds have no upper bound). The scenarios are drawn as they are
+submitted, a few per worker ahead, so that a large sweep starts at once and its queue stays small.
 """
 
 from __future__ import annotations
 
 import contextlib
+import itertools
 import logging
 import math
 import os
 import sys
 import time
-from collections.abc import Iterator, Sequence
-from concurrent.futures import Executor, Future, as_completed
+from collections.abc import Iterable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -58,13 +65,13 @@ from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario
 from drake_a1.estimator_config import with_controller
 from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
-from drake_a1.diagrams._pool import local_pool, signals_interrupt
+from drake_a1.diagrams._pool import MAX_WORKERS, local_pool, pool_size, signals_interrupt
 from drake_a1.diagrams.sweep_results import COLUMNS, EXPORT_FORMATS, SweepSummary, export_sweep, read_sweep, summarize_sweep
 from drake_a1.diagrams.sweep_store import STORE_SUFFIXES, SweepStore, sweep_fingerprint
 
-__all__ = ["AMPLITUDE_RANGE", "COLUMNS", "DEFAULT_DURATION", "EXPORT_FORMATS", "FREQUENCY_RANGE", "OFFSET_RANGE",
-           "SPEEDS", "STORE_SUFFIXES", "SWEEP_CONTROLLERS", "SweepReport", "SweepScenario", "SweepSummary",
-           "dask_executor", "export_sweep", "read_sweep", "run_sweep", "summarize_sweep", "sweep_run_scenario",
+__all__ = ["AMPLITUDE_RANGE", "COLUMNS", "DEFAULT_DURATION", "EXPORT_FORMATS", "FREQUENCY_RANGE", "MAX_SCENARIOS",
+           "MAX_SEED", "OFFSET_RANGE", "SPEEDS", "STORE_SUFFIXES", "SWEEP_CONTROLLERS", "SweepReport", "SweepScenario", "SweepSummary",
+           "check_count_and_seed", "dask_executor", "export_sweep", "read_sweep", "run_sweep", "summarize_sweep", "sweep_run_scenario",
            "sweep_scenario", "sweep_scenarios"]
 
 _log = logging.getLogger(__name__)
@@ -75,6 +82,10 @@ OFFSET_RANGE = (-15.0, 15.0)  # N
 SPEEDS = (0.0, 0.3, 0.7)  # m/s, forward
 SWEEP_CONTROLLERS = ("baseline", "static", "periodic", "observer", "adaptive")
 DEFAULT_DURATION = 15.0  # s
+MAX_SCENARIOS = 1_000_000  # per sweep (see the module docstring)
+MAX_SEED = 2**63 - 1  # SQLite's largest integer
+_AHEAD_PER_WORKER = 2  # runs submitted ahead of the results, per local worker
+_AHEAD_ELSEWHERE = 10_000  # runs submitted ahead to an executor of unknown size (a Dask cluster)
 
 @dataclass(frozen=True)
 class SweepScenario:
@@ -107,8 +118,35 @@ def sweep_scenario(seed: int, index: int) -> SweepScenario:
 
 def sweep_scenarios(count: int, seed: int = 0) -> list[SweepScenario]:
     """Scenarios 0 … count − 1 of the sweep with seed `seed`."""
-    _check_whole("scenario count", count, 1)
-    return [sweep_scenario(seed, index) for index in range(count)]
+    return list(_DrawnScenarios(count, seed))
+
+
+def check_count_and_seed(count: int, seed: int) -> None:
+    """ValueError for a scenario count outside [1, MAX_SCENARIOS] or a seed outside [0, MAX_SEED]."""
+    _check_whole("scenario count", count, 1, MAX_SCENARIOS, "scenarios per sweep")
+    _check_whole("seed", seed, 0, MAX_SEED, "SQLite's largest integer, 2^63 − 1")
+
+
+class _DrawnScenarios(Sequence):
+    """Scenarios 0 … count − 1 of the sweep with seed `seed`, each drawn when it is read."""
+
+    def __init__(self, count: int, seed: int):
+        check_count_and_seed(count, seed)
+        self.count, self.seed = int(count), int(seed)
+
+    def __len__(self) -> int:
+        return self.count
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(self.count))]
+        if not 0 <= index < self.count:
+            raise IndexError(index)
+        return sweep_scenario(self.seed, index)
+
+    def get(self, index: int) -> SweepScenario | None:
+        """Scenario `index`, or None when the sweep has no such scenario."""
+        return sweep_scenario(self.seed, index) if isinstance(index, int) and 0 <= index < self.count else None
 
 
 def sweep_run_scenario(case: SweepScenario, controller: str, duration: float = DEFAULT_DURATION,
@@ -162,7 +200,9 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
             scenario, or an output that is not a sweep store or holds another sweep.
         KeyboardInterrupt: SIGINT or SIGTERM (the workers stopped, the store consistent).
     """
-    cases = list(scenarios) if isinstance(scenarios, Sequence) else sweep_scenarios(scenarios, seed)
+    cases = list(scenarios) if isinstance(scenarios, Sequence) else _DrawnScenarios(scenarios, seed)
+    if cases:
+        check_count_and_seed(1, cases[0].seed)
     base = Scenario() if base is None else base
     _check_sweep(cases, controllers, duration, base, workers)
     output = Path(output)
@@ -170,30 +210,35 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
     store = SweepStore(output, COLUMNS, sweep_fingerprint(base_yaml, cases[0].seed, duration))
     try:
         store.describe(seed=cases[0].seed, duration=duration, base=base_yaml)
-        jobs = _plan(output, store.rows(), cases, controllers)
-        report = _run_planned(store, jobs, cases, controllers, duration, base_yaml, executor, workers, progress)
+        done = _done_runs(output, store.rows(), cases, controllers)
+        report = _run_planned(store, done, cases, controllers, duration, base_yaml, executor, workers, progress)
     finally:
         store.close()
     return report
 
 
-def _run_planned(store: SweepStore, jobs: list, cases: list, controllers: Sequence[str], duration: float,
-                 base_yaml: str, executor: Executor | None, workers: int | None, progress: bool | None) -> SweepReport:
+def _run_planned(store: SweepStore, done: set, cases: Sequence[SweepScenario], controllers: Sequence[str],
+                 duration: float, base_yaml: str, executor: Executor | None, workers: int | None,
+                 progress: bool | None) -> SweepReport:
     output = store.path
     total = len(cases) * len(controllers)
-    skipped = total - len(jobs)
+    skipped = len(done)
+    to_run = total - skipped
     _log.info("sweep: %d runs (%d scenarios × %d controllers, %g s each) into %s; skipping %d done, %d to run",
-              total, len(cases), len(controllers), duration, output, skipped, len(jobs))
+              total, len(cases), len(controllers), duration, output, skipped, to_run)
+    jobs = _pending_runs(cases, controllers, done)
 
     start = time.perf_counter()
-    own = executor is None and bool(jobs)
+    own = executor is None and to_run > 0
+    size = pool_size(workers, to_run) if own else None
     errors: list[str] = []
     with signals_interrupt():
         if own:
             compile_kernels(controllers)  # once, here, rather than in every worker
-        with local_pool(workers or os.cpu_count() or 1) if own else contextlib.nullcontext(executor) as pool:
-            _run_jobs(pool, jobs, duration, base_yaml, store, total, skipped, progress, errors)
-    report = SweepReport(output=output, runs=total, skipped=skipped, completed=len(jobs),
+        with local_pool(size) if own else contextlib.nullcontext(executor) as pool:
+            ahead = _AHEAD_PER_WORKER * size if own else _AHEAD_ELSEWHERE
+            _run_jobs(pool, jobs, ahead, duration, base_yaml, store, total, skipped, progress, errors)
+    report = SweepReport(output=output, runs=total, skipped=skipped, completed=to_run,
                          wall_time=time.perf_counter() - start, errors=len(errors),
                          first_error=errors[0] if errors else "")
     _log.info("sweep: ran %d (%d raised), skipped %d already done; all %d runs in %s (%.0f s)", report.completed,
@@ -201,21 +246,26 @@ def _run_planned(store: SweepStore, jobs: list, cases: list, controllers: Sequen
     return report
 
 
-def _plan(output: Path, rows: list[dict], cases: list[SweepScenario], controllers: Sequence[str]) -> list:
-    """The (case, controller) runs not done yet: not in the store, or stored with an error."""
-    done = _done_runs(output, rows, cases)
-    return [(case, controller) for case in cases for controller in controllers if (case.index, controller) not in done]
+def _pending_runs(cases: Sequence[SweepScenario], controllers: Sequence[str], done: set) -> Iterator[tuple]:
+    """The (case, controller) runs not done yet, each scenario drawn only when one of its runs is."""
+    drawn = isinstance(cases, _DrawnScenarios)
+    for position in range(len(cases)):
+        index = position if drawn else cases[position].index
+        missing = [controller for controller in controllers if (index, controller) not in done]
+        if missing:
+            case = cases[position]
+            yield from ((case, controller) for controller in missing)
 
 
-def _check_sweep(cases: list[SweepScenario], controllers: Sequence[str], duration: float, base: Scenario,
+def _check_sweep(cases: Sequence[SweepScenario], controllers: Sequence[str], duration: float, base: Scenario,
                  workers: int | None) -> None:
     """ValueError for a sweep that cannot run (checked before any run)."""
     if not cases:
         raise ValueError("scenarios = []: needs at least one scenario")
-    if len({case.index for case in cases}) != len(cases):
+    if not isinstance(cases, _DrawnScenarios) and len({case.index for case in cases}) != len(cases):
         raise ValueError("scenarios: the indices must be distinct")
     if workers is not None:
-        _check_whole("workers", workers, 1)
+        _check_whole("workers", workers, 1, MAX_WORKERS, "worker processes")
     if not controllers:
         raise ValueError("controllers = []: needs at least one controller")
     for controller in controllers:
@@ -226,33 +276,43 @@ def _check_sweep(cases: list[SweepScenario], controllers: Sequence[str], duratio
     validate_scenario(sweep_run_scenario(cases[0], controllers[0], duration, base))
 
 
-def _run_jobs(executor: Executor, jobs: list, duration: float, base_yaml: str, store: SweepStore, total: int,
-              skipped: int, progress: bool | None, errors: list[str]) -> None:
-    """Submits the (case, controller) jobs and stores each row as it finishes (the messages of the
-    runs that raised go to `errors`)."""
+def _run_jobs(executor: Executor, jobs: Iterable, ahead: int, duration: float, base_yaml: str, store: SweepStore,
+              total: int, skipped: int, progress: bool | None, errors: list[str]) -> None:
+    """Submits the (case, controller) jobs, at most `ahead` of them waiting at a time, and stores
+    each row as it finishes (the messages of the runs that raised go to `errors`)."""
     start = time.perf_counter()
-    futures: list[Future] = []
+    jobs = iter(jobs)
+    pending: set[Future] = set()
+    finished = 0
     try:
-        futures += [executor.submit(_run_case, case, controller, duration, base_yaml) for case, controller in jobs]
         with _progress_bar(total, skipped, progress) as bar:
-            for finished, future in enumerate(as_completed(futures), 1):
-                row = future.result()
-                store.record(row)
-                if row["error"]:
-                    errors.append(row["error"])
-                bar.update(1)
-                _log.info("[%d/%d] %s  (%.1f s; %.0f s elapsed)", skipped + finished, total, _describe(row),
-                          row["wall_time"], time.perf_counter() - start)
+            while True:
+                for case, controller in itertools.islice(jobs, max(ahead - len(pending), 0)):
+                    pending.add(executor.submit(_run_case, case, controller, duration, base_yaml))
+                if not pending:
+                    break
+                completed, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in completed:
+                    row = future.result()
+                    store.record(row)
+                    if row["error"]:
+                        errors.append(row["error"])
+                    finished += 1
+                    bar.update(1)
+                    _log.info("[%d/%d] %s  (%.1f s; %.0f s elapsed)", skipped + finished, total, _describe(row),
+                              row["wall_time"], time.perf_counter() - start)
     except BaseException:
-        for future in futures:
+        for future in pending:
             future.cancel()
         raise
 
 
-def _done_runs(output: Path, rows: list[dict], cases: list[SweepScenario]) -> set[tuple[int, str]]:
-    """The (index, controller) pairs of `cases` done in `rows` (stored without an error); the rows of
-    a scenario must be of that very scenario (the store's fingerprint covers the rest)."""
-    by_index = {case.index: case for case in cases}
+def _done_runs(output: Path, rows: list[dict], cases: Sequence[SweepScenario],
+               controllers: Sequence[str]) -> set[tuple[int, str]]:
+    """The (index, controller) pairs of `cases` × `controllers` done in `rows` (stored without an
+    error); the rows of a scenario must be of that very scenario (the store's fingerprint covers the
+    rest)."""
+    by_index = cases if isinstance(cases, _DrawnScenarios) else {case.index: case for case in cases}
     done = set()
     for row in rows:
         case = by_index.get(row["index"])
@@ -263,7 +323,7 @@ def _done_runs(output: Path, rows: list[dict], cases: list[SweepScenario]) -> se
         if not np.allclose(drawn, stored, rtol=1e-12, atol=0.0):
             raise ValueError(f"{output}: scenario {case.index} in the store is another disturbance "
                              f"(A {row['amplitude']:.3f} N, f {row['frequency']:.3f} Hz): use another store")
-        if not row["error"]:
+        if not row["error"] and row["controller"] in controllers:
             done.add((row["index"], row["controller"]))
     return done
 
@@ -336,8 +396,10 @@ def dask_executor(address: str) -> Iterator[Executor]:
         yield client.get_executor()
 
 
-def _check_whole(name: str, value, minimum: int) -> None:
+def _check_whole(name: str, value, minimum: int, maximum: int | None = None, what: str = "") -> None:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f"{name} = {value!r}: must be a whole number ≥ {minimum}")
+    if maximum is not None and value > maximum:
+        raise ValueError(f"{name} = {value!r}: must be at most {maximum} ({what})")
 
 
