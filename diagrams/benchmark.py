@@ -19,10 +19,12 @@ from drake_a1.config import Scenario
 from drake_a1.model import TRUNK_BODY, nominal_positions, standing_torques
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
 from drake_a1.leg_kinematics import LegChains
+from drake_a1.diagrams._pool import pool_size
 from drake_a1.diagrams.contact_study import with_plant_settings
 from drake_a1.diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
 from drake_a1.diagrams.report import stamp
 from drake_a1.diagrams.mpc_replay import mpc_figures, stats_ms
+from drake_a1.diagrams.outputs import write_atomically
 from drake_a1.diagrams.station import add_a1_plant, add_disturbance_source, connect_plant_inputs, periodic_force_source
 from drake_a1.diagrams.simulation import RunResult, run_scenario
 
@@ -261,11 +263,11 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     for workers in table1_workers:
         progress(f"table1 with {workers} worker(s) ...")
         start = time.perf_counter()
-        run_table1(workers=workers, progress=lambda line: None)
+        run_table1(workers=pool_size(workers, len(PAPER_TABLE1) * len(TABLE1_CONTROLLERS)), progress=lambda line: None)
         figures[f"table1_wall_s_{workers}_workers"] = time.perf_counter() - start
     figures["stamp"] = stamp()
     if output is not None:
-        Path(output).write_text(json.dumps(figures, indent=2))
+        write_atomically(output, json.dumps(figures, indent=2))
     return figures
 
 

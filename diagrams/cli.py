@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import logging
 import os
 import sys
@@ -12,6 +13,9 @@ import time
 from pathlib import Path
 
 from drake_a1.config import load_scenario
+from drake_a1.diagrams._pool import MAX_WORKERS, pool_size
+from drake_a1.diagrams.outputs import (check_output_directory, check_outputs_are_not_inputs, input_file, npz_file,
+                                       output_directory, output_file, staged, write_atomically)
 
 
 def at_least_one(text: str) -> int:
@@ -26,57 +30,24 @@ def at_least_one(text: str) -> int:
     return value
 
 
-def output_file(text: str) -> Path:
-    """An argparse type: a file to write at the end of a run, checked before the run (its directory
-    must exist and be writable, and it must be a regular file or not exist yet: not a directory,
-    a device or ``-``); else the one-line usage error."""
-    path = Path(text)
-    directory = path.parent if str(path.parent) else Path(".")
-    if text == "-":
-        raise argparse.ArgumentTypeError("'-' is not a file name (this option writes a file, not to standard output)")
-    if path.is_dir():
-        raise argparse.ArgumentTypeError(f"{text} is a directory")
-    if (path.exists() and not path.is_file()) or str(path.absolute()).startswith(("/dev/", "/proc/")):
-        raise argparse.ArgumentTypeError(f"{text} is not a regular file")
-    if not directory.is_dir():
-        raise argparse.ArgumentTypeError(f"{text}: directory {directory} does not exist")
-    if not os.access(directory, os.W_OK):
-        raise argparse.ArgumentTypeError(f"{text}: directory {directory} is not writable")
-    return path
+def worker_count(text: str) -> int:
+    """An argparse type: a number of worker processes, 1 … MAX_WORKERS (a pool is also never
+    larger than its runs)."""
+    value = at_least_one(text)
+    if value > MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"{value} must be at most {MAX_WORKERS} (more processes are a cluster's: "
+                                         "drake-a1 sweep --scheduler)")
+    return value
 
 
-def npz_file(text: str) -> Path:
-    """An argparse type: the `.npz` file `--npz` writes (".npz" appended when it lacks it, as the
-    logs are saved), checked as `output_file`."""
-    path = Path(text)
-    if path.is_dir() or not path.name:
-        raise argparse.ArgumentTypeError(f"{text} is a directory")
-    return output_file(str(path if path.suffix == ".npz" else path.with_name(path.name + ".npz")))
-
-
-def check_outputs_are_not_inputs(inputs: list, outputs: list) -> None:
-    """Refuses (ValueError) an output file that is one of the inputs the command reads: writing it
-    would destroy what it was run from."""
-    for output in outputs:
-        if output is None or not Path(output).exists():
-            continue
-        for given in inputs:
-            if given is not None and Path(given).exists() and Path(output).resolve() == Path(given).resolve():
-                raise ValueError(f"{output} is the scenario this command reads: writing it would overwrite it")
-
-
-def check_output_directory(path: Path) -> Path:
-    """A directory to write results into at the end (`--out`), checked before the runs: not a file,
-    and it (or the nearest directory above it that exists, where it will be made) writable."""
-    existing = next(p for p in (path, *path.absolute().parents) if p.exists())
-    if not existing.is_dir() or not os.access(existing, os.W_OK):
-        raise ValueError(f"--out {path}: not a writable directory")
-    return path
+def report_outputs(args: argparse.Namespace, name: str) -> list[Path]:
+    """The files `--report DIR` writes (none without it)."""
+    return [] if args.report is None else [args.report / f"{name}.md", args.report / f"{name}.json"]
 
 
 def add_report_argument(parser: argparse.ArgumentParser, name: str) -> None:
     """`--report DIR`: also write the result, stamped, as ``DIR/NAME.md`` (and ``.json``)."""
-    parser.add_argument("--report", type=Path, default=None, metavar="DIR",
+    parser.add_argument("--report", type=output_directory, default=None, metavar="DIR",
                         help=f"also write the result, stamped with version, commit, CPU, date and command, "
                              f"as DIR/{name}.md (e.g. --report docs/results)")
 
@@ -84,9 +55,9 @@ def add_report_argument(parser: argparse.ArgumentParser, name: str) -> None:
 def add_run_arguments(parser: argparse.ArgumentParser, default_scenario: Path | None = None) -> None:
     """The options shared by `drake-a1 run` and the example scripts."""
     if default_scenario is None:
-        parser.add_argument("scenario", type=Path, help="scenario YAML file")
+        parser.add_argument("scenario", type=input_file, help="scenario YAML file")
     else:
-        parser.add_argument("--scenario", type=Path, default=default_scenario,
+        parser.add_argument("--scenario", type=input_file, default=default_scenario,
                             help=f"scenario YAML file (default: {default_scenario.name})")
     parser.add_argument("--scenario_text", default=None,
                         help='YAML applied on top of the file, e.g. "{duration: 5, mpc: {horizon: 10}}"')
@@ -122,16 +93,20 @@ def run_from_args(args: argparse.Namespace, **blocks) -> int:
         scenario.simulator_config.target_realtime_rate = 1.0
         print(f"Meshcat: {meshcat.web_url()}")
     try:
-        result = run_scenario(scenario, html=args.html, meshcat=meshcat, **blocks)
+        result = run_scenario(scenario, meshcat=meshcat, record=args.html is not None, **blocks)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
     print(f"scenario: {args.scenario}")
     print(result.summary.format())
-    if args.html:
-        print(f"recording: {args.html}")
-    if args.npz:
-        print(f"logs: {result.save_npz(args.npz)}")
+    try:  # the summary is out: a write that fails loses the file, not the figures
+        if args.html:
+            print(f"recording: {write_atomically(args.html, result.recording)}")
+        if args.npz:
+            print(f"logs: {result.save_npz(args.npz)}")
+    except OSError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
     if result.summary.diverged_at is not None:
         print(f"error: {result.summary.failure}", file=sys.stderr)
     if args.meshcat:
@@ -152,14 +127,14 @@ def write_graphviz(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario, args.scenario_text)
     validate_scenario(scenario)
     diagram, _ = build_quadruped_diagram(scenario)
-    args.output.write_text(diagram.GetGraphvizString(max_depth=1))
-    print(f"wrote {args.output}")
+    print(f"wrote {write_atomically(args.output, diagram.GetGraphvizString(max_depth=1))}")
     return 0
 
 
 def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--workers", type=at_least_one, default=None, help="worker processes (default: one per core)")
-    parser.add_argument("--out", type=Path, default=Path("table1"),
+    parser.add_argument("--workers", type=worker_count, default=None,
+                        help="worker processes (default: one per core; at most one per run)")
+    parser.add_argument("--out", type=output_directory, default=Path("table1"),
                         help="directory for table1.md, the logs (npz) and the plots (default: ./table1)")
     parser.add_argument("--plot", action="store_true",
                         help="also write figure4_velocity.png and disturbance_estimate.png")
@@ -171,18 +146,19 @@ def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
 
 def table1_from_args(args: argparse.Namespace) -> int:
     """Runs the paper's Table 1 (6 rows × 6 controllers) and prints and writes the table."""
-    from drake_a1.diagrams.experiments import plot_table1, run_table1, table1_base_from_text
+    from drake_a1.diagrams.experiments import (PAPER_TABLE1, TABLE1_CONTROLLERS, plot_table1, run_table1,
+                                               table1_base_from_text)
 
     base = table1_base_from_text(args.scenario_text) if args.scenario_text else None  # every run checked here
     check_output_directory(args.out).mkdir(parents=True, exist_ok=True)
     if args.report is not None:
         check_output_directory(args.report)
-    table = run_table1(workers=args.workers, base=base, npz_dir=args.out / "logs",
-                       progress=lambda line: print(line, flush=True))
+    table = run_table1(workers=pool_size(args.workers, len(PAPER_TABLE1) * len(TABLE1_CONTROLLERS)), base=base,
+                       npz_dir=args.out / "logs", progress=lambda line: print(line, flush=True))
     text = table.markdown()
     print()
     print(text)
-    (args.out / "table1.md").write_text(text + "\n")
+    write_atomically(args.out / "table1.md", text + "\n")
     print(f"\nwrote {args.out / 'table1.md'} and the logs in {args.out / 'logs'}")
     if args.report is not None:
         from drake_a1.diagrams.report import write_report
@@ -190,7 +166,9 @@ def table1_from_args(args: argparse.Namespace) -> int:
         for path in write_report(args.report, "table1", "Table 1 of the paper, reproduced", text):
             print(f"wrote {path}")
     if args.plot:
-        for path in plot_table1(table, args.out):
+        with staged(args.out) as stage:
+            written = [args.out / path.relative_to(stage) for path in plot_table1(table, stage)]
+        for path in written:
             print(f"wrote {path}")
     return 0
 
@@ -200,8 +178,10 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
     from drake_a1.diagrams.cases import SUITES
 
     parser.add_argument("suite", choices=SUITES, help="the suite of scenarios")
-    parser.add_argument("--workers", type=at_least_one, default=None, help="worker processes (default: one per core)")
-    parser.add_argument("--out", type=Path, default=None, help="directory for cases.md and cases.json (default: ./SUITE)")
+    parser.add_argument("--workers", type=worker_count, default=None,
+                        help="worker processes (default: one per core; at most one per run)")
+    parser.add_argument("--out", type=output_directory, default=None,
+                        help="directory for cases.md and cases.json (default: ./SUITE)")
     parser.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=None,
                         help=f"controllers to run (default: all: {' '.join(CONTROLLERS)})")
     parser.add_argument("--duration", type=float, default=None, help="override each case's 30 s, for a quick look")
@@ -218,13 +198,15 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
 def cases_from_args(args: argparse.Namespace) -> int:
     """Runs a suite with every controller, prints the table and writes SUITE/cases.md and cases.json."""
     from drake_a1.config import CONTROLLERS
-    from drake_a1.diagrams.cases import cases_markdown, run_cases, write_cases
+    from drake_a1.diagrams.cases import cases_markdown, run_cases, suite_cases, write_cases
 
     out = check_output_directory(args.out or Path(args.suite))  # said now, not after the runs
     if args.report is not None:
         check_output_directory(args.report)
+    controllers = args.controllers or CONTROLLERS
     try:
-        records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
+        workers = pool_size(args.workers, len(suite_cases(args.suite)) * len(controllers))
+        records = run_cases(args.suite, controllers=controllers, workers=workers,
                             duration=args.duration, progress=lambda line: print(line, flush=True),
                             keep_series=args.plot, preset=args.preset, scenario_text=args.scenario_text)
     except ValueError as error:
@@ -232,7 +214,9 @@ def cases_from_args(args: argparse.Namespace) -> int:
         return 2
     print()
     print(cases_markdown(records))
-    for path in write_cases(records, out):
+    with staged(out) as stage:
+        written = [out / path.relative_to(stage) for path in write_cases(records, stage)]
+    for path in written:
         print(f"wrote {path}")
     if args.report is not None:
         from drake_a1.diagrams.cases import RECORD_KEYS
@@ -245,13 +229,15 @@ def cases_from_args(args: argparse.Namespace) -> int:
     if args.plot:
         from drake_a1.diagrams.cases import plot_cases
 
-        print(f"wrote {plot_cases(records, out)}")
+        with staged(out) as stage:
+            written = out / plot_cases(records, stage).relative_to(stage)
+        print(f"wrote {written}")
     return 0
 
 
 def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", type=output_file, default=Path("benchmark.json"), help="write the figures here")
-    parser.add_argument("--table1", type=at_least_one, nargs="*", default=[], metavar="WORKERS",
+    parser.add_argument("--table1", type=worker_count, nargs="*", default=[], metavar="WORKERS",
                         help="also time `drake-a1 table1` with these worker counts, e.g. --table1 1 2 (slow)")
     parser.add_argument("--ratio-runs", type=at_least_one, default=1, metavar="N",
                         help="measure the closed loop against the plant alone N times and report the median "
@@ -266,11 +252,12 @@ def bench_from_args(args: argparse.Namespace) -> int:
 
     if args.report is not None:
         check_output_directory(args.report)
-    figures = run_benchmark(table1_workers=tuple(args.table1), output=args.json,
-                            progress=lambda line: print(line, flush=True), ratio_runs=args.ratio_runs)
+    check_outputs_are_not_inputs([], [args.json, *report_outputs(args, "bench")])
+    figures = run_benchmark(table1_workers=tuple(args.table1), progress=lambda line: print(line, flush=True),
+                            ratio_runs=args.ratio_runs)
     print()
     print(format_benchmark(figures))
-    print(f"\nwrote {args.json}")
+    print(f"\nwrote {write_atomically(args.json, json.dumps(figures, indent=2))}")
     if args.report is not None:
         from drake_a1.diagrams.report import write_report
 
@@ -288,7 +275,7 @@ def add_contact_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"plant time steps, s (default: {' '.join(f'{h:g}' for h in TIME_STEPS)})")
     parser.add_argument("--scenarios", nargs="+", default=None, metavar="NAME",
                         help="only these of the study's scenarios (default: all; see diagrams/contact_study.py)")
-    parser.add_argument("--out", type=Path, default=Path("contact"),
+    parser.add_argument("--out", type=output_directory, default=Path("contact"),
                         help="directory for contact.md and contact.json (default: ./contact)")
 
 
@@ -318,7 +305,7 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--controllers", nargs="+", choices=CONTROLLERS, default=None,
                         help="controllers each scenario is run with "
                              "(default: baseline static periodic observer adaptive)")
-    parser.add_argument("--scenario", type=Path, default=None,
+    parser.add_argument("--scenario", type=input_file, default=None,
                         help="base scenario YAML: everything but the disturbance terms, command, controller, "
                              "duration and random_seed")
     parser.add_argument("--scenario_text", default=None, help="YAML applied on top of the base scenario")
@@ -328,11 +315,12 @@ def add_sweep_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--export", type=output_file, default=None, metavar="FILE",
                         help="also write the store's rows to this .csv or .parquet file at the end")
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=at_least_one, default=None, help="local worker processes (default: one per core)")
+    where.add_argument("--workers", type=worker_count, default=None,
+                       help="local worker processes (default: one per core; at most one per run)")
     where.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run on this Dask distributed scheduler, e.g. tcp://10.0.0.5:8786 (needs drake-a1[dask])")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar (none when not on a terminal)")
-    parser.add_argument("--summary-only", type=Path, default=None, metavar="FILE",
+    parser.add_argument("--summary-only", type=input_file, default=None, metavar="FILE",
                         help="only print the summary of this sweep store or export (and --export it)")
     add_report_argument(parser, "sweep")
 
@@ -341,17 +329,24 @@ def sweep_from_args(args: argparse.Namespace) -> int:
     """Runs the sweep the arguments describe (or reads one back) and prints its summary. Exit 1 when
     every run of this invocation raised; 130 on SIGINT or SIGTERM (the store keeps its rows)."""
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    from drake_a1.diagrams.sweep import (DEFAULT_DURATION, SWEEP_CONTROLLERS, dask_executor, export_sweep, read_sweep,
-                                run_sweep, summarize_sweep)
+    from drake_a1.diagrams.sweep import (DEFAULT_DURATION, SWEEP_CONTROLLERS, check_count_and_seed, dask_executor,
+                                         export_sweep, read_sweep, run_sweep, summarize_sweep)
     from drake_a1.diagrams.sweep_results import check_export_target
+    from drake_a1.diagrams.sweep_store import stored_runs
 
     report = None
+    running = args.summary_only is None
     try:
+        if running:
+            check_count_and_seed(args.scenarios, args.seed)
+            check_outputs_are_not_inputs([args.scenario], [args.output, args.export, *report_outputs(args, "sweep")])
+        else:
+            check_outputs_are_not_inputs([args.summary_only], [args.export, *report_outputs(args, "sweep")])
         if args.export is not None:
             check_export_target(args.export)
         if args.report is not None:
             check_output_directory(args.report)
-        if args.summary_only is None:
+        if running:
             base = None
             if args.scenario is not None or args.scenario_text:
                 base = load_scenario(args.scenario, args.scenario_text)
@@ -364,20 +359,26 @@ def sweep_from_args(args: argparse.Namespace) -> int:
             print()
         rows = read_sweep(args.summary_only or args.output)
         summary = summarize_sweep(rows)
-        if args.export is not None:
-            print(f"wrote {export_sweep(rows, args.export)}", file=sys.stderr)
     except (ValueError, ImportError, OSError) as error:
-        print(f"error: {error}", file=sys.stderr)
+        print(f"error: {' '.join(str(error).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"\ninterrupted: the finished runs are in {args.output}; the same command resumes", file=sys.stderr)
+        stored = stored_runs(args.output) if running else 0
+        print("\ninterrupted" + (f": {stored} runs are stored in {args.output}; the same command resumes" if stored
+                                 else (": no run was stored" if running else "")), file=sys.stderr)
         return 130
     print(summary.markdown())
-    if args.report is not None:
-        from drake_a1.diagrams.report import write_report
+    try:  # the summary is out: a write that fails loses the file, not the figures
+        if args.export is not None:
+            print(f"wrote {export_sweep(rows, args.export)}", file=sys.stderr)
+        if args.report is not None:
+            from drake_a1.diagrams.report import write_report
 
-        for path in write_report(args.report, "sweep", "Sweep", summary.markdown()):
-            print(f"wrote {path}", file=sys.stderr)
+            for path in write_report(args.report, "sweep", "Sweep", summary.markdown()):
+                print(f"wrote {path}", file=sys.stderr)
+    except (ValueError, ImportError, OSError) as error:
+        print(f"error: {' '.join(str(error).split())}", file=sys.stderr)
+        return 2
     if report is not None and report.completed and report.errors == report.completed:
         print(f"error: all {report.completed} runs raised, e.g. {report.first_error}", file=sys.stderr)
         return 1
@@ -418,7 +419,7 @@ def main(argv: list[str] | None = None) -> int:
     sweep.set_defaults(handler=sweep_from_args)
     graph = commands.add_parser("graphviz", help="write the diagram of a scenario as a Graphviz dot file")
     graph.add_argument("output", type=output_file)
-    graph.add_argument("--scenario", type=Path, default=None)
+    graph.add_argument("--scenario", type=input_file, default=None)
     graph.add_argument("--scenario_text", default=None)
     graph.set_defaults(handler=write_graphviz)
     args = parser.parse_args(argv)

@@ -38,6 +38,7 @@ from drake_a1.contact_metrics import contact_figures
 from drake_a1.estimator_config import with_controller
 from drake_a1.model import nominal_positions, standing_torques
 from drake_a1.validation import validate_scenario
+from drake_a1.diagrams.outputs import write_atomically
 from drake_a1.diagrams.report import stamp
 from drake_a1.diagrams.cases import beyond_scenario, protocol_case, with_sensor_noise
 from drake_a1.diagrams.station import add_a1_plant
@@ -316,6 +317,6 @@ def write_contact_study(study: dict, directory: str | Path) -> list[Path]:
     directory.mkdir(parents=True, exist_ok=True)
     md, js = directory / "contact.md", directory / "contact.json"
     line = stamp()
-    md.write_text(f"{line}\n\n{contact_markdown(study)}\n")
-    js.write_text(json.dumps({"stamp": line, **study}, indent=2))
+    write_atomically(md, f"{line}\n\n{contact_markdown(study)}\n")
+    write_atomically(js, json.dumps({"stamp": line, **study}, indent=2))
     return [md, js]

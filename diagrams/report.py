@@ -14,6 +14,8 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
+from drake_a1.diagrams.outputs import write_atomically
+
 
 def _commit() -> str:
     """The source tree's git commit (with "+changes" when it has uncommitted ones), or "unknown"."""
@@ -52,15 +54,16 @@ def stamp() -> str:
 
 def write_report(directory: str | Path, name: str, title: str, markdown: str, data: dict | None = None) -> list[Path]:
     """Writes ``DIRECTORY/NAME.md`` (a heading, the stamp, then `markdown`) and, with `data`,
-    ``DIRECTORY/NAME.json`` (``{"stamp": ..., **data}``); makes the directory. Returns the paths."""
+    ``DIRECTORY/NAME.json`` (``{"stamp": ..., **data}``), each whole (a temporary file renamed over
+    it); makes the directory. Returns the paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     line = stamp()
     paths = [directory / f"{name}.md"]
-    paths[0].write_text(f"# {title}\n\n{line}\n\n{markdown.rstrip()}\n")
-    if data is not None:
-        paths.append(directory / f"{name}.json")
-        paths[1].write_text(json.dumps({"stamp": line, **json_safe(data)}, indent=2, allow_nan=False) + "\n")
+    text = json.dumps({"stamp": line, **json_safe(data)}, indent=2, allow_nan=False) + "\n" if data is not None else None
+    write_atomically(paths[0], f"# {title}\n\n{line}\n\n{markdown.rstrip()}\n")
+    if text is not None:
+        paths.append(write_atomically(directory / f"{name}.json", text))
     return paths
 
 

@@ -20,6 +20,7 @@ from drake_a1.config import Scenario
 from drake_a1.validation import validate_scenario
 from drake_a1.metrics import RunSummary, failure_time, heading_velocity, summarize
 from drake_a1.leg_kinematics import LegChains, body_states_batch
+from drake_a1.diagrams.outputs import replacing, write_atomically
 from drake_a1.diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
 _log = logging.getLogger(__name__)
@@ -64,20 +65,28 @@ class RunResult:
     # `parameters` with offset 0; empty when the estimator offers none.
     # The estimate is the sum of both (`estimates_at_ticks`).
     second_term: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    # The self-contained Meshcat recording of the run (HTML), when `run_scenario` was asked to
+    # keep it (`record=True`); empty otherwise.
+    recording: str = ""
 
     def save_npz(self, filename: str | Path) -> Path:
-        """Writes the logs to `filename` (numpy adds ".npz" when it lacks it) and returns the path
-        written; `velocity_heading` is the trunk's [vx, vy] in its heading frame, the command's."""
+        """Writes the logs to `filename` (".npz" appended when it lacks it), whole (a temporary file
+        renamed over it), and returns the path written; `velocity_heading` is the trunk's [vx, vy] in
+        its heading frame, the command's."""
         path = Path(filename)
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
-        np.savez_compressed(path, times=self.times, command=self.command, trunk_state=self.trunk_state,
+        with replacing(path) as temporary, temporary.open("wb") as file:
+            self._savez(file)
+        return path
+
+    def _savez(self, file) -> None:
+        np.savez_compressed(file, times=self.times, command=self.command, trunk_state=self.trunk_state,
                             body_state=self.body_state, forces=self.forces, actuation=self.actuation,
                             actuation_times=self.actuation_times, contact=self.contact,
                             disturbance=self.disturbance, regressor_times=self.regressor_times,
                             parameters=self.parameters, second_term=self.second_term, residual=self.residual,
                             plant_states=self.plant_states, velocity_heading=heading_velocity(self.trunk_state))
-        return path
 
 
 def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:
@@ -89,14 +98,16 @@ def segment_bounds(scenario: Scenario) -> list[tuple[float, float]]:
 
 def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Meshcat | None = None,
                  stop_on_fall: bool = True, progress_interval: float = 5.0,
-                 between_seconds: Callable[[], None] | None = None, **blocks) -> RunResult:
+                 between_seconds: Callable[[], None] | None = None, record: bool = False, **blocks) -> RunResult:
     """Simulates `scenario` from the standing pose and returns its logs and summary.
 
     Args:
         blocks: the block factories of `build_quadruped_diagram` (``mpc``, ``leg_controller``,
             ``estimator``, ``disturbance_source``, ``prebuild``), to run a diagram with blocks of
             your own. Figures a block does not offer (its solve times, say) are reported as n/a.
-        html: write a self-contained Meshcat recording of the run to this file.
+        html: write a self-contained Meshcat recording of the run to this file (whole: a
+            temporary file renamed over it).
+        record: keep that recording in `RunResult.recording`, for the caller to write.
         meshcat: show the run live in this Meshcat (one is created for `html` if not given).
         stop_on_fall: stop (within a simulated second) once the robot has fallen; the result then
             says when (`summary.fell_at`) and its tracking figures are marked invalid.
@@ -104,20 +115,25 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         between_seconds: called after every simulated second, its wall time left out of the run's
             (the benchmark times the plant alone in the gaps, so that both see the same machine).
     """
-    if html is not None and meshcat is None:
+    record = record or html is not None
+    if record and meshcat is None:
         meshcat = Meshcat()
     validate_scenario(scenario)  # bad input: an error now, not after compiling or building
     compile_kernels([scenario.controller])  # ahead of the run (on both cores) when numba's cache lacks them
-    simulator, handles = _start(scenario, meshcat, record=html is not None, **blocks)
+    simulator, handles = _start(scenario, meshcat, record=record, **blocks)
     chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
     wall_time, diverged = _advance(simulator, scenario, handles, chains, stop_on_fall, progress_interval,
                                    between_seconds)
-    if handles.visualizer is not None and html is not None:
+    recording = ""
+    if handles.visualizer is not None and record:
         handles.visualizer.StopRecording()
         handles.visualizer.PublishRecording()
-        Path(html).write_text(meshcat.StaticHtml())
+        recording = meshcat.StaticHtml()
+    if html is not None and handles.visualizer is not None:
+        write_atomically(html, recording)
         _log.info("wrote %s", html)
     result = _collect(scenario, handles, simulator.get_context(), wall_time, chains)
+    result.recording = recording
     if diverged is not None:
         result.summary.diverged_at, result.summary.diverged_because = diverged
     return result

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import csv
 import math
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from drake_a1.config import CONTROLLERS
+from drake_a1.diagrams.outputs import replacing
 from drake_a1.diagrams.sweep_store import STORE_SUFFIXES, SweepStore
 
 EXPORT_FORMATS = (".csv", ".parquet")
@@ -106,7 +106,8 @@ def check_export_target(path: str | Path) -> Path:
     """`path` as an export target: its extension known, and if it exists, a sweep export (which the
     export replaces); a ValueError otherwise, so that no other file is overwritten."""
     path = Path(path)
-    _export_format(path)
+    if _export_format(path) == ".parquet":
+        _pyarrow()  # missing: said now, not after the runs
     if path.exists():
         try:
             read_sweep(path)
@@ -122,17 +123,16 @@ def export_sweep(rows: Sequence[dict] | str | Path, path: str | Path) -> Path:
     then renamed over `path`. Returns `path`."""
     rows = read_sweep(rows) if isinstance(rows, (str, Path)) else list(rows)
     path = check_export_target(path)
-    temporary = path.with_name(path.name + ".tmp")
-    if path.suffix == ".parquet":
-        pa = _pyarrow()
-        pa.parquet.write_table(pa.Table.from_pylist([{n: r[n] for n in COLUMNS} for r in rows],
-                                                    schema=_arrow_schema()), temporary)
-    else:
-        with temporary.open("w", newline="", encoding="utf-8") as file:
-            writer = csv.writer(file, lineterminator="\n")
-            writer.writerow(list(COLUMNS))
-            writer.writerows(["" if row[name] is None else row[name] for name in COLUMNS] for row in rows)
-    os.replace(temporary, path)
+    with replacing(path) as temporary:
+        if path.suffix == ".parquet":
+            pa = _pyarrow()
+            pa.parquet.write_table(pa.Table.from_pylist([{n: r[n] for n in COLUMNS} for r in rows],
+                                                        schema=_arrow_schema()), str(temporary))
+        else:
+            with temporary.open("w", newline="", encoding="utf-8") as file:
+                writer = csv.writer(file, lineterminator="\n")
+                writer.writerow(list(COLUMNS))
+                writer.writerows(["" if row[name] is None else row[name] for name in COLUMNS] for row in rows)
     return path
 
 
