@@ -364,8 +364,8 @@ def sweep_from_args(args: argparse.Namespace) -> int:
         return 2
     except KeyboardInterrupt:
         stored = stored_runs(args.output) if running else 0
-        print("\ninterrupted" + (f": {stored} runs are stored in {args.output}; the same command resumes" if stored
-                                 else (": no run was stored" if running else "")), file=sys.stderr)
+        print("\ninterrupted" + (f": the finished runs are in {args.output} ({stored} stored); the same command "
+                                 "resumes" if stored else (": no run was stored" if running else "")), file=sys.stderr)
         return 130
     print(summary.markdown())
     try:  # the summary is out: a write that fails loses the file, not the figures

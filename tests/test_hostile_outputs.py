@@ -245,7 +245,7 @@ def test_the_largest_sweep_starts_at_once_and_an_interruption_says_what_is_store
     stored = stored_runs(tmp_path / "sweep.sqlite")
     assert (stored > 0) == (after > 0)
     assert capsys.readouterr().err.strip().splitlines()[-1] == (
-        f"interrupted: {stored} runs are stored in sweep.sqlite; the same command resumes" if stored
+        f"interrupted: the finished runs are in sweep.sqlite ({stored} stored); the same command resumes" if stored
         else "interrupted: no run was stored")
 
 
