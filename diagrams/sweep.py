@@ -1,22 +1,9 @@
 """Monte-Carlo sweep: seeded random disturbances, each run with several controllers, resumable.
 
-Scenario ``i`` of a sweep with seed ``s`` is drawn from ``numpy.random.default_rng([s, i])``, so it
-is the same whatever the number of scenarios: a sweep can be grown, or resumed, with the same seed.
-The draws, in this order:
-
-- amplitude A, N: uniform in [0, 25];
-- frequency f, Hz: uniform in [0.2, 2];
-- static offset d_s, N: uniform in [−15, 15];
-- phase phi, rad: uniform in [0, 2 pi) (a random phase, so that the sweep does not only test
-  sinusoids that start at zero; the periodic regressor estimates the phase);
-- direction angle a, rad: uniform in [0, 2 pi); the force acts along ``[cos a, sin a, 0]`` in W;
-- forward speed, m/s: one of 0.0, 0.3, 0.7, held for the whole run;
-- ``Scenario.random_seed``: an integer in [0, 2^31).
-
-Each scenario is one force term ``d_s + A sin(2 pi f t + phi)`` at the base scenario's
-disturbance point (it replaces the base's terms), a single command segment at that speed for the
-whole duration (15 s by default), and is run once with each controller (baseline, static,
-periodic by default). Everything else comes from the base Scenario (`--scenario FILE`).
+The scenarios, their draws and their bounds: `diagrams/sweep_scenarios.py`. Each scenario is one
+force term ``d_s + A sin(2 pi f t + phi)`` at the base scenario's disturbance point (it replaces
+the base's terms), a single command segment at that speed for the whole duration (15 s by
+default), and is run once with each controller (baseline, static, periodic by default). Everything else comes from the base Scenario (`--scenario FILE`).
 
 The runs go to any `concurrent.futures.Executor` (a local process pool by default, or a Dask
 cluster through `dask_executor`); each worker returns a small dict of figures, not the logs. Each
@@ -35,11 +22,8 @@ runs that raised, which run again. A store holds one sweep (base scenario, seed,
 settings are refused. Two sweeps may share one store: each pair is stored once, the first to
 finish kept. SIGINT or SIGTERM stops the workers; the rows stored so far stay, whole.
 
-Bounds, checked before any run: at most `MAX_SCENARIOS` scenarios (a million scenarios of the five
-controllers are 5 million runs of about 8 s of CPU each, some 460 CPU-days: a large cluster's
-allocation, and a store of about a gigabyte); a seed in [0, 2^63 − 1] (each row stores it as
-SQLite's 64-bit integer; numpy's seeds have no upper bound). The scenarios are drawn as they are
-submitted, a few per worker ahead, so that a large sweep starts at once and its queue stays small.
+The scenarios are drawn as they are submitted, a few per worker ahead, so that a large sweep
+starts at once and its queue stays small.
 """
 
 from __future__ import annotations
@@ -48,7 +32,6 @@ import contextlib
 import itertools
 import logging
 import math
-import os
 import sys
 import time
 from collections.abc import Iterable, Iterator, Sequence
@@ -67,6 +50,9 @@ from drake_a1.validation import validate_scenario
 from drake_a1._kernels import compile_kernels
 from drake_a1.diagrams._pool import MAX_WORKERS, local_pool, pool_size, signals_interrupt
 from drake_a1.diagrams.sweep_results import COLUMNS, EXPORT_FORMATS, SweepSummary, export_sweep, read_sweep, summarize_sweep
+from drake_a1.diagrams.sweep_scenarios import (AMPLITUDE_RANGE, FREQUENCY_RANGE, MAX_SCENARIOS, MAX_SEED, OFFSET_RANGE,
+                                               SPEEDS, DrawnScenarios, SweepScenario, check_count_and_seed, check_whole,
+                                               sweep_scenario, sweep_scenarios)
 from drake_a1.diagrams.sweep_store import STORE_SUFFIXES, SweepStore, sweep_fingerprint
 
 __all__ = ["AMPLITUDE_RANGE", "COLUMNS", "DEFAULT_DURATION", "EXPORT_FORMATS", "FREQUENCY_RANGE", "MAX_SCENARIOS",
@@ -76,78 +62,10 @@ __all__ = ["AMPLITUDE_RANGE", "COLUMNS", "DEFAULT_DURATION", "EXPORT_FORMATS", "
 
 _log = logging.getLogger(__name__)
 
-AMPLITUDE_RANGE = (0.0, 25.0)  # N
-FREQUENCY_RANGE = (0.2, 2.0)  # Hz
-OFFSET_RANGE = (-15.0, 15.0)  # N
-SPEEDS = (0.0, 0.3, 0.7)  # m/s, forward
 SWEEP_CONTROLLERS = ("baseline", "static", "periodic", "observer", "adaptive")
 DEFAULT_DURATION = 15.0  # s
-MAX_SCENARIOS = 1_000_000  # per sweep (see the module docstring)
-MAX_SEED = 2**63 - 1  # SQLite's largest integer
 _AHEAD_PER_WORKER = 2  # runs submitted ahead of the results, per local worker
 _AHEAD_ELSEWHERE = 10_000  # runs submitted ahead to an executor of unknown size (a Dask cluster)
-
-@dataclass(frozen=True)
-class SweepScenario:
-    """One random disturbance scenario of a sweep (see the module docstring for the draws)."""
-
-    index: int
-    seed: int  # the sweep's seed
-    amplitude: float  # A, N
-    frequency: float  # f, Hz
-    offset: float  # d_s, N
-    phase: float  # phi, rad
-    direction_angle: float  # a, rad: the force acts along [cos a, sin a, 0] in W
-    speed: float  # forward command, m/s
-    random_seed: int  # Scenario.random_seed
-
-    @property
-    def direction(self) -> list[float]:
-        return [math.cos(self.direction_angle), math.sin(self.direction_angle), 0.0]
-
-
-def sweep_scenario(seed: int, index: int) -> SweepScenario:
-    """Scenario `index` of the sweep with seed `seed`, drawn from ``default_rng([seed, index])``."""
-    rng = np.random.default_rng([seed, index])
-    return SweepScenario(
-        index=index, seed=seed, amplitude=float(rng.uniform(*AMPLITUDE_RANGE)),
-        frequency=float(rng.uniform(*FREQUENCY_RANGE)), offset=float(rng.uniform(*OFFSET_RANGE)),
-        phase=float(rng.uniform(0.0, 2 * math.pi)), direction_angle=float(rng.uniform(0.0, 2 * math.pi)),
-        speed=SPEEDS[int(rng.integers(len(SPEEDS)))], random_seed=int(rng.integers(2**31)))
-
-
-def sweep_scenarios(count: int, seed: int = 0) -> list[SweepScenario]:
-    """Scenarios 0 … count − 1 of the sweep with seed `seed`."""
-    return list(_DrawnScenarios(count, seed))
-
-
-def check_count_and_seed(count: int, seed: int) -> None:
-    """ValueError for a scenario count outside [1, MAX_SCENARIOS] or a seed outside [0, MAX_SEED]."""
-    _check_whole("scenario count", count, 1, MAX_SCENARIOS, "scenarios per sweep")
-    _check_whole("seed", seed, 0, MAX_SEED, "SQLite's largest integer, 2^63 − 1")
-
-
-class _DrawnScenarios(Sequence):
-    """Scenarios 0 … count − 1 of the sweep with seed `seed`, each drawn when it is read."""
-
-    def __init__(self, count: int, seed: int):
-        check_count_and_seed(count, seed)
-        self.count, self.seed = int(count), int(seed)
-
-    def __len__(self) -> int:
-        return self.count
-
-    def __getitem__(self, index):
-        if isinstance(index, slice):
-            return [self[i] for i in range(*index.indices(self.count))]
-        if not 0 <= index < self.count:
-            raise IndexError(index)
-        return sweep_scenario(self.seed, index)
-
-    def get(self, index: int) -> SweepScenario | None:
-        """Scenario `index`, or None when the sweep has no such scenario."""
-        return sweep_scenario(self.seed, index) if isinstance(index, int) and 0 <= index < self.count else None
-
 
 def sweep_run_scenario(case: SweepScenario, controller: str, duration: float = DEFAULT_DURATION,
                        base: Scenario | None = None) -> Scenario:
@@ -200,7 +118,7 @@ def run_sweep(scenarios: int | Sequence[SweepScenario], output: str | Path, *, s
             scenario, or an output that is not a sweep store or holds another sweep.
         KeyboardInterrupt: SIGINT or SIGTERM (the workers stopped, the store consistent).
     """
-    cases = list(scenarios) if isinstance(scenarios, Sequence) else _DrawnScenarios(scenarios, seed)
+    cases = list(scenarios) if isinstance(scenarios, Sequence) else DrawnScenarios(scenarios, seed)
     if cases:
         check_count_and_seed(1, cases[0].seed)
     base = Scenario() if base is None else base
@@ -248,7 +166,7 @@ def _run_planned(store: SweepStore, done: set, cases: Sequence[SweepScenario], c
 
 def _pending_runs(cases: Sequence[SweepScenario], controllers: Sequence[str], done: set) -> Iterator[tuple]:
     """The (case, controller) runs not done yet, each scenario drawn only when one of its runs is."""
-    drawn = isinstance(cases, _DrawnScenarios)
+    drawn = isinstance(cases, DrawnScenarios)
     for position in range(len(cases)):
         index = position if drawn else cases[position].index
         missing = [controller for controller in controllers if (index, controller) not in done]
@@ -262,10 +180,10 @@ def _check_sweep(cases: Sequence[SweepScenario], controllers: Sequence[str], dur
     """ValueError for a sweep that cannot run (checked before any run)."""
     if not cases:
         raise ValueError("scenarios = []: needs at least one scenario")
-    if not isinstance(cases, _DrawnScenarios) and len({case.index for case in cases}) != len(cases):
+    if not isinstance(cases, DrawnScenarios) and len({case.index for case in cases}) != len(cases):
         raise ValueError("scenarios: the indices must be distinct")
     if workers is not None:
-        _check_whole("workers", workers, 1, MAX_WORKERS, "worker processes")
+        check_whole("workers", workers, 1, MAX_WORKERS, "worker processes")
     if not controllers:
         raise ValueError("controllers = []: needs at least one controller")
     for controller in controllers:
@@ -312,7 +230,7 @@ def _done_runs(output: Path, rows: list[dict], cases: Sequence[SweepScenario],
     """The (index, controller) pairs of `cases` × `controllers` done in `rows` (stored without an
     error); the rows of a scenario must be of that very scenario (the store's fingerprint covers the
     rest)."""
-    by_index = cases if isinstance(cases, _DrawnScenarios) else {case.index: case for case in cases}
+    by_index = cases if isinstance(cases, DrawnScenarios) else {case.index: case for case in cases}
     done = set()
     for row in rows:
         case = by_index.get(row["index"])
@@ -394,12 +312,3 @@ def dask_executor(address: str) -> Iterator[Executor]:
         raise ImportError("a Dask scheduler needs dask.distributed: pip install 'drake-a1[dask]'") from error
     with Client(address) as client:
         yield client.get_executor()
-
-
-def _check_whole(name: str, value, minimum: int, maximum: int | None = None, what: str = "") -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} = {value!r}: must be a whole number ≥ {minimum}")
-    if maximum is not None and value > maximum:
-        raise ValueError(f"{name} = {value!r}: must be at most {maximum} ({what})")
-
-
