@@ -10,7 +10,7 @@ direction, speed), each run with every controller of `drake_a1.diagrams.sweep.SW
 import argparse
 import sys
 
-from drake_a1.diagrams.cli import add_sweep_arguments, sweep_from_args
+from drake_a1.diagrams.cli_sweep import add_sweep_arguments, sweep_from_args
 
 
 def main() -> int:
