@@ -148,6 +148,7 @@ def table1_from_args(args: argparse.Namespace) -> int:
                                                table1_base_from_text)
 
     base = table1_base_from_text(args.scenario_text) if args.scenario_text else None  # every run checked here
+    check_outputs_are_not_inputs([], [args.out / "table1.md", *report_outputs(args, "table1")])
     check_output_directory(args.out).mkdir(parents=True, exist_ok=True)
     if args.report is not None:
         check_output_directory(args.report)
@@ -201,6 +202,7 @@ def cases_from_args(args: argparse.Namespace) -> int:
     out = check_output_directory(args.out or Path(args.suite))  # said now, not after the runs
     if args.report is not None:
         check_output_directory(args.report)
+    check_outputs_are_not_inputs([], [out / "cases.md", out / "cases.json", *report_outputs(args, f"cases_{args.suite}")])
     controllers = args.controllers or CONTROLLERS
     try:
         workers = pool_size(args.workers, len(suite_cases(args.suite)) * len(controllers))

@@ -317,6 +317,7 @@ OVERWRITES = {
         ["sweep", "--summary-only", "store.sqlite", "--export", "store.csv"], "would overwrite it"),
     "sweep --output, a symlink to the base scenario": (
         ["sweep", "--scenario", "s.yaml", "--output", "s.sqlite", *FAST], "would overwrite it"),
+    "table1 --out and --report, one directory": (["table1", "--out", "sub", "--report", "sub"], "are the same file"),
     "sweep --report, over the base scenario": (["sweep", "--scenario", "sub/sweep.md", "--report", "sub", *FAST],
                                                "would overwrite it"),
 }
