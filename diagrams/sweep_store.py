@@ -132,15 +132,17 @@ class SweepStore:
 
     def _check_values(self) -> None:
         """ValueError for a row whose index or controller is missing, or a value of another type
-        than its column's (a store edited by hand or damaged)."""
-        for name, kind in self._columns.items():
-            allowed = tuple(t for t in _SQL_TYPES[kind] if not (name in _KEYS and t == "null"))
-            marks = ", ".join("?" * len(allowed))
-            found = self._db.execute(f'SELECT rowid, typeof("{name}") FROM runs WHERE typeof("{name}") NOT IN ({marks}) '
-                                     "LIMIT 1", allowed).fetchone()
-            if found is not None:
-                raise ValueError(f"'{self.path}': a damaged sweep store (row {found[0]}: {name} is {found[1]}, "
-                                 f"not {' or '.join(allowed)})")
+        than its column's (a store edited by hand or damaged); one pass over the rows."""
+        allowed = {name: tuple(t for t in _SQL_TYPES[kind] if not (name in _KEYS and t == "null"))
+                   for name, kind in self._columns.items()}
+        types = ", ".join(f'typeof("{name}")' for name in allowed)
+        wrong = " OR ".join(f'typeof("{name}") NOT IN ({", ".join(repr(t) for t in kinds)})'
+                            for name, kinds in allowed.items())
+        found = self._db.execute(f"SELECT rowid, {types} FROM runs WHERE {wrong} LIMIT 1").fetchone()
+        if found is not None:
+            name, kind = next((name, kind) for (name, kinds), kind in zip(allowed.items(), found[1:]) if kind not in kinds)
+            raise ValueError(f"'{self.path}': a damaged sweep store (row {found[0]}: {name} is {kind}, "
+                             f"not {' or '.join(allowed[name])})")
 
     def _transaction(self):
         return _Transaction(self._db)
