@@ -72,21 +72,23 @@ class SweepStore:
         if not self.path.exists():
             if fingerprint is None:
                 raise ValueError(f"'{self.path}': no such sweep store")
-            self._create(fingerprint)
+            try:
+                self._create(fingerprint)
+            except sqlite3.Error as error:
+                raise ValueError(f"'{self.path}': the store cannot be made ({error})") from error
         _check_sqlite(self.path)
         self._db = _connect_read_only(self.path)
         try:
             self._open(fingerprint)
-            if fingerprint is not None:  # checked: now opened to record runs into
-                self._db.close()
-                self._db = sqlite3.connect(self.path, timeout=_BUSY_TIMEOUT_MS / 1000, isolation_level=None)
-                self._db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
         except sqlite3.Error as error:
             self._db.close()
             raise ValueError(f"'{self.path}': not a readable sweep store ({error})") from error
         except BaseException:
             self._db.close()
             raise
+        if fingerprint is not None:  # checked: now opened to record runs into
+            self._db.close()
+            self._db = _connect_to_record(self.path)
 
     def _create(self, fingerprint: str) -> None:
         """A new store, whole or not at all: built in a temporary file, then linked to its name (which
@@ -231,6 +233,20 @@ def _connect_read_only(path: Path) -> sqlite3.Connection:
         db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
         return db
     return sqlite3.connect(f"{uri}?mode=ro&immutable=1", uri=True, isolation_level=None)
+
+
+def _connect_to_record(path: Path) -> sqlite3.Connection:
+    """A connection to record runs into `path`, its write lock tried once (a read-only file or
+    directory: a ValueError now, not at the first row)."""
+    db = sqlite3.connect(path, timeout=_BUSY_TIMEOUT_MS / 1000, isolation_level=None)
+    try:
+        db.execute(f"PRAGMA busy_timeout = {_BUSY_TIMEOUT_MS}")
+        db.execute("BEGIN IMMEDIATE")
+        db.execute("ROLLBACK")
+    except sqlite3.Error as error:
+        db.close()
+        raise ValueError(f"'{path}': runs cannot be recorded into this store ({error})") from error
+    return db
 
 
 def stored_runs(path: str | Path) -> int:

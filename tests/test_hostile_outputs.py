@@ -134,6 +134,12 @@ def test_a_store_in_a_read_only_directory_is_summarised_by_a_user_who_cannot_wri
         assert result.returncode == 0, result.stderr
         assert "| periodic | 3 |" in result.stdout
         assert len(read_sweep(exports / "rows.csv")) == 6
+        resume = subprocess.run(
+            ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", sys.executable, "-m",
+             "drake_a1.diagrams.cli", "sweep", "-n", "4", *FAST, "--output", str(directory / "store.sqlite")],
+            capture_output=True, text=True, timeout=120, env=os.environ | {"NUMBA_CACHE_DIR": str(cache)})
+        [line] = resume.stderr.strip().splitlines()
+        assert resume.returncode == 2 and "error" in line and "store.sqlite" in line, resume.stderr
         assert snapshot(directory) == before
     finally:
         for path in top.rglob("*"):
