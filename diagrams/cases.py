@@ -210,7 +210,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     if own:
         compile_kernels(controllers)  # once, here, rather than in every worker
     start, records = time.perf_counter(), []
-    with local_pool(workers or os.cpu_count() or 1) if own else contextlib.nullcontext(executor) as pool:
+    with local_pool(workers or os.cpu_count() or 1, len(jobs)) if own else contextlib.nullcontext(executor) as pool:
         futures = [pool.submit(_run_case, *job) for job in jobs]
         for done, future in enumerate(as_completed(futures), 1):
             record = future.result()

@@ -201,7 +201,7 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
     if own:
         compile_kernels(controllers)  # once, here, rather than in every worker
     base_yaml = None if base is None else yaml_dump_typed(base)
-    with local_pool(workers) if own else contextlib.nullcontext(executor) as pool:
+    with local_pool(workers, len(jobs)) if own else contextlib.nullcontext(executor) as pool:
         futures = {pool.submit(_run_one, row, controller, base_yaml, None if npz_dir is None else str(npz_dir)):
                    (row, controller) for row, controller in jobs}
         for done, future in enumerate(as_completed(futures), 1):
