@@ -18,12 +18,14 @@ from drake_a1.diagrams.outputs import write_atomically
 
 
 def _commit() -> str:
-    """The source tree's git commit (with "+changes" when it has uncommitted ones), or "unknown"."""
+    """The source tree's git commit (with "+changes" when it has uncommitted ones outside
+    docs/results, where the reports themselves are written), or "unknown"."""
     root = Path(__file__).resolve().parents[1]
     try:
         commit = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"], capture_output=True,
                                 text=True, timeout=5, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--",
+                                ".", ":(exclude)docs/results"],
                                capture_output=True, text=True, timeout=5, check=True).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return "unknown"
