@@ -17,6 +17,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_a1 import mpc_cost
+from drake_a1.yaml_schema import check_yaml
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, ResidualConfig,
                                        StaticEstimator, controller_of)
 
@@ -297,35 +298,53 @@ class Scenario:
     )
 
 
+# The largest scenario file read, bytes (a scenario is a few hundred; a device or a wrong file is
+# refused after this much, not read to its end).
+MAX_SCENARIO_BYTES = 2**20
+
+
 def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | None" = None,
                   defaults: "Scenario | None" = None) -> Scenario:
     """Loads a Scenario from a YAML file and/or a YAML text override (applied last), on top of
     `defaults` (default: `Scenario()`; not modified).
 
-    YAML syntax errors and a key given twice raise a one-line ValueError with the line; unknown
-    keys raise a ValueError naming them, values of the wrong type one naming the value
-    (pydrake's parser does not say which key held it); the values themselves
-    are checked by `drake_a1.validation.validate_scenario` when a diagram is built.
+    The file is read once (a pipe or ``<(...)`` works). Each source is checked against the schema
+    first (`drake_a1.yaml_schema.check_yaml`): YAML syntax, a key given twice, an unknown key, a
+    value of the wrong shape or type (a scalar where a mapping belongs, a quoted "5" where a number
+    belongs) and nesting deeper than a Scenario's raise a one-line ValueError naming the source, the
+    field and the line. The values themselves are checked by
+    `drake_a1.validation.validate_scenario` when a diagram is built.
     """
     scenario = Scenario() if defaults is None else copy.deepcopy(defaults)
-    given = {}  # the top-level keys of each source, by source
+    sources = []  # (where, text)
     if filename is not None:
-        given["file"] = _check_yaml(Path(filename).read_text(), str(filename))
+        sources.append((str(filename), _read_scenario_file(filename)))
     if scenario_text:
-        given["text"] = _check_yaml(scenario_text, "scenario text")
-    try:
-        if filename is not None:
-            scenario = _follow_estimator(yaml_load_typed(schema=Scenario, filename=str(filename), defaults=scenario),
-                                         given["file"])
-        if scenario_text:
-            scenario = _follow_estimator(yaml_load_typed(schema=Scenario, data=scenario_text, defaults=scenario),
-                                         given["text"])
-    except (RuntimeError, ValueError, TypeError) as error:  # unknown keys (named), wrong types
-        where = f"{filename}" if filename is not None else "scenario text"
-        if scenario_text and filename is not None:
-            where += " + scenario text"
-        raise ValueError(f"{where}: {error}") from error
+        if not isinstance(scenario_text, str):
+            raise ValueError(f"scenario text = {scenario_text!r}: must be a string of YAML")
+        sources.append(("scenario text", scenario_text))
+    for where, text in sources:
+        keys = check_yaml(text, Scenario, where)
+        if keys is None:  # an empty document changes nothing
+            continue
+        try:
+            scenario = _follow_estimator(yaml_load_typed(schema=Scenario, data=text, defaults=scenario), keys)
+        except (AssertionError, AttributeError, KeyError, NotImplementedError, RuntimeError, TypeError, ValueError,
+                yaml.YAMLError) as error:  # what the schema check above lets through, named by its source
+            raise ValueError(f"{where}: {' '.join(str(error).split()) or type(error).__name__}") from None
     return scenario
+
+
+def _read_scenario_file(filename: "str | Path") -> str:
+    """The text of a scenario file, read once, at most MAX_SCENARIO_BYTES."""
+    with open(filename, "rb") as file:
+        data = file.read(MAX_SCENARIO_BYTES + 1)
+    if len(data) > MAX_SCENARIO_BYTES:
+        raise ValueError(f"{filename}: larger than {MAX_SCENARIO_BYTES} bytes, not a scenario")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{filename}: not UTF-8 text (byte {error.start})") from None
 
 
 def _follow_estimator(scenario: Scenario, keys) -> Scenario:
@@ -334,45 +353,6 @@ def _follow_estimator(scenario: Scenario, keys) -> Scenario:
     if "estimator" in keys and "controller" not in keys and kind is not None:
         scenario.controller = kind
     return scenario
-
-
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, refusing a key given twice in one mapping (YAML keeps the last)."""
-
-
-def _unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    seen = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=True)
-        if key in seen:
-            raise ValueError(f"key {key!r} given twice (line {key_node.start_mark.line + 1})")
-        seen.add(key)
-    return loader.construct_mapping(node, deep)
-
-
-def _tagged(loader: _UniqueKeyLoader, tag: str, node: yaml.Node):
-    """A node under a class tag (``!AdaptiveEstimator {...}``: pydrake's choice of a Union's type)."""
-    if isinstance(node, yaml.MappingNode):
-        return _unique_mapping(loader, node)
-    return loader.construct_sequence(node) if isinstance(node, yaml.SequenceNode) else loader.construct_scalar(node)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
-_UniqueKeyLoader.add_multi_constructor("!", _tagged)
-
-
-def _check_yaml(text: str, where: str) -> tuple:
-    """A ValueError of one line for a YAML syntax error or a key given twice in `text`; else the
-    top-level keys of `text`."""
-    try:
-        document = yaml.load(text, Loader=_UniqueKeyLoader)
-        return tuple(document) if isinstance(document, dict) else ()
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ValueError(f"{where}: YAML syntax: {getattr(error, 'problem', None) or error}{at}") from None
-    except ValueError as error:
-        raise ValueError(f"{where}: {error}") from None
 
 
 def protocol_segments(speeds=(0.0, 0.3, 0.7), duration: float = 10.0) -> "list[CommandSegment]":
