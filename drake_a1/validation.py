@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 
 import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-from pydrake.systems.analysis import SimulatorConfig
+from pydrake.systems.analysis import GetIntegrationSchemes, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_a1.clock import whole_ticks
@@ -26,6 +25,7 @@ from drake_a1.estimator_config import (ESTIMATOR_CONFIGS, AdaptiveEstimator, Obs
                                        ResidualConfig, StaticEstimator, controller_of, estimator_config)
 from drake_a1.srb_model import STATE_SIZE
 from drake_a1.tick_random import SEED_LIMIT
+from drake_a1.validation_bounds import check_bounds, check_memory, check_realtime_rate
 
 
 def _fail(field: str, value, allowed: str):
@@ -91,6 +91,7 @@ def check_gait(gait: GaitConfig, field: str = "gait") -> None:
         _fail(f"{field}.duty", gait.duty, "must be in (0, 1)")
     _vector(f"{field}.phase_offsets", gait.phase_offsets, 4, _finite)
     _non_negative(f"{field}.start_time", gait.start_time)
+    check_bounds(gait, field)
 
 
 def check_command(command: CommandConfig, field: str = "command") -> None:
@@ -102,6 +103,9 @@ def check_command(command: CommandConfig, field: str = "command") -> None:
             _finite(f"{field}.segments[{i}].{name}", getattr(segment, name))
     _positive(f"{field}.max_acceleration", command.max_acceleration)
     _positive(f"{field}.max_yaw_acceleration", command.max_yaw_acceleration)
+    check_bounds(command, field)
+    for i, segment in enumerate(command.segments):
+        check_bounds(segment, f"{field}.segments[{i}]")
 
 
 def check_mpc(mpc: MpcConfig, field: str = "mpc") -> None:
@@ -128,6 +132,7 @@ def check_mpc(mpc: MpcConfig, field: str = "mpc") -> None:
     _whole_at_least(f"{field}.solver_max_iterations", mpc.solver_max_iterations, 1)
     if not (_is_number(mpc.drop_probability) and 0.0 <= mpc.drop_probability < 1.0):
         _fail(f"{field}.drop_probability", mpc.drop_probability, "must be in [0, 1)")
+    check_bounds(mpc, field)
 
 
 def check_leg_control(legs: LegControlConfig, field: str = "leg_control") -> None:
@@ -137,19 +142,27 @@ def check_leg_control(legs: LegControlConfig, field: str = "leg_control") -> Non
     _vector(f"{field}.swing_kd", legs.swing_kd, 3, _non_negative)
     _non_negative(f"{field}.stance_kd", legs.stance_kd)
     _non_negative(f"{field}.raibert_gain", legs.raibert_gain)
+    check_bounds(legs, field)
 
 
 def check_residual(residual: ResidualConfig, field: str = "residual") -> None:
     _vector(f"{field}.weights", residual.weights, STATE_SIZE, _non_negative)
     if not any(w > 0 for w in residual.weights):
         _fail(f"{field}.weights", list(residual.weights), "needs at least one weight > 0")
+    check_bounds(residual, field)
 
 
 def check_static_estimator(config: StaticEstimator, field: str = "estimator") -> None:
     _positive(f"{field}.window", config.window)
+    check_bounds(config, field)
 
 
-def check_periodic_estimator(config: "PeriodicEstimator | AdaptiveEstimator", field: str = "estimator") -> None:
+def check_periodic_estimator(config: PeriodicEstimator, field: str = "estimator") -> None:
+    _check_fit(config, field)
+    check_bounds(config, field)
+
+
+def _check_fit(config: "PeriodicEstimator | AdaptiveEstimator", field: str) -> None:
     _positive(f"{field}.window", config.window)
     for name in ("min_fit_duration", "min_frequency", "min_f_statistic"):
         _non_negative(f"{field}.{name}", getattr(config, name))
@@ -160,10 +173,11 @@ def check_periodic_estimator(config: "PeriodicEstimator | AdaptiveEstimator", fi
 
 def check_observer_estimator(config: ObserverEstimator, field: str = "estimator") -> None:
     _positive(f"{field}.time_constant", config.time_constant)
+    check_bounds(config, field)
 
 
 def check_adaptive_estimator(config: AdaptiveEstimator, field: str = "estimator") -> None:
-    check_periodic_estimator(config, field)
+    _check_fit(config, field)
     for name in ("torque_f_statistic", "preview", "threshold", "filter_max_frequency", "filter_min_amplitude",
                  "change_ratio", "change_hold", "drift_ratio"):
         _non_negative(f"{field}.{name}", getattr(config, name))
@@ -175,6 +189,7 @@ def check_adaptive_estimator(config: AdaptiveEstimator, field: str = "estimator"
     if config.change_ratio > 0 and config.change_recent >= config.window:
         _fail(f"{field}.change_recent", config.change_recent,
               f"must be below {field}.window = {config.window} (the rest of the window is its reference)")
+    check_bounds(config, field)
 
 
 def check_estimator(scenario: Scenario) -> None:
@@ -196,6 +211,7 @@ def check_estimator(scenario: Scenario) -> None:
 def check_sensor_noise(noise: SensorNoiseConfig, field: str = "sensor_noise") -> None:
     for name in ("velocity_std", "angular_velocity_std", "rpy_std"):
         _non_negative(f"{field}.{name}", getattr(noise, name))
+    check_bounds(noise, field)
 
 
 def check_disturbance(disturbance: DisturbanceConfig, field: str = "disturbance") -> None:
@@ -217,6 +233,8 @@ def check_disturbance(disturbance: DisturbanceConfig, field: str = "disturbance"
         direction = np.asarray(term.direction, dtype=float) if len(term.direction) == 3 else None
         if direction is None or not np.all(np.isfinite(direction)) or not 1e-9 <= np.hypot.reduce(direction) < 1e150:
             _fail(f"{where}.direction", list(term.direction), "must be a 3-vector of length in [1e-9, 1e150)")
+        check_bounds(term, where)
+    check_bounds(disturbance, field)
 
 
 # The heaviest payload accepted, kg (about 1.5 × the robot's own mass): a bound that catches a
@@ -229,66 +247,9 @@ def check_payload(payload: PayloadConfig, field: str = "payload") -> None:
     if payload.mass > MAX_PAYLOAD_MASS:
         _fail(f"{field}.mass", payload.mass, f"must be at most {MAX_PAYLOAD_MASS} kg")
     _vector(f"{field}.position", payload.position, 3, _finite)
-    if np.linalg.norm(np.asarray(payload.position, dtype=float)) > 0.5:
+    if math.hypot(*payload.position) > 0.5:
         _fail(f"{field}.position", list(payload.position), "must be within 0.5 m of the trunk origin")
-
-
-# Upper bounds: a value that would take more than a fraction of the machine's memory is refused
-# before anything is allocated (the bounds scale with the machine; the messages give them).
-_MEMORY_FRACTION = 0.125
-MAX_SOLVER_ITERATIONS = 2**31 - 1  # the solvers take a C int
-# Bytes the MPC holds per (12 N)² at horizon N: the condensed S_u, the Hessian and the solver's copies.
-_MPC_BYTES_PER_SQUARE = 4 * 8
-# Bytes per sample of an estimator's window: its six axes and time in the discrete state, the fit's work
-# arrays (padded FFT, sines, design matrix) several times over.
-_WINDOW_BYTES_PER_SAMPLE = 512
-# Bytes of logs per simulated second: ~100 values at 500 Hz and the torques at every plant step (a 1 ms
-# step at the finest), doubled by the loggers' growth.
-_LOG_BYTES_PER_SECOND = 2 * 8 * (100 * 500 + 12 * 1000)
-
-
-def _memory_budget() -> float:
-    """A fraction of the machine's memory, bytes (8 GiB assumed where the OS does not say)."""
-    try:
-        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (AttributeError, ValueError, OSError):
-        total = 8 * 2**30
-    return _MEMORY_FRACTION * total
-
-
-def max_horizon() -> int:
-    """The longest MPC horizon whose dense matrices fit in the memory budget."""
-    return int(math.sqrt(_memory_budget() / _MPC_BYTES_PER_SQUARE) / 12)
-
-
-def max_window_samples() -> int:
-    return int(_memory_budget() / _WINDOW_BYTES_PER_SAMPLE)
-
-
-def max_duration() -> float:
-    """The longest run whose logs fit in half the machine's memory, s (the logs are most of a run's)."""
-    return _memory_budget() / _MEMORY_FRACTION * 0.5 / _LOG_BYTES_PER_SECOND
-
-
-def _budget_gib() -> str:
-    return f"{_memory_budget() / 2**30:.1f} GiB, {_MEMORY_FRACTION:g} of the machine's memory"
-
-
-def check_bounds(scenario: Scenario) -> None:
-    """The upper bounds that keep a run within memory, and the solvers' iteration counts within a C int."""
-    if scenario.mpc.horizon > max_horizon():
-        _fail("mpc.horizon", scenario.mpc.horizon,
-              f"must be at most {max_horizon()} (the MPC's matrices would not fit in {_budget_gib()})")
-    if scenario.mpc.solver_max_iterations > MAX_SOLVER_ITERATIONS:
-        _fail("mpc.solver_max_iterations", scenario.mpc.solver_max_iterations, f"must be at most {MAX_SOLVER_ITERATIONS}")
-    window = getattr(estimator_config(scenario), "window", 0.0)
-    if window / scenario.mpc.period > max_window_samples():
-        _fail("estimator.window", window,
-              f"must be at most {max_window_samples() * scenario.mpc.period:.0f} s at mpc.period = "
-              f"{scenario.mpc.period} s (the window would not fit in {_budget_gib()})")
-    if scenario.duration > max_duration():
-        _fail("duration", scenario.duration,
-              f"must be at most {max_duration():.0f} s (the logs would not fit in half the machine's memory)")
+    check_bounds(payload, field)
 
 
 def check_frequencies(scenario: Scenario) -> None:
@@ -317,6 +278,7 @@ def check_plant_config(config: MultibodyPlantConfig, field: str = "plant_config"
     _positive(f"{field}.penetration_allowance", config.penetration_allowance)
     _positive(f"{field}.stiction_tolerance", config.stiction_tolerance)
     _non_negative(f"{field}.sap_near_rigid_threshold", config.sap_near_rigid_threshold)
+    check_bounds(config, field)
     try:
         AddMultibodyPlant(config, DiagramBuilder())
     except RuntimeError as error:
@@ -373,7 +335,16 @@ def check_clock(scenario: Scenario) -> None:
     legs, mpc, gait = scenario.leg_control, scenario.mpc, scenario.gait
     check_whole_multiple("leg_control.period", legs.period, "plant_config.time_step", scenario.plant_config.time_step)
     check_whole_multiple("mpc.period", mpc.period, "leg_control.period", legs.period)
-    check_whole_multiple("gait.period", gait.period, "mpc.period", mpc.period)
+    ticks = check_whole_multiple("gait.period", gait.period, "mpc.period", mpc.period)
+    if not 0 < round(gait.duty * ticks) < ticks:  # the gait scheduler's rule: a stance and a swing tick at least
+        _fail("gait.duty", gait.duty, f"leaves no stance or no swing tick in the {ticks} MPC ticks of gait.period")
+
+
+def check_simulator_config(config: SimulatorConfig, field: str = "simulator_config") -> None:
+    """Drake's simulator settings: a scheme Drake has, the numbers in their ranges, a pace Ctrl-C can stop."""
+    check_one_of(f"{field}.integration_scheme", config.integration_scheme, tuple(GetIntegrationSchemes()))
+    check_bounds(config, field)
+    check_realtime_rate(config, field)
 
 
 def validate_scenario(scenario: Scenario) -> None:
@@ -384,8 +355,10 @@ def validate_scenario(scenario: Scenario) -> None:
             and 0 <= scenario.random_seed < SEED_LIMIT):
         _fail("random_seed", scenario.random_seed, "must be a whole number in [0, 2³²)")
     _positive("ground_friction", scenario.ground_friction)
+    check_bounds(scenario, "")
     check_one_of("controller", scenario.controller, CONTROLLERS)
     check_plant_config(scenario.plant_config)
+    check_simulator_config(scenario.simulator_config)
     check_gait(scenario.gait)
     check_command(scenario.command)
     check_mpc(scenario.mpc)
@@ -396,5 +369,5 @@ def validate_scenario(scenario: Scenario) -> None:
     check_sensor_noise(scenario.sensor_noise)
     check_disturbance(scenario.disturbance)
     check_payload(scenario.payload)
-    check_bounds(scenario)
+    check_memory(scenario)
     check_frequencies(scenario)

@@ -59,7 +59,8 @@ def _yaml_problem(error: yaml.YAMLError) -> str:
     at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
     problem = getattr(error, "problem", None)
     context = getattr(error, "context", None)
-    text = f"{context}, {problem}" if problem and context else (problem or str(error))
+    # A problem of the "but found ..." form reads only after its context ("expected a single document").
+    text = f"{context}, {problem}" if problem and context and problem.startswith("but") else (problem or str(error))
     return f"{' '.join(text.split())}{at}"
 
 
@@ -135,7 +136,7 @@ def _items(loader: _Loader, node: yaml.MappingNode, path: str) -> list[tuple[str
         if not isinstance(key_node, yaml.ScalarNode):
             raise _Refusal(path, f"a key must be a name, got {_describe(key_node)}", key_node)
         if key_node.value in seen:
-            raise _Refusal(f"{path}.{key_node.value}" if path else key_node.value, "key given twice", key_node)
+            raise _Refusal(path, f"key {key_node.value!r} given twice", key_node)
         seen.add(key_node.value)
     loader.flatten_mapping(node)
     merged: dict[str, yaml.Node] = {}

@@ -87,9 +87,9 @@ def test_fault_options_messages(text, message):
 
 
 @pytest.mark.parametrize("text, key", [("{mpc: {bogus: 1}}", "bogus"), ("{typo_key: 3}", "typo_key"),
-                                       ("{mpc: {horizon: ten}}", "'ten'")])
+                                       ("{mpc: {horizon: ten}}", "mpc.horizon: expected a whole number, got ten")])
 def test_unknown_keys_and_bad_types_are_value_errors_naming_them(text, key):
-    # An unknown key is named; for a value of the wrong type pydrake's parser names the value only.
+    # An unknown key is named; a value of the wrong type by its field path and the value.
     with pytest.raises(ValueError, match=key):
         load_scenario(scenario_text=text)
 
