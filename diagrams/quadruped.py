@@ -179,6 +179,13 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, 
     a block whose ports do not fit.
     """
     validate_scenario(scenario)
+    factories = {"mpc": mpc, "leg_controller": leg_controller, "regressor": regressor, "estimator": estimator,
+                 "disturbance_source": disturbance_source}
+    for name, factory in factories.items():
+        if not callable(factory):
+            raise ValueError(f"{name} = {factory!r}: must be a factory (scenario, station) -> System")
+    if prebuild is not None and not callable(prebuild):
+        raise ValueError(f"prebuild = {prebuild!r}: must be a function (builder, handles) -> None")
     builder = DiagramBuilder()
     station = add_quadruped_station(builder, scenario, disturbance_source)
     blocks = add_controllers(builder, scenario, station, mpc, leg_controller, estimator, regressor)
@@ -200,12 +207,17 @@ def add_controllers(builder: DiagramBuilder, scenario: Scenario, station: Quadru
     name (each reads the others' outputs: the MPC the estimate, the regressor the MPC's forces, the
     estimator the regressor's samples)."""
     signals = station.signals
-    blocks = {"mpc": add_block(builder, "mpc", mpc(scenario, station), signals, connect=False),
-              "leg_controller": add_block(builder, "leg_controller", leg_controller(scenario, station), signals,
-                                          connect=False)}
-    for name, factory in (("regressor", regressor), ("estimator", estimator)):
+    blocks = {}
+    for name, factory in (("mpc", mpc), ("leg_controller", leg_controller), ("regressor", regressor),
+                          ("estimator", estimator)):
         made = factory(scenario, station)
-        blocks[name] = None if made is None else add_block(builder, name, made, signals, connect=False)
+        if made is None and name in ("regressor", "estimator"):  # no such block
+            blocks[name] = None
+            continue
+        if not isinstance(made, System):
+            raise ValueError(f"the {name} factory returned {made!r}, not a pydrake System"
+                             + (" (only a regressor or estimator factory may return None)" if made is None else ""))
+        blocks[name] = add_block(builder, name, made, signals, connect=False)
     for name, output in (("mpc", "forces"), ("leg_controller", "actuation")):
         if output not in output_names(blocks[name]):
             raise ValueError(f"the {name} block has no output port named {output!r} (its outputs: "

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import logging
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -103,9 +104,10 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
         between_seconds: called after every simulated second, its wall time left out of the run's
             (the benchmark times the plant alone in the gaps, so that both see the same machine).
     """
+    validate_scenario(scenario)  # bad input: an error now, not after compiling or building
+    _check_run_options(html, progress_interval, between_seconds)
     if html is not None and meshcat is None:
         meshcat = Meshcat()
-    validate_scenario(scenario)  # bad input: an error now, not after compiling or building
     compile_kernels([scenario.controller])  # ahead of the run (on both cores) when numba's cache lacks them
     simulator, handles = _start(scenario, meshcat, record=html is not None, **blocks)
     chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
@@ -120,6 +122,21 @@ def run_scenario(scenario: Scenario, html: str | Path | None = None, meshcat: Me
     if diverged is not None:
         result.summary.diverged_at, result.summary.diverged_because = diverged
     return result
+
+
+def _check_run_options(html, progress_interval, between_seconds) -> None:
+    """ValueError for an option of `run_scenario` that would fail only during or after the run."""
+    if html is not None:
+        path = Path(html)
+        if path.is_dir() or (path.exists() and not path.is_file()):
+            raise ValueError(f"html = {str(html)!r}: is not a regular file (a directory or a device)")
+        if not path.absolute().parent.is_dir():
+            raise ValueError(f"html = {str(html)!r}: directory {path.absolute().parent} does not exist")
+    if isinstance(progress_interval, bool) or not (isinstance(progress_interval, (int, float, np.integer, np.floating))
+                                                  and math.isfinite(progress_interval) and progress_interval >= 0):
+        raise ValueError(f"progress_interval = {progress_interval!r}: must be a finite number ≥ 0, s (0: no progress lines)")
+    if between_seconds is not None and not callable(between_seconds):
+        raise ValueError(f"between_seconds = {between_seconds!r}: must be a function of no arguments")
 
 
 def _start(scenario: Scenario, meshcat: Meshcat | None, record: bool, **blocks) -> tuple[Simulator, QuadrupedHandles]:

@@ -173,6 +173,9 @@ def add_disturbance_source(builder: DiagramBuilder, source: System | SourceAdder
     calling it. Returns the source System."""
     if isinstance(source, System):
         return add_block(builder, DISTURBANCE_SOURCE, source, signals)
+    if not callable(source):
+        raise ValueError(f"the disturbance_source factory returned {source!r}, neither a pydrake System nor a "
+                         "function that adds one")
     system, ports = source(builder, DISTURBANCE_SOURCE)
     add_signals(DISTURBANCE_SOURCE, ports, signals)
     return system
