@@ -361,6 +361,11 @@ def sweep_from_args(args: argparse.Namespace) -> int:
             base = None
             if args.scenario is not None or args.scenario_text:
                 base = load_scenario(args.scenario, args.scenario_text)
+                from drake_a1.estimator_config import with_controller
+                from drake_a1.validation import validate_scenario
+
+                for controller in args.controllers or SWEEP_CONTROLLERS:  # the base as each controller runs it
+                    validate_scenario(with_controller(base, controller))
             cluster = dask_executor(args.scheduler) if args.scheduler else contextlib.nullcontext()
             with cluster as executor:
                 report = run_sweep(args.scenarios, args.output, seed=args.seed,

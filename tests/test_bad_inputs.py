@@ -15,13 +15,9 @@ from drake_a1.config import CommandSegment, ForceTerm, Scenario, load_scenario
 from drake_a1.estimator_config import AdaptiveEstimator, PeriodicEstimator
 from drake_a1.validation import validate_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
-TROT = str(ROOT / "examples" / "scenarios" / "trot.yaml")
+from cli_refusal import ROOT, TROT, assert_refused_in_one_line, text
+
 FORCE = "{kind: force, amplitude: 10, direction: [1, 0, 0]"
-
-
-def text(override: str) -> list[str]:
-    return ["run", TROT, "--scenario_text", override]
 
 
 # (arguments of `drake-a1`, a piece of the one line it must print)
@@ -97,19 +93,7 @@ CLI_CASES = [
 @pytest.mark.parametrize("arguments, expected", CLI_CASES, ids=[" ".join(a[-2:])[:60] for a, _ in CLI_CASES])
 def test_a_bad_command_line_is_one_line_and_exit_2(arguments, expected, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    start = time.perf_counter()
-    try:
-        code = main(arguments)
-    except SystemExit as exit_:  # argparse's usage errors
-        code = exit_.code
-    seconds = time.perf_counter() - start
-    out, err = capsys.readouterr()
-    assert code == 2, (out, err)
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and "error" in lines[0] and "Traceback" not in err, err
-    assert expected in lines[0]
-    assert list(tmp_path.iterdir()) == []  # nothing written
-    assert seconds < 5.0
+    assert_refused_in_one_line(arguments, expected, tmp_path, capsys)
 
 
 def _with(change):
