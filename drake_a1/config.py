@@ -264,10 +264,15 @@ class Scenario:
     random_seed: int = 0
     # Coulomb friction of the ground (feet carry the same value, so the pair's is this), unitless.
     ground_friction: float = 0.8
+    # The contact schedule.
     gait: GaitConfig = field(default_factory=GaitConfig)
+    # The velocity command.
     command: CommandConfig = field(default_factory=CommandConfig)
+    # The convex MPC.
     mpc: MpcConfig = field(default_factory=MpcConfig)
+    # The leg controller: stance torques and swing feet.
     leg_control: LegControlConfig = field(default_factory=LegControlConfig)
+    # The external disturbance (none by default).
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     # A load welded to the trunk (none by default).
     payload: PayloadConfig = field(default_factory=PayloadConfig)
@@ -292,7 +297,8 @@ class Scenario:
             sap_near_rigid_threshold=0.1,
         )
     )
-    # Drake's simulator settings: no real-time pacing, no publish at every step.
+    # Drake's simulator settings: no real-time pacing, no publish at every step. A pace
+    # (target_realtime_rate) is 0 (none) or at least 0.1, so that Ctrl-C stops a paced run at once.
     simulator_config: SimulatorConfig = field(
         default_factory=lambda: SimulatorConfig(target_realtime_rate=0.0, publish_every_time_step=False)
     )

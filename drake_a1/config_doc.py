@@ -11,6 +11,7 @@ import re
 import typing
 
 from drake_a1.config import Scenario
+from drake_a1.validation_bounds import BOUNDS, Bound
 
 _FIELD_LINE = re.compile(r"^\s+(\w+)\s*:")
 # Drake's own config structs, documented by Drake; the Scenario sets the defaults listed.
@@ -76,6 +77,17 @@ def _format_default(value) -> str:
     return f"`{value!r}`"
 
 
+def bound_text(bound: Bound | None) -> str:
+    """A field's fixed range as text ("-5 to 5 m/s", "≤ 4 s"); "" where relations alone bound it."""
+    if bound is None or (bound.low is None and bound.high is None):
+        return ""
+    unit = f" {bound.unit}" if bound.unit else ""
+    low, high = (value if isinstance(value, int) else f"{value:g}" for value in (bound.low or 0, bound.high or 0))
+    if bound.low is not None and bound.high is not None:
+        return f"{low}{unit}" if bound.low == bound.high else f"{low} to {high}{unit}"
+    return f"≤ {high}{unit}" if bound.low is None else f"≥ {low}{unit}"
+
+
 def _rows(cls: type, prefix: str, hints_owner: type | None = None) -> list[str]:
     """Table rows of `cls`'s fields under `prefix`, then the rows of its nested dataclasses."""
     comments = field_comments(cls)
@@ -89,10 +101,15 @@ def _rows(cls: type, prefix: str, hints_owner: type | None = None) -> list[str]:
         members = _dataclass_members(typing.get_args(hint)[0] if typing.get_origin(hint) is list else hint)
         if members and not comment:
             comment = " ".join((members[0].__doc__ or "").split())
+        bound = bound_text(BOUNDS.get(cls, {}).get(f.name))
+        if bound:
+            comment = f"{comment} Accepted: {bound}."
         if type(value).__name__ in _DRAKE_DOCS:
             name = type(value).__name__
             settings = ", ".join(f"`{field.name}: {getattr(value, field.name)!r}`" for field in type(value).__fields__)
-            comment = f"{comment} Drake's [{name}]({_DRAKE_DOCS[name]}); the package's defaults: {settings}."
+            bounds = ", ".join(f"`{field}` {bound_text(b)}" for field, b in BOUNDS[type(value)].items())
+            comment = (f"{comment} Drake's [{name}]({_DRAKE_DOCS[name]}); the package's defaults: {settings}. "
+                       f"Accepted: {bounds}.")
         rows.append(f"| `{path}` | {_type_name(hint).replace('|', '&#124;')} | {_format_default(value)} | {comment} |")
         for member in members:
             union = len(members) > 1 or typing.get_origin(hint) is typing.Union
@@ -111,8 +128,12 @@ def scenario_reference() -> str:
         "",
         "Every field of a `Scenario` (`drake_a1/config.py`), generated from the dataclasses by",
         "`python -m drake_a1.config_doc`: its path in the YAML, its type, its default and what it is",
-        "(meaning, unit, range). A field's value is checked when a diagram is built",
-        "(`drake_a1.validation`); a typed union takes the member's YAML tag (`estimator: !Name {...}`).",
+        "(meaning, unit, range). The YAML's shape and types are checked when it is loaded",
+        "(`drake_a1.yaml_schema`: a quoted \"5\" is not a number); a field's value when a diagram is built",
+        "(`drake_a1.validation`), \"Accepted\" giving its fixed range (`drake_a1.validation_bounds`; the",
+        "relations between fields, such as the clock and the Nyquist rate, come on top). Merge keys",
+        "(`<<: *anchor`) work, and root keys that begin with `_` are ignored (a place for anchors). A typed",
+        "union takes the member's YAML tag (`estimator: !Name {...}`).",
         "",
         "| field | type | default | meaning, unit, range |",
         "| --- | --- | --- | --- |",
