@@ -7,6 +7,7 @@ rejects unknown keys; `load_scenario` also applies a text override such as
 
 
 import copy
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional, Union
@@ -321,6 +322,8 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
     field and the line. The values themselves are checked by
     `drake_a1.validation.validate_scenario` when a diagram is built.
     """
+    if defaults is not None and not isinstance(defaults, Scenario):
+        raise ValueError(f"defaults = {defaults!r}: must be a Scenario or None")
     scenario = Scenario() if defaults is None else copy.deepcopy(defaults)
     sources = []  # (where, text)
     if filename is not None:
@@ -343,6 +346,8 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
 
 def _read_scenario_file(filename: "str | Path") -> str:
     """The text of a scenario file, read once, at most MAX_SCENARIO_BYTES."""
+    if not isinstance(filename, (str, os.PathLike)):  # an int would be taken as a file descriptor
+        raise ValueError(f"filename = {filename!r}: must be a path")
     with open(filename, "rb") as file:
         data = file.read(MAX_SCENARIO_BYTES + 1)
     if len(data) > MAX_SCENARIO_BYTES:

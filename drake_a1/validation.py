@@ -113,7 +113,7 @@ def check_mpc(mpc: MpcConfig, field: str = "mpc") -> None:
     _positive(f"{field}.period", mpc.period)
     _positive(f"{field}.body_height", mpc.body_height)
     check_one_of(f"{field}.preset", mpc.preset, tuple(WEIGHT_PRESETS))
-    if len(mpc.state_weights) != 0:
+    if not (isinstance(mpc.state_weights, (list, tuple, np.ndarray)) and len(mpc.state_weights) == 0):  # empty: the preset's
         _vector(f"{field}.state_weights", mpc.state_weights, STATE_SIZE, _non_negative)
     _positive(f"{field}.force_weight", mpc.force_weight)
     if mpc.force_rate_weight is not None:
@@ -230,8 +230,8 @@ def check_disturbance(disturbance: DisturbanceConfig, field: str = "disturbance"
                 _fail(f"{where}.end_time", term.end_time, f"must be after start_time = {term.start_time}")
         _non_negative(f"{where}.ramp_time", term.ramp_time)
         _finite(f"{where}.frequency_rate", term.frequency_rate)
-        direction = np.asarray(term.direction, dtype=float) if len(term.direction) == 3 else None
-        if direction is None or not np.all(np.isfinite(direction)) or not 1e-9 <= np.hypot.reduce(direction) < 1e150:
+        _vector(f"{where}.direction", term.direction, 3, _finite)
+        if not 1e-9 <= math.hypot(*term.direction) < 1e150:
             _fail(f"{where}.direction", list(term.direction), "must be a 3-vector of length in [1e-9, 1e150)")
         check_bounds(term, where)
     check_bounds(disturbance, field)

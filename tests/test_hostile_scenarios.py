@@ -7,6 +7,7 @@ once) runs."""
 import dataclasses
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -349,3 +350,42 @@ def test_a_paced_run_stops_on_ctrl_c(tmp_path):
             process.kill()
     assert process.returncode == 130 and "interrupted" in err, err
     assert time.monotonic() - signalled < 3.0
+
+
+def _set_raw(scenario: Scenario, kind: type, name: str, value) -> None:
+    target = scenario
+    for part in filter(None, _config_classes()[kind].replace("[0]", "").split(".")):
+        target = getattr(target, part)
+        target = target[0] if isinstance(target, list) else target
+    setattr(target, name, value)
+
+
+_WRONG_VALUES = (None, "x", 5, True, math.nan, math.inf, 1e308, -1e308, {}, [1], [None] * 3, ["a"] * 12)
+
+
+@pytest.mark.parametrize("kind", list(BOUNDS), ids=[kind.__name__ for kind in BOUNDS])
+def test_any_wrong_value_of_any_field_through_the_api_is_a_value_error_or_valid(kind):
+    names = [item.name for item in (dataclasses.fields(kind) if dataclasses.is_dataclass(kind) else kind.__fields__)]
+    for name in names:
+        for value in _WRONG_VALUES:
+            for as_given in (True, False):  # the value itself, and a list of it where a list belongs
+                try:
+                    scenario, _ = _scenario_with(kind, name, value)
+                    if as_given:
+                        _set_raw(scenario, kind, name, value)
+                except (TypeError, ValueError):  # a pydrake config refuses the assignment itself
+                    continue
+                try:
+                    validate_scenario(scenario)
+                except ValueError as error:
+                    assert "\n" not in str(error)
+
+
+@pytest.mark.parametrize("arguments, expected", [
+    ({"defaults": 5}, "defaults = 5: must be a Scenario or None"),
+    ({"scenario_text": 5}, "scenario text = 5: must be a string of YAML"),
+    ({"filename": 5}, "filename = 5: must be a path"),  # not file descriptor 5
+])
+def test_load_scenario_refuses_arguments_of_the_wrong_kind(arguments, expected):
+    with pytest.raises(ValueError, match=re.escape(expected)):
+        load_scenario(**arguments)
