@@ -51,11 +51,12 @@ MAX_WRENCH = 1e12
 # Relative weights of a cost: past 1e6 times the others (~1) the rest is negligible and the QP's
 # Hessian loses its conditioning.
 MAX_WEIGHT = 1e6
-# F statistics and ratios of the fits: those of real fits reach ~1e4.
-MAX_STATISTIC = 1e6
+# Thresholds on the fits' F statistics and ratios: those of real fits reach ~1e4, and a threshold
+# none reaches (1e12, say) turns its test off; they are only compared, never computed with.
+MAX_STATISTIC = 1e15
 _TIME = Bound(0.0, MAX_TIME, "s", "a time within a day's run")
 _WINDOW = Bound(None, 3600.0, "s", "an hour of samples")
-_STATISTIC = Bound(0.0, MAX_STATISTIC, "", "the fits' statistics reach ~1e4")
+_STATISTIC = Bound(0.0, MAX_STATISTIC, "", "the fits' statistics reach ~1e4; 1e12 is never reached")
 _NYQUIST = Bound(0.0, None, "Hz", "below the Nyquist rate, checked with mpc.period")
 _WRENCH = Bound(-MAX_WRENCH, MAX_WRENCH, "N", "far past any push, finite in the plant")
 _ON_TRUNK = Bound(-0.5, 0.5, "m", "on or near the trunk, 0.27 × 0.19 × 0.11 m")
