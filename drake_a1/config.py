@@ -7,6 +7,7 @@ rejects unknown keys; `load_scenario` also applies a text override such as
 
 
 import copy
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional, Union
@@ -17,6 +18,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_a1 import mpc_cost
+from drake_a1.yaml_schema import check_yaml
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, ResidualConfig,
                                        StaticEstimator, controller_of)
 
@@ -263,10 +265,15 @@ class Scenario:
     random_seed: int = 0
     # Coulomb friction of the ground (feet carry the same value, so the pair's is this), unitless.
     ground_friction: float = 0.8
+    # The contact schedule.
     gait: GaitConfig = field(default_factory=GaitConfig)
+    # The velocity command.
     command: CommandConfig = field(default_factory=CommandConfig)
+    # The convex MPC.
     mpc: MpcConfig = field(default_factory=MpcConfig)
+    # The leg controller: stance torques and swing feet.
     leg_control: LegControlConfig = field(default_factory=LegControlConfig)
+    # The external disturbance (none by default).
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     # A load welded to the trunk (none by default).
     payload: PayloadConfig = field(default_factory=PayloadConfig)
@@ -291,10 +298,16 @@ class Scenario:
             sap_near_rigid_threshold=0.1,
         )
     )
-    # Drake's simulator settings: no real-time pacing, no publish at every step.
+    # Drake's simulator settings: no real-time pacing, no publish at every step. A pace
+    # (target_realtime_rate) is 0 (none) or at least 0.1, so that Ctrl-C stops a paced run at once.
     simulator_config: SimulatorConfig = field(
         default_factory=lambda: SimulatorConfig(target_realtime_rate=0.0, publish_every_time_step=False)
     )
+
+
+# The largest scenario file read, bytes (a scenario is a few hundred; a device or a wrong file is
+# refused after this much, not read to its end).
+MAX_SCENARIO_BYTES = 2**20
 
 
 def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | None" = None,
@@ -302,30 +315,47 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
     """Loads a Scenario from a YAML file and/or a YAML text override (applied last), on top of
     `defaults` (default: `Scenario()`; not modified).
 
-    YAML syntax errors and a key given twice raise a one-line ValueError with the line; unknown
-    keys raise a ValueError naming them, values of the wrong type one naming the value
-    (pydrake's parser does not say which key held it); the values themselves
-    are checked by `drake_a1.validation.validate_scenario` when a diagram is built.
+    The file is read once (a pipe or ``<(...)`` works). Each source is checked against the schema
+    first (`drake_a1.yaml_schema.check_yaml`): YAML syntax, a key given twice, an unknown key, a
+    value of the wrong shape or type (a scalar where a mapping belongs, a quoted "5" where a number
+    belongs) and nesting deeper than a Scenario's raise a one-line ValueError naming the source, the
+    field and the line. The values themselves are checked by
+    `drake_a1.validation.validate_scenario` when a diagram is built.
     """
+    if defaults is not None and not isinstance(defaults, Scenario):
+        raise ValueError(f"defaults = {defaults!r}: must be a Scenario or None")
     scenario = Scenario() if defaults is None else copy.deepcopy(defaults)
-    given = {}  # the top-level keys of each source, by source
+    sources = []  # (where, text)
     if filename is not None:
-        given["file"] = _check_yaml(Path(filename).read_text(), str(filename))
+        sources.append((str(filename), _read_scenario_file(filename)))
     if scenario_text:
-        given["text"] = _check_yaml(scenario_text, "scenario text")
-    try:
-        if filename is not None:
-            scenario = _follow_estimator(yaml_load_typed(schema=Scenario, filename=str(filename), defaults=scenario),
-                                         given["file"])
-        if scenario_text:
-            scenario = _follow_estimator(yaml_load_typed(schema=Scenario, data=scenario_text, defaults=scenario),
-                                         given["text"])
-    except (RuntimeError, ValueError, TypeError) as error:  # unknown keys (named), wrong types
-        where = f"{filename}" if filename is not None else "scenario text"
-        if scenario_text and filename is not None:
-            where += " + scenario text"
-        raise ValueError(f"{where}: {error}") from error
+        if not isinstance(scenario_text, str):
+            raise ValueError(f"scenario text = {scenario_text!r}: must be a string of YAML")
+        sources.append(("scenario text", scenario_text))
+    for where, text in sources:
+        keys = check_yaml(text, Scenario, where)
+        if keys is None:  # an empty document changes nothing
+            continue
+        try:
+            scenario = _follow_estimator(yaml_load_typed(schema=Scenario, data=text, defaults=scenario), keys)
+        except (AssertionError, AttributeError, KeyError, NotImplementedError, RuntimeError, TypeError, ValueError,
+                yaml.YAMLError) as error:  # what the schema check above lets through, named by its source
+            raise ValueError(f"{where}: {' '.join(str(error).split()) or type(error).__name__}") from None
     return scenario
+
+
+def _read_scenario_file(filename: "str | Path") -> str:
+    """The text of a scenario file, read once, at most MAX_SCENARIO_BYTES."""
+    if not isinstance(filename, (str, os.PathLike)):  # an int would be taken as a file descriptor
+        raise ValueError(f"filename = {filename!r}: must be a path")
+    with open(filename, "rb") as file:
+        data = file.read(MAX_SCENARIO_BYTES + 1)
+    if len(data) > MAX_SCENARIO_BYTES:
+        raise ValueError(f"{filename}: larger than {MAX_SCENARIO_BYTES} bytes, not a scenario")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{filename}: not UTF-8 text (byte {error.start})") from None
 
 
 def _follow_estimator(scenario: Scenario, keys) -> Scenario:
@@ -336,50 +366,12 @@ def _follow_estimator(scenario: Scenario, keys) -> Scenario:
     return scenario
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, refusing a key given twice in one mapping (YAML keeps the last)."""
-
-
-def _unique_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    seen = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=True)
-        if key in seen:
-            raise ValueError(f"key {key!r} given twice (line {key_node.start_mark.line + 1})")
-        seen.add(key)
-    return loader.construct_mapping(node, deep)
-
-
-def _tagged(loader: _UniqueKeyLoader, tag: str, node: yaml.Node):
-    """A node under a class tag (``!AdaptiveEstimator {...}``: pydrake's choice of a Union's type)."""
-    if isinstance(node, yaml.MappingNode):
-        return _unique_mapping(loader, node)
-    return loader.construct_sequence(node) if isinstance(node, yaml.SequenceNode) else loader.construct_scalar(node)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
-_UniqueKeyLoader.add_multi_constructor("!", _tagged)
-
-
-def _check_yaml(text: str, where: str) -> tuple:
-    """A ValueError of one line for a YAML syntax error or a key given twice in `text`; else the
-    top-level keys of `text`."""
-    try:
-        document = yaml.load(text, Loader=_UniqueKeyLoader)
-        return tuple(document) if isinstance(document, dict) else ()
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ValueError(f"{where}: YAML syntax: {getattr(error, 'problem', None) or error}{at}") from None
-    except ValueError as error:
-        raise ValueError(f"{where}: {error}") from None
-
-
 def protocol_segments(speeds=(0.0, 0.3, 0.7), duration: float = 10.0) -> "list[CommandSegment]":
     """The experiment protocol's command: one forward-velocity segment per speed."""
     return [CommandSegment(duration=duration, vx=speed) for speed in speeds]
 
 
 def given_keys(scenario_text: str) -> tuple:
-    """The top-level keys a YAML scenario text sets (ValueError of one line for bad YAML)."""
-    return _check_yaml(scenario_text, "scenario text")
+    """The top-level keys a YAML scenario text sets (ValueError of one line for bad YAML or a value
+    of the wrong shape)."""
+    return check_yaml(scenario_text, Scenario, "scenario text") or ()
