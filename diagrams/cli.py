@@ -149,7 +149,7 @@ def table1_from_args(args: argparse.Namespace) -> int:
 
     base = table1_base_from_text(args.scenario_text) if args.scenario_text else None  # every run checked here
     check_outputs_are_not_inputs([], [args.out / "table1.md", *report_outputs(args, "table1")])
-    check_output_directory(args.out).mkdir(parents=True, exist_ok=True)
+    check_output_directory(args.out)  # made by run_table1 (its logs), once every run is checked
     if args.report is not None:
         check_output_directory(args.report)
     table = run_table1(workers=pool_size(args.workers, len(PAPER_TABLE1) * len(TABLE1_CONTROLLERS)), base=base,
@@ -301,7 +301,8 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser: a subcommand each, its handler in `handler`."""
     parser = _Parser(prog="drake-a1", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     run = commands.add_parser("run", help="simulate one scenario YAML and print its figures")
@@ -312,7 +313,8 @@ def main(argv: list[str] | None = None) -> int:
     add_table1_arguments(table1)
     table1.set_defaults(handler=table1_from_args)
     cases = commands.add_parser("cases", help="run a named suite of disturbances with every controller, every "
-                                              "direction's error (frequency, noise, lateral, none, beyond)")
+                                              "direction's error (frequency, noise, lateral, none, turning, "
+                                              "beyond)")
     add_cases_arguments(cases)
     cases.set_defaults(handler=cases_from_args)
     bench = commands.add_parser("bench", help="time the MPC, regressor, leg controller and closed loop")
@@ -333,7 +335,11 @@ def main(argv: list[str] | None = None) -> int:
     graph.add_argument("--scenario", type=input_file, default=None)
     graph.add_argument("--scenario_text", default=None)
     graph.set_defaults(handler=write_graphviz)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
     except (ValueError, OSError) as error:  # bad input found by any subcommand: one line, exit 2

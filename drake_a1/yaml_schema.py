@@ -89,7 +89,13 @@ def check_yaml(text: str, schema: type, where: str) -> tuple[str, ...] | None:
 
 class _Refusal(Exception):
     def __init__(self, path: str, problem: str, node: yaml.Node):
-        super().__init__(f"{path or 'the document'}: {problem} (line {node.start_mark.line + 1})")
+        super().__init__(_printable(f"{path or 'the document'}: {problem} (line {node.start_mark.line + 1})"))
+
+
+def _printable(text: str) -> str:
+    """`text` with each character that does not print (a form feed or a control character in a key
+    the user gave) escaped, so that the message stays one line."""
+    return "".join(c if c.isprintable() else c.encode("unicode_escape").decode("ascii") for c in text)
 
 
 def _describe(node: yaml.Node) -> str:
