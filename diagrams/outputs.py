@@ -4,7 +4,7 @@ Checked before any work (argparse types and `check_outputs_are_not_inputs`): a p
 never ``-`` (every option writes or reads a file, not a standard stream); an output is a regular
 file, or does not exist yet, in a writable directory (not a directory, not a device); and no output
 is a file the command reads (compared resolved, through symlinks and ``..``, and by inode), nor
-another output of the same command.
+another output of the same command, nor an existing file that is not of the kind written there.
 
 Written whole (`write_atomically`, `replacing`, `staged`): the bytes go to a temporary file in the
 target's directory, which is renamed over the target only once it is complete, so that a write
@@ -70,6 +70,31 @@ def output_file(text: str) -> Path:
     return path
 
 
+# What each kind of file the commands write begins with: an existing file of that name is replaced
+# only if it is one (a run's earlier output), not a file of the user's that shares the name.
+_KINDS = {".npz": "npz logs", ".html": "an HTML recording", ".htm": "an HTML recording", ".dot": "a Graphviz dot file",
+          ".gv": "a Graphviz dot file", ".json": "JSON", ".md": "Markdown"}
+_BEGINNINGS = {".npz": (b"PK\x03\x04",), ".html": (b"<",), ".htm": (b"<",), ".dot": (b"digraph",), ".gv": (b"digraph",),
+               ".json": (b"{", b"["), ".md": (b"#", b"|")}
+# A sweep's store (appended to) and its export are checked by their own rules, in full.
+_CHECKED_WHERE_WRITTEN = (".sqlite", ".db", ".csv", ".parquet")
+
+
+def _ours_to_replace(path: Path) -> bool:
+    """Whether writing `path` loses nothing of the user's: it does not exist, is empty, or begins
+    as the kind of file its suffix names begins (`_BEGINNINGS`)."""
+    if path.suffix.lower() in _CHECKED_WHERE_WRITTEN:
+        return True
+    try:
+        with open(path, "rb") as file:
+            head = file.read(64)
+    except FileNotFoundError:
+        return True
+    except OSError:
+        return False
+    return not head or head.lstrip().startswith(_BEGINNINGS.get(path.suffix.lower(), (b"\x00unmatched",)))
+
+
 def npz_file(text: str) -> Path:
     """An argparse type: the `.npz` file `--npz` writes (".npz" appended when it lacks it, as the
     logs are saved), checked as `output_file`."""
@@ -102,9 +127,10 @@ def _same_file(first: Path, second: Path) -> bool:
 
 def check_outputs_are_not_inputs(inputs: Iterable, outputs: Iterable) -> None:
     """Refuses (ValueError) an output file that is one of the files the command reads (writing it
-    would destroy what the command was run from), or that is another of its outputs (one would
-    overwrite the other). Paths are compared resolved (symlinks, ``..``) and by inode; None
-    entries are skipped."""
+    would destroy what the command was run from), that is another of its outputs (one would
+    overwrite the other), or that exists and is not of the kind written there (a file of the
+    user's that shares the name). Paths are compared resolved (symlinks, ``..``) and by inode;
+    None entries are skipped."""
     inputs = [Path(given) for given in inputs if given is not None]
     outputs = [Path(output) for output in outputs if output is not None]
     for number, output in enumerate(outputs):
@@ -114,6 +140,11 @@ def check_outputs_are_not_inputs(inputs: Iterable, outputs: Iterable) -> None:
         for other in outputs[number + 1:]:
             if _same_file(output, other):
                 raise ValueError(f"{output} and {other} are the same file: this command would write it twice")
+    for output in outputs:
+        if not _ours_to_replace(output):
+            raise ValueError(f"{output} exists and is not a file of the kind written there "
+                             f"({_KINDS.get(output.suffix.lower(), 'no kind drake-a1 writes')}): not replaced "
+                             "(remove it, or name another file)")
 
 
 def _temporary_beside(path: Path) -> Path:

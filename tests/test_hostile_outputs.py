@@ -409,3 +409,32 @@ def test_a_failed_write_keeps_the_summary_and_says_so_in_one_line(tmp_path, monk
         [line] = err.strip().splitlines()
         assert line.startswith("error: ") and f"{name}: not written (No space left on device)" in line
         assert {k: v for k, v in snapshot(tmp_path).items()} == before  # no partial file, no temporary one
+
+
+@pytest.mark.parametrize("arguments, existing, content", [
+    (["run", "s.yaml", "--html", "notes.txt"], "notes.txt", b"my notes"),
+    (["run", "s.yaml", "--npz", "old"], "old.npz", b"not numpy's"),
+    (["run", "s.yaml", "--html", "page.html"], "page.html", b"plain text, no markup"),
+    (["graphviz", "d.dot"], "d.dot", b"my own notes"),
+    (["bench", "--json", "b.json"], "b.json", b"figures: 3"),
+], ids=["a text file", "an npz that is not one", "html that is not", "a dot file that is not", "json that is not"])
+def test_an_existing_file_of_another_kind_is_not_replaced(arguments, existing, content, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.yaml").write_text("duration: 1.6\n")
+    (tmp_path / existing).write_bytes(content)
+    before = snapshot(tmp_path)
+    line = refused(arguments, capsys)
+    assert f"{existing} exists and is not a file of the kind written there" in line
+    assert snapshot(tmp_path) == before
+
+
+def test_an_earlier_output_of_the_same_kind_is_replaced(tmp_path):
+    import numpy as np
+
+    from drake_a1.diagrams.outputs import check_outputs_are_not_inputs
+
+    np.savez(tmp_path / "logs.npz", times=np.zeros(3))
+    (tmp_path / "run.html").write_text("\n<!DOCTYPE html><html></html>")
+    (tmp_path / "empty.json").write_bytes(b"")
+    check_outputs_are_not_inputs([], [tmp_path / "logs.npz", tmp_path / "run.html", tmp_path / "empty.json",
+                                      tmp_path / "new.md"])
