@@ -87,8 +87,11 @@ BOUNDS: dict[type, dict[str, Bound]] = {
     },
     CommandConfig: {
         # Friction caps the A1's acceleration near μ g ≈ 8 m/s²: a larger limit is a step command.
-        "max_acceleration": Bound(None, 100.0, "m/s²", "friction caps the A1's near 8 m/s²"),
-        "max_yaw_acceleration": Bound(None, 200.0, "rad/s²", "a yaw rate step"),
+        # At 0.01 a ramp across the whole speed range takes 1000 s, longer than a run is meant to.
+        "max_acceleration": Bound(0.01, 100.0, "m/s²", "friction caps the A1's near 8 m/s²; at 0.01 a ramp "
+                                  "takes longer than a run"),
+        "max_yaw_acceleration": Bound(0.01, 200.0, "rad/s²", "a yaw rate step; at 0.01 a ramp takes longer "
+                                      "than a run"),
     },
     MpcConfig: {
         # The dense QP's solve grows as the cube of the horizon: 200 steps (5.2 s ahead at 26 ms)
