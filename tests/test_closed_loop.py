@@ -115,3 +115,13 @@ def test_without_the_force_rate_term_the_default_weights_rock_the_stand():
     frequencies = np.fft.rfftfreq(len(roll), result.times[1] - result.times[0])
     nyquist = 0.5 / scenario.mpc.period
     assert frequencies[np.argmax(spectrum)] == pytest.approx(nyquist, rel=0.03)
+
+
+def test_a_stand_commanded_low_is_standing_not_fallen():
+    # 0.14 m: half the default height, below the absolute FALL_HEIGHT of a run with no command;
+    # the fall test is relative to the commanded height.
+    scenario = load_scenario(Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "stand.yaml",
+                             scenario_text="{duration: 3, mpc: {body_height: 0.14}}")
+    summary = run_scenario(scenario, progress_interval=0).summary
+    assert not summary.fell and summary.mse_valid, summary.failure
+    assert abs(summary.mean_com_height - 0.14) < 0.01
