@@ -230,7 +230,7 @@ SCENARIO_EXAMPLES = 400
           suppress_health_check=list(HealthCheck))
 @given(override=_mapping(Scenario))
 @example(override={"mpc": {" \f\u2028": 1}})  # a key with characters that break a line, echoed in the message
-@example(override={"command": {"max_acceleration": 2.7630930256234955e-264}})  # a ramp longer than float time
+@example(override={"command": {"max_acceleration": 3e-264}})  # a ramp longer than float time
 def test_a_random_scenario_is_refused_in_one_line_or_runs_to_a_valid_summary(override, base_file,
                                                                               tmp_path_factory):
     directory = tmp_path_factory.mktemp("run")
