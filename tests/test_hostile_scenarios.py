@@ -338,7 +338,11 @@ def test_the_defaults_and_the_scenario_files_are_within_the_bounds():
 def test_a_paced_run_stops_on_ctrl_c(tmp_path):
     process = subprocess.Popen([sys.executable, "-m", "drake_a1.diagrams.cli", "run", TROT, "--scenario_text",
                                 "{simulator_config: {target_realtime_rate: 0.1}}"], cwd=tmp_path,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               # Ctrl+C's default action in the child, whatever the test process's: a
+                               # child inherits an ignored SIGINT, and Python then raises no
+                               # KeyboardInterrupt for it.
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         time.sleep(8.0)  # into the paced run (each simulated 2 ms takes 20 ms)
         assert process.poll() is None
