@@ -24,7 +24,6 @@ import contextlib
 import json
 import logging
 import math
-import os
 import time
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass
@@ -210,7 +209,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     if own:
         compile_kernels(controllers)  # once, here, rather than in every worker
     start, records = time.perf_counter(), []
-    with local_pool(workers or os.cpu_count() or 1, len(jobs)) if own else contextlib.nullcontext(executor) as pool:
+    with local_pool(workers, len(jobs)) if own else contextlib.nullcontext(executor) as pool:
         futures = [pool.submit(_run_case, *job) for job in jobs]
         for done, future in enumerate(as_completed(futures), 1):
             record = future.result()

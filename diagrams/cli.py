@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from drake_a1.config import load_scenario
-from drake_a1.diagrams._pool import MAX_WORKERS, pool_size
+from drake_a1.diagrams._pool import MAX_WORKERS
 from drake_a1.diagrams.outputs import (check_output_directory, check_outputs_are_not_inputs, input_file, npz_file,
                                        output_directory, output_file, staged, write_atomically)
 
@@ -144,16 +144,15 @@ def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
 
 def table1_from_args(args: argparse.Namespace) -> int:
     """Runs the paper's Table 1 (6 rows × 6 controllers) and prints and writes the table."""
-    from drake_a1.diagrams.experiments import (PAPER_TABLE1, TABLE1_CONTROLLERS, plot_table1, run_table1,
-                                               table1_base_from_text)
+    from drake_a1.diagrams.experiments import plot_table1, run_table1, table1_base_from_text
 
-    base = table1_base_from_text(args.scenario_text) if args.scenario_text else None  # every run checked here
+    base = table1_base_from_text(args.scenario_text) if args.scenario_text else None
     check_outputs_are_not_inputs([], [args.out / "table1.md", *report_outputs(args, "table1")])
-    check_output_directory(args.out)  # made by run_table1 (its logs), once every run is checked
+    check_output_directory(args.out)  # made by run_table1 (its logs) once it has checked every run
     if args.report is not None:
         check_output_directory(args.report)
-    table = run_table1(workers=pool_size(args.workers, len(PAPER_TABLE1) * len(TABLE1_CONTROLLERS)), base=base,
-                       npz_dir=args.out / "logs", progress=lambda line: print(line, flush=True))
+    table = run_table1(workers=args.workers, base=base, npz_dir=args.out / "logs",
+                       progress=lambda line: print(line, flush=True))
     text = table.markdown()
     print()
     print(text)
@@ -197,16 +196,14 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
 def cases_from_args(args: argparse.Namespace) -> int:
     """Runs a suite with every controller, prints the table and writes SUITE/cases.md and cases.json."""
     from drake_a1.config import CONTROLLERS
-    from drake_a1.diagrams.cases import cases_markdown, run_cases, suite_cases, write_cases
+    from drake_a1.diagrams.cases import cases_markdown, run_cases, write_cases
 
     out = check_output_directory(args.out or Path(args.suite))  # said now, not after the runs
     if args.report is not None:
         check_output_directory(args.report)
     check_outputs_are_not_inputs([], [out / "cases.md", out / "cases.json", *report_outputs(args, f"cases_{args.suite}")])
-    controllers = args.controllers or CONTROLLERS
     try:
-        workers = pool_size(args.workers, len(suite_cases(args.suite)) * len(controllers))
-        records = run_cases(args.suite, controllers=controllers, workers=workers,
+        records = run_cases(args.suite, controllers=args.controllers or CONTROLLERS, workers=args.workers,
                             duration=args.duration, progress=lambda line: print(line, flush=True),
                             keep_series=args.plot, preset=args.preset, scenario_text=args.scenario_text)
     except ValueError as error:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import logging
-import os
 import time
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass, field
@@ -19,7 +18,7 @@ from drake_a1.estimator_config import with_controller
 from drake_a1.validation import validate_scenario
 from drake_a1.systems.disturbance_estimators import estimates_at_ticks
 from drake_a1._kernels import compile_kernels
-from drake_a1.diagrams._pool import local_pool
+from drake_a1.diagrams._pool import local_pool, pool_size
 from drake_a1.diagrams.simulation import run_scenario
 
 _log = logging.getLogger(__name__)
@@ -79,14 +78,12 @@ TABLE1_KEYS = ("duration", "command", "disturbance", "controller")
 
 def table1_base_from_text(scenario_text: str) -> Scenario:
     """`table1_base()` with `scenario_text` applied; ValueError of one line if the text sets one of
-    TABLE1_KEYS or makes any of the table's runs invalid (said before any run)."""
+    TABLE1_KEYS (`run_table1` checks every run of the base before the first)."""
     from drake_a1.config import load_scenario
     from drake_a1.diagrams.cases import refuse_keys
 
     refuse_keys(scenario_text, TABLE1_KEYS, "Table 1")
-    base = load_scenario(scenario_text=scenario_text, defaults=table1_base())
-    check_table1(base)
-    return base
+    return load_scenario(scenario_text=scenario_text, defaults=table1_base())
 
 
 def check_table1(base: Scenario | None, rows=PAPER_TABLE1, controllers=TABLE1_CONTROLLERS) -> None:
@@ -192,7 +189,7 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
     `progress(text)` is called as each run finishes."""
     check_table1(base, rows, controllers)
     jobs = [(row, controller) for row in rows for controller in controllers]
-    workers = min(workers or os.cpu_count() or 1, len(jobs))
+    workers = pool_size(workers, len(jobs))
     if npz_dir is not None:
         Path(npz_dir).mkdir(parents=True, exist_ok=True)
     table = Table1(workers=workers)
@@ -201,7 +198,7 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
     if own:
         compile_kernels(controllers)  # once, here, rather than in every worker
     base_yaml = None if base is None else yaml_dump_typed(base)
-    with local_pool(workers, len(jobs)) if own else contextlib.nullcontext(executor) as pool:
+    with local_pool(workers) if own else contextlib.nullcontext(executor) as pool:
         futures = {pool.submit(_run_one, row, controller, base_yaml, None if npz_dir is None else str(npz_dir)):
                    (row, controller) for row, controller in jobs}
         for done, future in enumerate(as_completed(futures), 1):

@@ -274,12 +274,13 @@ def test_a_pool_is_never_larger_than_its_runs_nor_the_maximum(tmp_path, monkeypa
     class Stop(Exception):
         pass
 
-    def record(**kwargs):
-        sizes.append(kwargs["workers"])
+    def record(workers, jobs=None):  # the pool's size, as local_pool makes it
+        sizes.append(pool_size(workers, jobs))
         raise Stop
 
-    monkeypatch.setattr(drake_a1.diagrams.experiments, "run_table1", record)
-    monkeypatch.setattr(drake_a1.diagrams.cases, "run_cases", lambda suite, **kwargs: record(**kwargs))
+    for module in (drake_a1.diagrams.experiments, drake_a1.diagrams.cases):
+        monkeypatch.setattr(module, "local_pool", record)
+        monkeypatch.setattr(module, "compile_kernels", lambda controllers: None)
     for arguments, runs in ((["table1", "--workers", "40"], 36),
                             (["cases", "none", "--controllers", "baseline", "--workers", "40"],
                              len(drake_a1.diagrams.cases.suite_cases("none")))):
