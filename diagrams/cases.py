@@ -16,6 +16,9 @@ does sideways. The suites:
 - ``beyond``: the scenario files of ``examples/scenarios/beyond/`` (`BEYOND_CASES`):
   torques about z and x, two frequencies, a chirp, a push switched on, one switched off, a step in
   frequency, a payload welded to the trunk. Read from the source tree, so it needs the editable install (``pip install -e``).
+- ``payload``: undisturbed, a load welded to the trunk 5 cm ahead of its origin, which the MPC's
+  model does not know: 6 kg (half the robot's mass) trotting at 0.3 m/s, and 11 kg standing; its
+  table shows the mean CoM height beside the errors (the command is 0.28 m).
 """
 
 from __future__ import annotations
@@ -43,13 +46,16 @@ from drake_a1.diagrams.report import json_safe
 
 _log = logging.getLogger(__name__)
 
-SUITES = ("frequency", "noise", "lateral", "none", "turning", "beyond")
+SUITES = ("frequency", "noise", "lateral", "none", "turning", "beyond", "payload")
 # The suite "beyond": its scenario files, in examples/scenarios/beyond/ of the source tree, in order.
 BEYOND_CASES = ("yaw_torque", "roll_torque", "two_freq", "chirp", "onset", "switch_off", "freq_step", "payload")
 _BEYOND_DIRECTORY = Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "beyond"
 # The record of one run, in this order (`cases.json` holds a list of them).
 RECORD_KEYS = ("case", "controller", "mse_vx_x1000", "mse_vy_x1000", "mse_yaw_rate_x1000", "mse_planar_x1000",
-               "mse_roll_rate_x1000", "mse_height_x1000", "fell")
+               "mse_roll_rate_x1000", "mse_height_x1000", "mean_com_height", "fell")
+# The figures of a suite's Markdown table, per cell (`cases_markdown`); a suite not named here has
+# vx / planar.
+SUITE_FIGURES = {"payload": ("mse_vx_x1000", "mse_planar_x1000", "mean_com_height")}
 _DIAGONAL = [math.sqrt(0.5), math.sqrt(0.5), 0.0]
 
 
@@ -74,6 +80,13 @@ def walk(vx: float, yaw_rate: float, terms: list[ForceTerm], duration: float = 3
     scenario = Scenario(duration=duration)
     scenario.command.segments = [CommandSegment(duration=duration, vx=vx, yaw_rate=yaw_rate)]
     scenario.disturbance.terms = terms
+    return scenario
+
+
+def carrying(scenario: Scenario, mass: float) -> Scenario:
+    """`scenario` with a payload of `mass` kg welded 5 cm ahead of the trunk origin."""
+    scenario.payload.mass = mass
+    scenario.payload.position = [0.05, 0.0, 0.0]
     return scenario
 
 
@@ -110,6 +123,11 @@ def suite_cases(suite: str) -> list[Case]:
                 Case("z torque 4 + 3 N·m 0.5 Hz, 0.3 m/s", walk(0.3, 0.0, [torque]))]
     if suite == "beyond":
         return [Case(name, beyond_scenario(name)) for name in BEYOND_CASES]
+    if suite == "payload":
+        stand = walk(0.0, 0.0, [])
+        stand.gait.kind = "stand"
+        return [Case("trot 0.3 m/s, 6 kg 5 cm ahead", carrying(walk(0.3, 0.0, []), 6.0)),
+                Case("stand, 11 kg 5 cm ahead", carrying(stand, 11.0))]
     raise ValueError(f"suite = {suite!r}: must be one of {', '.join(SUITES)}")
 
 
@@ -221,8 +239,9 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     return sorted(records, key=lambda r: order[(r["case"], r["controller"])])
 
 
-def cases_markdown(records: list[dict]) -> str:
-    """A table a case per row, a controller per column: 1000 × MSE of vx / planar (and "fell")."""
+def cases_markdown(records: list[dict], figures: tuple = ("mse_vx_x1000", "mse_planar_x1000")) -> str:
+    """A table a case per row, a controller per column: each cell the record's `figures` (1000 × MSE
+    of vx / planar by default; `SUITE_FIGURES`), or "fell"."""
     controllers = list(dict.fromkeys(r["controller"] for r in records))
     names = list(dict.fromkeys(r["case"] for r in records))
     by_key = {(r["case"], r["controller"]): r for r in records}
@@ -232,20 +251,24 @@ def cases_markdown(records: list[dict]) -> str:
         for controller in controllers:
             r = by_key.get((name, controller))
             cells.append("—" if r is None else ("fell" if r["fell"] else
-                                                f"{r['mse_vx_x1000']:.3f} / {r['mse_planar_x1000']:.3f}"))
+                                                " / ".join(f"{r[key]:.3f}" for key in figures)))
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
-    lines += ["", "1000 × MSE of vx / of the planar error (vx − vx*)² + (vy − vy*)² over [1, T] s; "
-                  "cases.json has vy, the yaw rate, the roll rate and the CoM height too."]
+    what = ["1000 × MSE of vx", "of the planar error (vx − vx*)² + (vy − vy*)²"]
+    if "mean_com_height" in figures:
+        what.append("the mean CoM height, m")
+    lines += ["", " / ".join(what) + " over [1, T] s; cases.json has vy, the yaw rate, the roll rate and the CoM "
+                  "height too."]
     return "\n".join(lines)
 
 
-def write_cases(records: list[dict], directory: str | Path) -> list[Path]:
+def write_cases(records: list[dict], directory: str | Path,
+                figures: tuple = ("mse_vx_x1000", "mse_planar_x1000")) -> list[Path]:
     """Writes `cases.md` and `cases.json` into `directory` (a figure that is not a number, as of a
     run too short for the metric window, is null in the JSON); returns their paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     markdown, data = directory / "cases.md", directory / "cases.json"
-    markdown.write_text(cases_markdown(records) + "\n")
+    markdown.write_text(cases_markdown(records, figures) + "\n")
     records = [{key: record[key] for key in RECORD_KEYS} for record in records]
     data.write_text(json.dumps(json_safe(records), indent=2, allow_nan=False) + "\n")  # NaN (no figure): null
     return [markdown, data]

@@ -196,7 +196,7 @@ def add_cases_arguments(parser: argparse.ArgumentParser) -> None:
 def cases_from_args(args: argparse.Namespace) -> int:
     """Runs a suite with every controller, prints the table and writes SUITE/cases.md and cases.json."""
     from drake_a1.config import CONTROLLERS
-    from drake_a1.diagrams.cases import cases_markdown, run_cases, write_cases
+    from drake_a1.diagrams.cases import SUITE_FIGURES, cases_markdown, run_cases, write_cases
 
     out = check_output_directory(args.out or Path(args.suite))  # said now, not after the runs
     if args.report is not None:
@@ -209,10 +209,11 @@ def cases_from_args(args: argparse.Namespace) -> int:
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    figures = SUITE_FIGURES.get(args.suite, ("mse_vx_x1000", "mse_planar_x1000"))
     print()
-    print(cases_markdown(records))
+    print(cases_markdown(records, figures))
     with staged(out) as stage:
-        written = [out / path.relative_to(stage) for path in write_cases(records, stage)]
+        written = [out / path.relative_to(stage) for path in write_cases(records, stage, figures)]
     for path in written:
         print(f"wrote {path}")
     if args.report is not None:
@@ -220,8 +221,8 @@ def cases_from_args(args: argparse.Namespace) -> int:
         from drake_a1.diagrams.report import write_report
 
         data = {"records": [{key: record[key] for key in RECORD_KEYS} for record in records]}
-        for path in write_report(args.report, f"cases_{args.suite}", f"Suite {args.suite}", cases_markdown(records),
-                                 data):
+        for path in write_report(args.report, f"cases_{args.suite}", f"Suite {args.suite}",
+                                 cases_markdown(records, figures), data):
             print(f"wrote {path}")
     if args.plot:
         from drake_a1.diagrams.cases import plot_cases

@@ -99,6 +99,10 @@ class AdaptiveEstimator:
     # Per force axis (fx fy fz), the gain per stride, in [0, 1], with which the filter's mean input
     # at each tick of the stride is learned and taken out of it (0: off; needs the trot's stride).
     stride_profile: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    # Feed the MPC the filter's term averaged over the last gait cycle (a notch at the stride
+    # frequency and each of its harmonics, where the term holds the gait's own mismatch; needs the
+    # gait's stride: none standing). Off: the fed-back sway helps vx and costs vy (docs/method.md).
+    stride_notch: bool = False
     # Sinusoids per axis: 1 or 2 (the second fitted to what the first leaves, where it is kept).
     terms: int = 2
     # An abrupt change on a force axis: the mean square of the fit's residual over the last

@@ -309,6 +309,35 @@ def test_the_stride_profile_keeps_the_filter_off_the_stride_locked_sway(body):
                                   default.get_parameters_output_port().Eval(ends[1]))
 
 
+def test_the_stride_notch_feeds_the_push_and_not_the_stride_locked_sway(body):
+    # The fy offset fed (no sinusoid fitted, so that the filter alone is seen): fed the filter's
+    # estimate as it is, it swings with the ±1.5 N sway; averaged over the stride it holds still,
+    # and the 4 N push from 10 s, not locked to the stride, is in it whole a stride later.
+    config = AdaptiveEstimator(change_ratio=0.0, min_f_statistic=1e12)
+    fed = {}
+    for name, notch in (("notch", True), ("none", False)):
+        config.stride_notch = notch
+        estimator = AdaptiveFit(config, DT, H, stride_period=STRIDE_TICKS * DT)
+        trace = []
+        drive(estimator, body, 11.0, wrench=stride_locked, force_noise=0.2, trace=trace)
+        fed[name] = np.array([p[1, 0] for p in trace])
+    quiet = slice(int(round(7.0 / DT)), int(round(10.0 / DT)))
+    spread = {name: float(np.std(offset[quiet])) for name, offset in fed.items()}
+    stride_after = int(round(10.0 / DT)) + STRIDE_TICKS + 2
+    print(f"\nfy fed, spread over [7, 10] s {spread}, a stride after the push "
+          f"{ {name: round(float(offset[stride_after]), 2) for name, offset in fed.items()} }")
+    assert spread["notch"] < 0.2 * spread["none"]
+    assert fed["notch"][stride_after] == pytest.approx(4.0, abs=0.5)
+    # Before the push the fed term is the sway's mean, 0, within the filter's noise.
+    assert abs(np.mean(fed["notch"][quiet])) < 0.3
+    # Without the stride (standing) there is no notch.
+    plain, given = (AdaptiveFit(AdaptiveEstimator(change_ratio=0.0, min_f_statistic=1e12, stride_notch=notch), DT, H)
+                    for notch in (False, True))
+    ends = [drive(r, body, 3.0, wrench=stride_locked, force_noise=1.0)[0] for r in (plain, given)]
+    np.testing.assert_array_equal(plain.get_parameters_output_port().Eval(ends[0]),
+                                  given.get_parameters_output_port().Eval(ends[1]))
+
+
 def test_the_stride_must_be_whole_mpc_periods(body):
     with pytest.raises(ValueError, match="stride_period"):
         AdaptiveFit(AdaptiveEstimator(), DT, H, stride_period=0.47)

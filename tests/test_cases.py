@@ -28,7 +28,15 @@ def test_the_suites_hold_the_cases_the_issue_names():
     assert none.scenario.disturbance.terms == [] and constant.scenario.disturbance.terms[0].amplitude == 0.0
     with pytest.raises(ValueError, match="suite = 'x'"):
         suite_cases("x")
-    assert set(SUITES) == {"frequency", "noise", "lateral", "none", "turning", "beyond"}
+    assert set(SUITES) == {"frequency", "noise", "lateral", "none", "turning", "beyond", "payload"}
+    walking, standing = (case.scenario for case in suite_cases("payload"))
+    assert (walking.payload.mass, standing.payload.mass) == (6.0, 11.0)
+    assert list(walking.payload.position) == list(standing.payload.position) == [0.05, 0.0, 0.0]
+    assert (walking.gait.kind, standing.gait.kind) == ("trot", "stand") and not walking.disturbance.terms
+    assert cases_markdown([{"case": "c", "controller": "baseline", "mse_vx_x1000": 1.0, "mse_planar_x1000": 2.0,
+                            "mean_com_height": 0.27, "fell": False}],
+                          ("mse_vx_x1000", "mse_planar_x1000", "mean_com_height")).splitlines()[2] == (
+        "| c | 1.000 / 2.000 / 0.270 |")
     straight, circle, pushed, torque = (case.scenario for case in suite_cases("turning"))
     assert [(s.vx, s.yaw_rate) for c in (straight, circle, pushed, torque) for s in c.command.segments] == [
         (0.3, 0.0), (0.3, 0.4), (0.3, 0.4), (0.3, 0.0)]

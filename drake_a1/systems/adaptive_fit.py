@@ -50,6 +50,12 @@ class AdaptiveFit(PeriodicFit):
     fit's sinusoid is forecast over the first ``preview`` s of the horizon only (whole steps, at
     least one), the later steps holding its last value.
 
+    The stride notch (``stride_notch``, off by default; only given ``stride_period``): the term fed
+    is the mean of the filter's estimate over the last stride's ticks, a moving average whose zeros
+    fall on the stride frequency and every harmonic of it. The gait's own mismatch is locked to the
+    stride, so it is not fed back a tick late; anything else reaches the MPC within a stride, at a
+    delay of half of one.
+
     The stride profile (``stride_profile``, per force axis, off by default; only given
     ``stride_period``, the gait cycle, a whole number of MPC periods): per MPC tick k of the stride
     the mean of the filter's input ``u = w* − fit(t)`` is learned, ``p_k += g (u − p_k)`` once a
@@ -103,6 +109,10 @@ class AdaptiveFit(PeriodicFit):
         self._added_index = self.DeclareDiscreteState(WRENCH_SIZE)
         # Per MPC tick of the stride, the mean filter input of the forces.
         self._stride_profile_index = self.DeclareDiscreteState(self._stride_ticks * 3)
+        # The stride notch: the filter's (shrunk) estimate at each tick of the last stride, by tick
+        # modulo the stride.
+        self._notched = config.stride_notch and stride_period is not None
+        self._notch_index = self.DeclareDiscreteState(self._stride_ticks * WRENCH_SIZE)
         self._drift_variance = config.drift ** 2 * mpc_period
         self._variance_gain = mpc_period / (config.noise_time_constant + mpc_period)
         self._second_index = self.DeclareDiscreteState(WRENCH_SIZE * PARAMETERS_PER_AXIS)
@@ -137,8 +147,9 @@ class AdaptiveFit(PeriodicFit):
             last_change[0] = context.get_time()
             parameters, second = self._summarise(*self._window.samples(discrete_state), restarted=True)
         discrete_state.get_mutable_vector(self._second_index).SetFromVector(second.ravel())
-        added = _FORCE_AXES * self._shrunk(discrete_state.get_value(self._estimate_index),
-                                           discrete_state.get_value(self._innovation_variance_index))
+        added = _FORCE_AXES * self._notch(discrete_state, context.get_time(),
+                                          self._shrunk(discrete_state.get_value(self._estimate_index),
+                                                       discrete_state.get_value(self._innovation_variance_index)))
         added[:3] = np.where(self._withheld(parameters), 0.0, added[:3])
         parameters[:, 0] += added
         discrete_state.get_mutable_vector(self._added_index).SetFromVector(added)
@@ -201,6 +212,15 @@ class AdaptiveFit(PeriodicFit):
         if np.any(fast & (forces[:, 1] >= cfg.filter_min_amplitude)):
             fast[:] = True
         return fast
+
+    def _notch(self, discrete_state, now: float, estimate: np.ndarray) -> np.ndarray:
+        """With the stride notch, `estimate` stored at this tick's slot of the stride and the mean
+        of the last stride's slots returned (zeros in slots not yet written); else `estimate`."""
+        if not self._notched:
+            return np.asarray(estimate)
+        slots = discrete_state.get_mutable_value(self._notch_index).reshape(self._stride_ticks, WRENCH_SIZE)
+        slots[tick_index(now, self._dt) % self._stride_ticks] = estimate
+        return slots.mean(axis=0)
 
     def _gain(self, variance: np.ndarray) -> np.ndarray:
         return np.minimum(1.0, np.sqrt(self._drift_variance / np.maximum(variance, 1e-12)))
