@@ -10,10 +10,11 @@ from numba import njit
 from pydrake.common.containers import namedview
 
 from drake_a1.config import MpcConfig, LegControlConfig
-from drake_a1.force_qp import ForceQp, ForceQpSettings
+from drake_a1.force_qp import ForceQp, ForceQpResult, ForceQpSettings
 from drake_a1.model import LEGS, RigidBodyParameters, model_geometry
 from drake_a1.mpc_cost import condensed_cost
 from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, condensed_prediction
+from drake_a1.stagewise_qp import solve_stagewise
 from drake_a1.swing import planned_lever_arms
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 from drake_a1.clock import tick_index
@@ -91,9 +92,9 @@ class ConvexMpc(WitnessFreeLeafSystem):
         self._state_weights = np.asarray(config.resolved_state_weights(), dtype=float)
         self._force_rate_weight = config.resolved_force_rate_weight()
         self._force_reference = config.resolved_force_reference()
-        self._qp = ForceQp(ForceQpSettings(config.friction, config.fz_min, config.fz_max,
-                                           config.solver_tolerance, config.solver_max_iterations),
-                           solver=config.solver)
+        self._qp_settings = ForceQpSettings(config.friction, config.fz_min, config.fz_max, config.solver_tolerance,
+                                            config.solver_max_iterations)
+        self._qp = ForceQp(self._qp_settings, solver=config.solver)
         self._solve_times: list[float] = []
 
         self._body_port = self.DeclareVectorInputPort("body_state", STATE_SIZE)
@@ -177,12 +178,55 @@ class ConvexMpc(WitnessFreeLeafSystem):
             H, g, the mask of the N·12 force components that are variables, the updated reference.
         """
         cfg = self._config
+        x, x_ref, lever_arms, contact, reference = self._tick_model(reference, x, feet, contact, command)
+        prediction = condensed_prediction(x_ref[:, 2], lever_arms, wrench, contact, cfg.period, self._body.mass,
+                                          self._body.inertia)
+        hessian, gradient = condensed_cost(prediction, x_ref[:, 2], contact, cfg.period, x, x_ref,
+                                           self._state_weights, cfg.force_weight, self._force_reference, wrench,
+                                           self._body.mass)
+        mask = np.repeat(contact.ravel(), 3)
+        rows, diagonal, linear = self._force_rate_terms(mask, previous_forces)
+        hessian[rows, rows] += diagonal
+        gradient[rows] += linear
+        return hessian, gradient, mask, reference
+
+    def solve_qp(self, reference: np.ndarray, x: np.ndarray, feet: np.ndarray, contact: np.ndarray,
+                 command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None
+                 ) -> tuple[ForceQpResult, np.ndarray, np.ndarray]:
+        """The QP of `build_qp` solved on its stage-wise structure (`drake_a1.stagewise_qp`), without
+        forming H; where that method gives up, `build_qp`'s dense QP by the configured solver.
+
+        Returns:
+            the result (forces of the variables), the mask of `build_qp`, the updated reference.
+        """
+        cfg = self._config
+        x_unwrapped, x_ref, lever_arms, contact_flags, new_reference = self._tick_model(reference, x, feet, contact,
+                                                                                      command)
+        mask = np.repeat(contact_flags.ravel(), 3)
+        rows, diagonal, linear = self._force_rate_terms(mask, previous_forces)
+        n_var = int(np.count_nonzero(mask))
+        extra_diagonal, extra_linear = np.zeros(n_var), np.zeros(n_var)
+        extra_diagonal[rows] += diagonal
+        extra_linear[rows] += linear
+        result = solve_stagewise(x_ref[:, 2], lever_arms, wrench, contact_flags, cfg.period, self._body.mass,
+                                 self._body.inertia, x_unwrapped, x_ref, self._state_weights, cfg.force_weight,
+                                 self._force_reference, extra_diagonal, extra_linear, self._qp_settings)
+        if not result.solved:
+            _log.debug("stage-wise QP gave up (%s); solving the dense QP", result.status)
+            hessian, gradient, mask, new_reference = self.build_qp(reference, x, feet, contact, command, wrench,
+                                                                   previous_forces)
+            result = self._qp.solve(hessian, gradient)
+        return result, mask, new_reference
+
+    def _tick_model(self, reference, x, feet, contact, command):
+        """(x with its yaw unwrapped, the (N, 12) desired states, the (N, 4, 3) lever arms, the
+        contact flags as bool, the updated "reference" state) of one tick."""
+        cfg = self._config
         pose = DesiredPose(np.asarray(reference, dtype=float))
         x, (x_des, y_des, yaw_des), x_ref = plan_references(
             pose.x, pose.y, pose.yaw, pose.initialized != 0.0, np.array(x, dtype=float),
             np.asarray(command, dtype=float), cfg.horizon, cfg.period, cfg.body_height, cfg.max_position_error,
             cfg.max_yaw_error)
-        reference = _desired_pose(x_des, y_des, yaw_des)
         contact = np.asarray(contact, dtype=np.bool_)
         if cfg.time_varying_lever_arms:
             lever_arms = planned_lever_arms(x, np.asarray(feet, dtype=float), contact, np.asarray(command, dtype=float),
@@ -190,16 +234,22 @@ class ConvexMpc(WitnessFreeLeafSystem):
                                             self._foot_radius)
         else:
             lever_arms = np.broadcast_to(feet - x[3:6], (cfg.horizon, len(LEGS), 3)).copy()
-        prediction = condensed_prediction(x_ref[:, 2], lever_arms, wrench, contact, cfg.period, self._body.mass,
-                                          self._body.inertia)
-        hessian, gradient = condensed_cost(prediction, x_ref[:, 2], contact, cfg.period, x, x_ref,
-                                           self._state_weights, cfg.force_weight, self._force_reference, wrench,
-                                           self._body.mass)
-        mask = np.repeat(contact.ravel(), 3)
-        if self._force_rate_weight > 0.0 and previous_forces is not None:
-            _add_force_rate_cost(hessian, gradient, mask, np.asarray(previous_forces, dtype=float),
-                                 self._force_rate_weight)
-        return hessian, gradient, mask, reference
+        return x, x_ref, lever_arms, contact, _desired_pose(x_des, y_des, yaw_des)
+
+    def _force_rate_terms(self, mask: np.ndarray, previous: np.ndarray | None
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(variable indices, what H's diagonal and g gain there) of the force-rate term
+        ``force_rate_weight |u_0 − previous|²`` (as ½uᵀHu + gᵀu) on the first step's forces of the
+        feet that pushed at the previous tick (a foot touching down starts free). The first step's
+        variables lead the QP's, in leg order."""
+        weight = self._force_rate_weight
+        if weight <= 0.0 or previous is None:
+            return np.zeros(0, dtype=int), np.zeros(0), np.zeros(0)
+        previous = np.asarray(previous, dtype=float)
+        first = np.flatnonzero(mask[:previous.size])
+        pushed = np.repeat(np.any(previous.reshape(-1, 3) != 0.0, axis=1), 3)[first]
+        rows = np.flatnonzero(pushed)
+        return rows, np.full(len(rows), 2.0 * weight), -2.0 * weight * previous[first[rows]]
 
     def _advance_reference_without_solve(self, reference: np.ndarray, x: np.ndarray,
                                          command: np.ndarray) -> np.ndarray:
@@ -238,10 +288,13 @@ class ConvexMpc(WitnessFreeLeafSystem):
             else:
                 wrench = np.zeros((n, WRENCH_SIZE))
             previous = np.asarray(context.get_discrete_state(self._forces_index).get_value())
-            hessian, gradient, mask, reference = self.build_qp(
-                reference, self._body_port.Eval(context), feet, contact, command, wrench, previous)
-            warm_start = held()[mask] if self._qp.uses_warm_start() else None
-            result = self._qp.solve(hessian, gradient, warm_start=warm_start)
+            x = self._body_port.Eval(context)
+            if self._qp.uses_warm_start():  # OSQP: the dense QP, warm-started from the held plan
+                hessian, gradient, mask, reference = self.build_qp(reference, x, feet, contact, command, wrench,
+                                                                   previous)
+                result = self._qp.solve(hessian, gradient, warm_start=held()[mask])
+            else:
+                result, mask, reference = self.solve_qp(reference, x, feet, contact, command, wrench, previous)
             solved = True
             if result.solved:
                 plan = np.zeros(n * 3 * legs)
@@ -258,18 +311,6 @@ class ConvexMpc(WitnessFreeLeafSystem):
         discrete_state.get_mutable_vector(self._reference_index).SetFromVector(reference)
         if solved:  # a dropped tick is not a solve: not in solve_times
             self._solve_times.append(time.perf_counter() - start)
-
-
-def _add_force_rate_cost(hessian: np.ndarray, gradient: np.ndarray, mask: np.ndarray, previous: np.ndarray,
-                         weight: float) -> None:
-    """Adds ``weight |u_0 − previous|²`` (as ½uᵀHu + gᵀu, in place) for the first step's forces of the
-    feet that pushed at the previous tick (a foot touching down starts free). The first step's
-    variables lead the QP's, in leg order."""
-    first = np.flatnonzero(mask[:previous.size])
-    pushed = np.repeat(np.any(previous.reshape(-1, 3) != 0.0, axis=1), 3)[first]
-    rows = np.flatnonzero(pushed)
-    hessian[rows, rows] += 2.0 * weight
-    gradient[rows] -= 2.0 * weight * previous[first[rows]]
 
 
 @njit(cache=True)
