@@ -1,22 +1,21 @@
 """The MPC's force QP solved on its stage-wise structure, without forming the condensed Hessian.
 
-The condensed QP (`drake_a1.mpc_cost`) is ``min ½ uᵀHu + gᵀu`` over the stance forces, subject to
-each stance foot's friction pyramid and normal-force bounds. H is dense, its size three times the
-stance foot-steps (192 with four feet down over 16 steps), and building and factoring it costs the
-square and the cube of that size. Written over the states, ``x_{k+1} = A_k x_k + B_k u_k + d_k``,
-the same problem is banded: a backward Riccati recursion factors it in N steps of 12 × 12
-matrices, and a forward pass gives its minimiser, the cost growing with N rather than N³.
+The condensed QP (`drake_a1.mpc_cost`), ``min ½ uᵀHu + gᵀu`` over the stance forces under each
+stance foot's friction pyramid and normal-force bounds, has a dense H three times the stance
+foot-steps in size (192 with four feet down over 16 steps): building and factoring it costs the
+square and the cube of that. Over the states, ``x_{k+1} = A_k x_k + B_k u_k + d_k``, the same problem
+is banded: a backward Riccati recursion factors it in N steps of 12 × 12 matrices and a forward pass
+gives its minimiser. With ``B_k = T_k C_k`` (`drake_a1.stage_model`) each step works on the six
+columns of T_k rather than the up to twelve of B_k.
 
-Where that minimiser leaves a constraint violated, a dual active-set method (Goldfarb and Idnani's)
-starts from it and takes the most violated constraint into its working set at a time, each time
-solving ``H y = a_j`` by the same factorisation (a backward and a forward pass of vectors), and
-dropping a constraint whose multiplier would turn negative. Every iterate is the minimiser over its
-working set with non-negative multipliers; it stops when every constraint holds within the
-tolerance: the QP's solution, the one the dense solvers reach too (to their tolerances). It gives
-up (a status below 0) on an iteration cap, an infeasible or singular step or a Hessian that is not
-positive definite; the caller then solves the dense QP (`drake_a1.force_qp`).
-
-The model is `drake_a1.srb_model`'s, step by step, with the same arithmetic as its condensing.
+Where that minimiser violates a constraint, a dual active-set method (Goldfarb and Idnani's) starts
+from it, takes the most violated constraint into its working set at a time (solving ``H y = a_j``
+by the same factorisation: a backward and a forward pass of vectors) and drops those whose
+multiplier would turn negative. Every iterate minimises over its working set with non-negative
+multipliers; it stops when every constraint holds within the tolerance, at the QP's solution. It
+gives up (a status below 0) on an iteration cap, an infeasible or singular step or a Hessian that
+is not positive definite; the caller (`drake_a1.stage_model.solve_stagewise`) then solves the
+dense QP (`drake_a1.force_qp`).
 """
 
 from __future__ import annotations
@@ -27,11 +26,8 @@ import numpy as np
 from numba import njit
 
 from drake_a1._jit import nested_kernel
-from drake_a1.force_qp import ForceQpResult, ForceQpSettings
-from drake_a1.srb_model import GRAVITY, STATE_SIZE as _STATE
-from drake_a1.mpc_cost import _WEIGHT_REFERENCE, _ZERO_REFERENCE, FORCE_REFERENCES
+from drake_a1.srb_model import STATE_SIZE as _STATE
 
-_GRAVITY_Z = GRAVITY[2]
 # Status codes of `_stagewise_solve`: solved, and the reasons to give up.
 UNCONSTRAINED, ACTIVE_SET, ITERATION_LIMIT, INFEASIBLE, NOT_POSITIVE_DEFINITE = 0, 1, -1, -2, -3
 STATUS = {UNCONSTRAINED: "unconstrained minimiser feasible", ACTIVE_SET: "active set",
@@ -53,73 +49,15 @@ def _transition_rows(M: np.ndarray, Rz: np.ndarray, dt: float) -> None:
 
 
 @nested_kernel
-def _stage_model(yaws, lever_arms, wrench, contact, dt, mass, inertia_B, B, d, Rz_all, width):
-    """Per step k: the stance columns of B_k (into B[k, :, :width[k]]), d_k and R_z(yaw_k)."""
-    n, legs = contact.shape
-    M = inertia_B
-    c00 = M[1, 1] * M[2, 2] - M[1, 2] * M[2, 1]
-    c01 = M[1, 2] * M[2, 0] - M[1, 0] * M[2, 2]
-    c02 = M[1, 0] * M[2, 1] - M[1, 1] * M[2, 0]
-    det = M[0, 0] * c00 + M[0, 1] * c01 + M[0, 2] * c02
-    inv = np.empty((3, 3))
-    inv[0, 0], inv[1, 0], inv[2, 0] = c00 / det, c01 / det, c02 / det
-    inv[0, 1] = (M[0, 2] * M[2, 1] - M[0, 1] * M[2, 2]) / det
-    inv[1, 1] = (M[0, 0] * M[2, 2] - M[0, 2] * M[2, 0]) / det
-    inv[2, 1] = (M[0, 1] * M[2, 0] - M[0, 0] * M[2, 1]) / det
-    inv[0, 2] = (M[0, 1] * M[1, 2] - M[0, 2] * M[1, 1]) / det
-    inv[1, 2] = (M[0, 2] * M[1, 0] - M[0, 0] * M[1, 2]) / det
-    inv[2, 2] = (M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]) / det
-    IW = np.empty((3, 3))
+def _wrench_rows(M: np.ndarray, Rz: np.ndarray, dt: float, out: np.ndarray) -> None:
+    """out (6 × M's columns) ← Tᵀ M, T (12 × 6) the integrator that takes an angular and a linear
+    acceleration [I_W⁻¹ tau; f / m] held over the step into the state (theta rows dt²/2 R_zᵀ, p rows
+    dt²/2, w and v rows dt): B_k = T C_k."""
     half_dt2 = 0.5 * dt * dt
-    for i in range(n):
-        Rz = Rz_all[i]
-        cy, sy = math.cos(yaws[i]), math.sin(yaws[i])
-        Rz[0, 0], Rz[0, 1], Rz[1, 0], Rz[1, 1], Rz[2, 2] = cy, -sy, sy, cy, 1.0
-        for r in range(3):
-            for k in range(3):
-                total = 0.0
-                for a in range(3):
-                    for b in range(3):
-                        total += Rz[r, a] * inv[a, b] * Rz[k, b]
-                IW[r, k] = total
-        column = 0
-        for leg in range(legs):
-            if not contact[i, leg]:
-                continue
-            rx, ry, rz = lever_arms[i, leg, 0], lever_arms[i, leg, 1], lever_arms[i, leg, 2]
-            for k in range(3):
-                if k == 0:
-                    s0, s1, s2 = 0.0, rz, -ry
-                elif k == 1:
-                    s0, s1, s2 = -rz, 0.0, rx
-                else:
-                    s0, s1, s2 = ry, -rx, 0.0
-                for r in range(_STATE):
-                    B[i, r, column] = 0.0
-                for r in range(3):
-                    B[i, 6 + r, column] += dt * (IW[r, 0] * s0 + IW[r, 1] * s1 + IW[r, 2] * s2)
-                for r in range(3):
-                    theta = 0.0
-                    for j in range(3):
-                        theta += Rz[j, r] * (IW[j, 0] * s0 + IW[j, 1] * s1 + IW[j, 2] * s2)
-                    B[i, r, column] += half_dt2 * theta
-                B[i, 9 + k, column] += dt / mass
-                B[i, 3 + k, column] += half_dt2 / mass
-                column += 1
-        width[i] = column
-        for r in range(_STATE):
-            d[i, r] = 0.0
-        for r in range(3):
-            w_dot = IW[r, 0] * wrench[i, 3] + IW[r, 1] * wrench[i, 4] + IW[r, 2] * wrench[i, 5]
-            v_dot = (_GRAVITY_Z if r == 2 else 0.0) + wrench[i, r] / mass
-            d[i, 6 + r] += dt * w_dot
-            d[i, 9 + r] += dt * v_dot
-            d[i, 3 + r] += half_dt2 * v_dot
-        for r in range(3):
-            theta_dot = 0.0
-            for j in range(3):
-                theta_dot += Rz[j, r] * (IW[j, 0] * wrench[i, 3] + IW[j, 1] * wrench[i, 4] + IW[j, 2] * wrench[i, 5])
-            d[i, r] += half_dt2 * theta_dot
+    for k in range(M.shape[1]):
+        for j in range(3):
+            out[j, k] = dt * M[6 + j, k] + half_dt2 * (Rz[j, 0] * M[0, k] + Rz[j, 1] * M[1, k] + Rz[j, 2] * M[2, k])
+            out[3 + j, k] = dt * M[9 + j, k] + half_dt2 * M[3 + j, k]
 
 
 @nested_kernel
@@ -156,60 +94,74 @@ def _cholesky(M, m, L) -> bool:
 
 
 @nested_kernel
-def _backward(B, Rz_all, width, start, dt, linear, Luu, Qux, kff, P, p, first) -> None:
-    """The backward pass of the linear terms alone: with P the Hessians of the value functions
-    already factored (`Luu`, `Qux`), p (12) ← the value's gradient at x_0 and kff[k] the feed-forward
-    for input linear terms `linear` (n_var) at steps ≤ `first` (zero after it) and no state terms."""
+def _backward(C, Rz_all, width, start, dt, linear, Luu, TPA, kff, last) -> None:
+    """kff[k] ← the feed-forward of the backward pass for input linear terms `linear` (n_var) at
+    steps ≤ `last` and no other terms, over the factorisation (`Luu`, `TPA`) already made."""
     n = width.shape[0]
-    for r in range(_STATE):
-        p[r] = 0.0
-    h = np.empty(_STATE)
+    h = np.zeros((_STATE, 1))
+    wrench = np.empty((6, 1))
     for k in range(n - 1, -1, -1):
         m = width[k]
-        if k > first:
+        if k > last:
             for c in range(m):
                 kff[k, c] = 0.0
             continue
-        for r in range(_STATE):
-            h[r] = p[r]
+        _wrench_rows(h, Rz_all[k], dt, wrench)
         for c in range(m):
             total = linear[start[k] + c]
-            for r in range(_STATE):
-                total += B[k, r, c] * h[r]
+            for i in range(6):
+                total += C[k, i, c] * wrench[i, 0]
             kff[k, c] = -total
         _cholesky_solve(Luu[k], m, kff[k])
-        # p ← Aᵀ h + Quxᵀ kff.
-        _transition_rows(h.reshape(_STATE, 1), Rz_all[k], dt)
-        for r in range(_STATE):
-            total = h[r]
+        _transition_rows(h, Rz_all[k], dt)  # h ← Aᵀ h + TPAᵀ C kff
+        for i in range(6):
+            total = 0.0
             for c in range(m):
-                total += Qux[k, c, r] * kff[k, c]
-            p[r] = total
+                total += C[k, i, c] * kff[k, c]
+            wrench[i, 0] = total
+        for r in range(_STATE):
+            for i in range(6):
+                h[r, 0] += TPA[k, i, r] * wrench[i, 0]
 
 
 @nested_kernel
-def _forward(B, d, Rz_all, width, start, dt, K, kff, x0, with_offsets, u) -> None:
-    """u ← the inputs of the forward pass u_k = K_k x_k + kff_k from x_0 (with the d_k if `with_offsets`)."""
+def _forward(C, d, Rz_all, width, start, dt, Z, TPA, kff, x0, with_offsets, u) -> None:
+    """u ← the inputs of the forward pass u_k = kff_k − Z_k TPA_k x_k from x_0 (with the d_k if
+    `with_offsets`)."""
     n = width.shape[0]
     x = np.empty(_STATE)
     for r in range(_STATE):
         x[r] = x0[r]
+    g = np.empty(6)
+    half_dt2 = 0.5 * dt * dt
     for k in range(n):
         m = width[k]
+        for i in range(6):
+            total = 0.0
+            for r in range(_STATE):
+                total += TPA[k, i, r] * x[r]
+            g[i] = total
         for c in range(m):
             total = kff[k, c]
-            for r in range(_STATE):
-                total += K[k, c, r] * x[r]
+            for i in range(6):
+                total -= Z[k, c, i] * g[i]
             u[start[k] + c] = total
-        Rz = Rz_all[k]
-        for r in range(3):  # x ← A x: theta += dt R_zᵀ w, p += dt v
-            x[r] += dt * (Rz[0, r] * x[6] + Rz[1, r] * x[7] + Rz[2, r] * x[8])
-            x[3 + r] += dt * x[9 + r]
-        for r in range(_STATE):
-            total = d[k, r] if with_offsets else 0.0
+        for i in range(6):  # the accelerations C u
+            total = 0.0
             for c in range(m):
-                total += B[k, r, c] * u[start[k] + c]
-            x[r] += total
+                total += C[k, i, c] * u[start[k] + c]
+            g[i] = total
+        Rz = Rz_all[k]
+        for r in range(3):  # x ← A x + T C u (+ d): theta and p from w and v before theirs
+            x[r] += dt * (Rz[0, r] * x[6] + Rz[1, r] * x[7] + Rz[2, r] * x[8]) + half_dt2 * (
+                Rz[0, r] * g[0] + Rz[1, r] * g[1] + Rz[2, r] * g[2])
+            x[3 + r] += dt * x[9 + r] + half_dt2 * g[3 + r]
+        for r in range(3):
+            x[6 + r] += dt * g[r]
+            x[9 + r] += dt * g[3 + r]
+        if with_offsets:
+            for r in range(_STATE):
+                x[r] += d[k, r]
 
 
 @nested_kernel
@@ -226,18 +178,20 @@ def _constraint(u, index, friction, fz_min, fz_max) -> tuple:
     return fz_min - u[j], j, j, -1.0, 0.0
 
 
+@nested_kernel
+def _dot(v, index, friction) -> float:
+    """a·v of constraint `index` (its normal only)."""
+    _, i, j, ci, cj = _constraint(v, index, friction, 0.0, 0.0)
+    return ci * v[i] + (cj * v[j] if j != i else 0.0)
+
+
 @njit(cache=True)
-def _stagewise_solve(yaws, lever_arms, wrench, contact, dt, mass, inertia_B, x0, x_ref, weights, force_weight,
-                     force_reference, extra_diagonal, extra_linear, friction, fz_min, fz_max, tolerance,
-                     max_iterations):
-    """(u, status, iterations) of the MPC's force QP (`drake_a1.mpc_cost.condensed_cost`'s H and g
-    plus `extra_diagonal` and `extra_linear` on the variables, in their order), see the module."""
-    n, legs = contact.shape
-    B = np.empty((n, _STATE, 3 * legs))
-    d = np.empty((n, _STATE))
-    Rz_all = np.zeros((n, 3, 3))
-    width = np.empty(n, dtype=np.int64)
-    _stage_model(yaws, lever_arms, wrench, contact, dt, mass, inertia_B, B, d, Rz_all, width)
+def _stagewise_solve(C, d, Rz_all, width, dt, x0, x_ref, weights, force_weight, extra_diagonal, extra_linear,
+                     friction, fz_min, fz_max, tolerance, max_iterations):
+    """(u, status, iterations) of the force QP on `drake_a1.stage_model.stage_model`'s (C, d, Rz_all,
+    width): the state cost of `drake_a1.mpc_cost` with the force weight's ``force_weight |u|²``,
+    ½ uᵀ diag(extra_diagonal) u and extra_linearᵀ u added."""
+    n, w = C.shape[0], C.shape[2]
     start = np.zeros(n + 1, dtype=np.int64)
     for k in range(n):
         start[k + 1] = start[k] + width[k]
@@ -245,91 +199,106 @@ def _stagewise_solve(yaws, lever_arms, wrench, contact, dt, mass, inertia_B, x0,
     u = np.zeros(n_var)
     if n_var == 0:
         return u, UNCONSTRAINED, 0
-    # Backward Riccati recursion on the value V_k(x) = ½ xᵀ P x + pᵀ x at x_k.
+    # Backward Riccati recursion on the value V_k(x) = ½ xᵀ P x + pᵀ x at x_k, with
+    # Quu = R + Cᵀ Tᵀ P T C, Qux = Cᵀ (Tᵀ P A), K = −Z (Tᵀ P A) for Z = Quu⁻¹ Cᵀ.
     P = np.zeros((_STATE, _STATE))
-    p = np.empty(_STATE)
+    p = np.empty((_STATE, 1))
     for r in range(_STATE):
         P[r, r] = 2.0 * weights[r]
-        p[r] = -2.0 * weights[r] * x_ref[n - 1, r]
-    Luu = np.zeros((n, 3 * legs, 3 * legs))
-    Qux = np.empty((n, 3 * legs, _STATE))
-    K = np.empty((n, 3 * legs, _STATE))
-    kff = np.empty((n, 3 * legs))
-    PB = np.empty((_STATE, 3 * legs))
-    Quu = np.empty((3 * legs, 3 * legs))
+        p[r, 0] = -2.0 * weights[r] * x_ref[n - 1, r]
+    Luu = np.zeros((n, w, w))
+    TPA = np.empty((n, 6, _STATE))
+    Z = np.empty((n, w, 6))
+    kff = np.empty((n, w))
+    Quu = np.empty((w, w))
     PA = np.empty((_STATE, _STATE))
-    h = np.empty(_STATE)
-    column = np.empty(3 * legs)
+    TP = np.empty((6, _STATE))
+    TPT = np.empty((6, _STATE))
+    W1 = np.empty((6, w))
+    G = np.empty((6, 6))
+    GT = np.empty((6, _STATE))
+    h = np.empty((_STATE, 1))
+    Th = np.empty((6, 1))
+    column = np.empty(w)
     for k in range(n - 1, -1, -1):
         m, Rz, first = width[k], Rz_all[k], start[k]
         for r in range(_STATE):  # h = P d_k + p
-            total = p[r]
+            total = p[r, 0]
             for c in range(_STATE):
                 total += P[r, c] * d[k, c]
-            h[r] = total
-        # PA = P A = (Aᵀ P)ᵀ (P symmetric).
-        for r in range(_STATE):
+            h[r, 0] = total
+        for r in range(_STATE):  # PA = (Aᵀ P)ᵀ (P symmetric)
             for c in range(_STATE):
-                PA[r, c] = P[c, r]
+                PA[r, c] = P[r, c]
         _transition_rows(PA, Rz, dt)
         for r in range(_STATE):
             for c in range(r):
                 PA[r, c], PA[c, r] = PA[c, r], PA[r, c]
-        for r in range(_STATE):
+        _wrench_rows(PA, Rz, dt, TPA[k])
+        _wrench_rows(P, Rz, dt, TP)
+        _wrench_rows(TP.T.copy(), Rz, dt, TPT)  # (Tᵀ (Tᵀ P)ᵀ) = Tᵀ P T, in its first 6 columns
+        _wrench_rows(h, Rz, dt, Th)
+        for i in range(6):
             for c in range(m):
                 total = 0.0
-                for j in range(_STATE):
-                    total += P[r, j] * B[k, j, c]
-                PB[r, c] = total
+                for j in range(6):
+                    total += TPT[i, j] * C[k, j, c]
+                W1[i, c] = total
         for a in range(m):
             for c in range(a + 1):
                 total = 0.0
-                for r in range(_STATE):
-                    total += B[k, r, a] * PB[r, c]
+                for i in range(6):
+                    total += C[k, i, a] * W1[i, c]
                 Quu[a, c] = total
                 Quu[c, a] = total
             Quu[a, a] += 2.0 * force_weight + extra_diagonal[first + a]
-            for c in range(_STATE):
-                total = 0.0
-                for r in range(_STATE):
-                    total += B[k, r, a] * PA[r, c]
-                Qux[k, a, c] = total
             total = extra_linear[first + a]
-            for r in range(_STATE):
-                total += B[k, r, a] * h[r]
-            if force_reference != _ZERO_REFERENCE:  # − 2 force_weight u_ref: a share of the held force
-                axis = a % 3
-                if axis == 2 or force_reference != _WEIGHT_REFERENCE:
-                    held = -((mass * _GRAVITY_Z if axis == 2 else 0.0) + wrench[k, axis])
-                    total -= (2.0 * force_weight) * (held / (m // 3))
+            for i in range(6):
+                total += C[k, i, a] * Th[i, 0]
             kff[k, a] = -total
-        if not _cholesky(Quu, m, Luu[k]):
+        if m > 0 and not _cholesky(Quu, m, Luu[k]):
             return u, NOT_POSITIVE_DEFINITE, 0
-        for c in range(_STATE):  # K = −Quu⁻¹ Qux, column by column
+        for i in range(6):  # Z = Quu⁻¹ Cᵀ, column by column
             for a in range(m):
-                column[a] = -Qux[k, a, c]
+                column[a] = C[k, i, a]
             _cholesky_solve(Luu[k], m, column)
             for a in range(m):
-                K[k, a, c] = column[a]
+                Z[k, a, i] = column[a]
         _cholesky_solve(Luu[k], m, kff[k])
-        # P ← Aᵀ P A + Quxᵀ K (+ 2W at x_k, k ≥ 1), p ← Aᵀ h + Quxᵀ kff (− 2W r_k).
+        for i in range(6):  # G = C Z
+            for j in range(6):
+                total = 0.0
+                for a in range(m):
+                    total += C[k, i, a] * Z[k, a, j]
+                G[i, j] = total
+        for i in range(6):
+            for c in range(_STATE):
+                total = 0.0
+                for j in range(6):
+                    total += G[i, j] * TPA[k, j, c]
+                GT[i, c] = total
+            total = 0.0
+            for a in range(m):
+                total += C[k, i, a] * kff[k, a]
+            Th[i, 0] = total  # (now C kff)
+        # P ← Aᵀ P A − TPAᵀ G TPA (+ 2W at x_k, k ≥ 1), p ← Aᵀ h + TPAᵀ C kff (− 2W r_k).
         _transition_rows(PA, Rz, dt)
-        _transition_rows(h.reshape(_STATE, 1), Rz, dt)
+        _transition_rows(h, Rz, dt)
         for r in range(_STATE):
             for c in range(r + 1):
                 total = PA[r, c]
-                for a in range(m):
-                    total += Qux[k, a, r] * K[k, a, c]
+                for i in range(6):
+                    total -= TPA[k, i, r] * GT[i, c]
                 P[r, c] = total
                 P[c, r] = total
-            total = h[r]
-            for a in range(m):
-                total += Qux[k, a, r] * kff[k, a]
-            p[r] = total
+            total = h[r, 0]
+            for i in range(6):
+                total += TPA[k, i, r] * Th[i, 0]
+            p[r, 0] = total
             if k >= 1:
                 P[r, r] += 2.0 * weights[r]
-                p[r] -= 2.0 * weights[r] * x_ref[k - 1, r]
-    _forward(B, d, Rz_all, width, start, dt, K, kff, x0, True, u)
+                p[r, 0] -= 2.0 * weights[r] * x_ref[k - 1, r]
+    _forward(C, d, Rz_all, width, start, dt, Z, TPA, kff, x0, True, u)
 
     # The dual active set, from the unconstrained minimiser.
     n_constraints = _ROWS * (n_var // 3)
@@ -340,6 +309,7 @@ def _stagewise_solve(yaws, lever_arms, wrench, contact, dt, mass, inertia_B, x0,
     M = np.empty((capacity, capacity))  # a_iᵀ H⁻¹ a_j
     L = np.empty((capacity, capacity))
     y, z, a, r_dual = np.empty(n_var), np.empty(n_var), np.zeros(n_var), np.empty(capacity)
+    zero_state = np.zeros(_STATE)
     foot_step = np.empty(n_var // 3, dtype=np.int64)  # each foot-step's horizon step
     for k in range(n):
         for f in range(start[k] // 3, start[k + 1] // 3):
@@ -357,84 +327,60 @@ def _stagewise_solve(yaws, lever_arms, wrench, contact, dt, mass, inertia_B, x0,
             return u, ITERATION_LIMIT, iterations
         iterations += 1
         violation, i, j, ci, cj = _constraint(u, chosen, friction, fz_min, fz_max)
-        a[i] += ci
-        a[j] += cj
-        _backward(B, Rz_all, width, start, dt, -a, Luu, Qux, kff, P, p, foot_step[chosen // _ROWS])
-        _forward(B, d, Rz_all, width, start, dt, K, kff, x0 * 0.0, False, y)
+        a[i] -= ci  # y = H⁻¹ a_j: the minimiser of ½ yᵀ H y − a_jᵀ y
+        a[j] -= cj if j != i else 0.0
+        _backward(C, Rz_all, width, start, dt, a, Luu, TPA, kff, foot_step[chosen // _ROWS])
+        _forward(C, d, Rz_all, width, start, dt, Z, TPA, kff, zero_state, False, y)
         a[i], a[j] = 0.0, 0.0
-        y_norm = ci * y[i] + (cj * y[j] if j != i else 0.0)
+        y_norm = _dot(y, chosen, friction)
         added = 0.0
         while True:
-            for w in range(size):  # r = M⁻¹ A_W y, z = y − Y_Wᵀ r
-                _, wi, wj, wci, wcj = _constraint(y, active[w], friction, fz_min, fz_max)
-                r_dual[w] = wci * y[wi] + (wcj * y[wj] if wj != wi else 0.0)
+            for v in range(size):  # r = M⁻¹ A_W y, z = y − Y_Wᵀ r
+                r_dual[v] = _dot(y, active[v], friction)
             if size > 0:
                 if not _cholesky(M, size, L):
                     return u, INFEASIBLE, iterations
                 _cholesky_solve(L, size, r_dual)
-            for v in range(n_var):
-                total = y[v]
-                for w in range(size):
-                    total -= Y[w, v] * r_dual[w]
-                z[v] = total
-            curvature = ci * z[i] + (cj * z[j] if j != i else 0.0)
+            for c in range(n_var):
+                total = y[c]
+                for v in range(size):
+                    total -= Y[v, c] * r_dual[v]
+                z[c] = total
+            curvature = _dot(z, chosen, friction)
             full = violation / curvature if curvature > 1e-10 * y_norm else np.inf
             partial, blocking = np.inf, -1
-            for w in range(size):
-                if r_dual[w] > 0.0 and multipliers[w] / r_dual[w] < partial:
-                    partial, blocking = multipliers[w] / r_dual[w], w
+            for v in range(size):
+                if r_dual[v] > 0.0 and multipliers[v] / r_dual[v] < partial:
+                    partial, blocking = multipliers[v] / r_dual[v], v
             step = min(full, partial)
             if not np.isfinite(step):
                 return u, INFEASIBLE, iterations
-            for v in range(n_var):
-                u[v] -= step * z[v]
-            for w in range(size):
-                multipliers[w] -= step * r_dual[w]
+            for c in range(n_var):
+                u[c] -= step * z[c]
+            for v in range(size):
+                multipliers[v] -= step * r_dual[v]
             added += step
             violation -= step * curvature
             if full <= partial:
                 break
             # Drop the blocking constraint and take the step again over the smaller working set.
-            for w in range(blocking, size - 1):
-                active[w], multipliers[w] = active[w + 1], multipliers[w + 1]
-                for v in range(n_var):
-                    Y[w, v] = Y[w + 1, v]
+            for v in range(blocking, size - 1):
+                active[v], multipliers[v] = active[v + 1], multipliers[v + 1]
+                for c in range(n_var):
+                    Y[v, c] = Y[v + 1, c]
                 for c in range(size):
-                    M[w, c] = M[w + 1, c]
-            for w in range(size - 1):
+                    M[v, c] = M[v + 1, c]
+            for v in range(size - 1):
                 for c in range(blocking, size - 1):
-                    M[w, c] = M[w, c + 1]
+                    M[v, c] = M[v, c + 1]
             size -= 1
         if size >= capacity:
             return u, INFEASIBLE, iterations
         active[size], multipliers[size] = chosen, added
-        for v in range(n_var):
-            Y[size, v] = y[v]
-        for w in range(size):
-            _, wi, wj, wci, wcj = _constraint(y, active[w], friction, fz_min, fz_max)
-            value = wci * y[wi] + (wcj * y[wj] if wj != wi else 0.0)
-            M[w, size], M[size, w] = value, value
+        for c in range(n_var):
+            Y[size, c] = y[c]
+        for v in range(size):
+            value = _dot(y, active[v], friction)
+            M[v, size], M[size, v] = value, value
         M[size, size] = y_norm
         size += 1
-
-
-def solve_stagewise(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.ndarray, contact: np.ndarray, dt: float,
-                    mass: float, inertia_B: np.ndarray, x0: np.ndarray, x_ref: np.ndarray, state_weights: np.ndarray,
-                    force_weight: float, force_reference: str, extra_diagonal: np.ndarray,
-                    extra_linear: np.ndarray, settings: ForceQpSettings) -> ForceQpResult:
-    """The QP of `condensed_cost(condensed_prediction(yaws, lever_arms, wrench, contact, dt, mass,
-    inertia_B), yaws, contact, dt, x0, x_ref, state_weights, force_weight, force_reference, wrench,
-    mass)`, its Hessian's diagonal plus `extra_diagonal` and its linear term plus `extra_linear`
-    (n_var each), under `settings`' friction pyramid and normal-force bounds, solved stage-wise (see
-    the module). `solved` is False where the method gives up: the dense QP is then the way."""
-    f64 = np.float64
-    u, status, iterations = _stagewise_solve(
-        np.ascontiguousarray(yaws, dtype=f64), np.ascontiguousarray(lever_arms, dtype=f64),
-        np.ascontiguousarray(wrench, dtype=f64), np.ascontiguousarray(contact, dtype=np.bool_), float(dt),
-        float(mass), np.ascontiguousarray(inertia_B, dtype=f64), np.ascontiguousarray(x0, dtype=f64),
-        np.ascontiguousarray(x_ref, dtype=f64), np.ascontiguousarray(state_weights, dtype=f64), float(force_weight),
-        FORCE_REFERENCES.index(force_reference), np.ascontiguousarray(extra_diagonal, dtype=f64),
-        np.ascontiguousarray(extra_linear, dtype=f64), float(settings.friction), float(settings.fz_min),
-        float(settings.fz_max), float(settings.tolerance), int(settings.max_iterations))
-    solved = status >= 0 and bool(np.all(np.isfinite(u)))
-    return ForceQpResult(u, solved, f"stage-wise: {STATUS[status]}", int(iterations))

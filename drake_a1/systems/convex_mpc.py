@@ -14,7 +14,7 @@ from drake_a1.force_qp import ForceQp, ForceQpResult, ForceQpSettings
 from drake_a1.model import LEGS, RigidBodyParameters, model_geometry
 from drake_a1.mpc_cost import condensed_cost
 from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, condensed_prediction
-from drake_a1.stagewise_qp import solve_stagewise
+from drake_a1.stage_model import solve_stagewise
 from drake_a1.swing import planned_lever_arms
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 from drake_a1.clock import tick_index
