@@ -130,9 +130,11 @@ class MpcConfig:
     # Lever arms of each horizon step from the planned CoM and planned footholds (the paper's
     # time-varying linearisation); False takes every step's lever arms from the feet now.
     time_varying_lever_arms: bool = True
-    # QP solver: "daqp" (dense active set) or "osqp" (persistent, warm-started workspace).
+    # QP solver: "daqp" (exact: the QP solved on its stage-wise structure, by DAQP on the dense QP
+    # where that gives up) or "osqp" (the dense QP in a persistent, warm-started workspace).
     solver: str = "daqp"
-    # Solver tolerance (DAQP primal; OSQP absolute and relative) and iteration cap.
+    # Solver tolerance (the active-set methods' primal feasibility, N; OSQP absolute and relative)
+    # and iteration cap.
     solver_tolerance: float = 1e-6
     solver_max_iterations: int = 4000
     # Fault: probability in [0, 1) that an MPC tick is skipped (no solve; the previous plan,

@@ -61,9 +61,11 @@ class ConvexMpc(WitnessFreeLeafSystem):
       the ground exerts on each foot); zero for swing feet.
     - ``force_plan`` (N × 12): the whole planned force sequence.
 
-    Every ``period`` s a periodic discrete update builds the condensed QP from the measured state
-    and solves it (`mpc.solver`: DAQP, or a persistent OSQP workspace); the solution is held in state, so the outputs have
-    no direct feedthrough. The desired x, y and yaw are integrated from the command (and kept within
+    Every ``period`` s a periodic discrete update builds the force QP from the measured state and
+    solves it (`mpc.solver`): "daqp" solves it on its stage-wise structure (`solve_qp`,
+    `drake_a1.stagewise_qp`) and falls back to the dense condensed QP by DAQP where that method gives
+    up; "osqp" solves the dense condensed QP (`build_qp`) in a persistent OSQP workspace. The
+    solution is held in state, so the outputs have no direct feedthrough. The desired x, y and yaw are integrated from the command (and kept within
     ``max_position_error`` / ``max_yaw_error`` of the robot) so that drift is pulled back. With a
     force-rate weight (`MpcConfig.resolved_force_rate_weight`) the cost also holds the first step's
     force of each foot that pushed at the previous tick near that force, which damps the mode at
@@ -213,10 +215,18 @@ class ConvexMpc(WitnessFreeLeafSystem):
                                  self._force_reference, extra_diagonal, extra_linear, self._qp_settings)
         if not result.solved:
             _log.debug("stage-wise QP gave up (%s); solving the dense QP", result.status)
-            hessian, gradient, mask, new_reference = self.build_qp(reference, x, feet, contact, command, wrench,
-                                                                   previous_forces)
-            result = self._qp.solve(hessian, gradient)
+            return self.solve_dense_qp(reference, x, feet, contact, command, wrench, previous_forces)
         return result, mask, new_reference
+
+    def solve_dense_qp(self, reference: np.ndarray, x: np.ndarray, feet: np.ndarray, contact: np.ndarray,
+                       command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None,
+                       warm_start: np.ndarray | None = None) -> tuple[ForceQpResult, np.ndarray, np.ndarray]:
+        """`solve_qp`'s QP as `build_qp` forms it (dense H), by the configured solver (`warm_start`
+        over the N·12 force components, for OSQP)."""
+        hessian, gradient, mask, reference = self.build_qp(reference, x, feet, contact, command, wrench,
+                                                           previous_forces)
+        warm = None if warm_start is None else np.asarray(warm_start)[mask]
+        return self._qp.solve(hessian, gradient, warm_start=warm), mask, reference
 
     def _tick_model(self, reference, x, feet, contact, command):
         """(x with its yaw unwrapped, the (N, 12) desired states, the (N, 4, 3) lever arms, the
@@ -290,9 +300,8 @@ class ConvexMpc(WitnessFreeLeafSystem):
             previous = np.asarray(context.get_discrete_state(self._forces_index).get_value())
             x = self._body_port.Eval(context)
             if self._qp.uses_warm_start():  # OSQP: the dense QP, warm-started from the held plan
-                hessian, gradient, mask, reference = self.build_qp(reference, x, feet, contact, command, wrench,
-                                                                   previous)
-                result = self._qp.solve(hessian, gradient, warm_start=held()[mask])
+                result, mask, reference = self.solve_dense_qp(reference, x, feet, contact, command, wrench,
+                                                              previous, held())
             else:
                 result, mask, reference = self.solve_qp(reference, x, feet, contact, command, wrench, previous)
             solved = True
