@@ -283,6 +283,13 @@ def format_benchmark(figures: dict) -> str:
                 note = (f"{mpc['speedup_median']:.1f}× faster than MathematicalProgram; forces differ by "
                         f"≤ {mpc['max_force_difference_N']:.1e} N (relative {mpc['max_relative_difference']:.1e})")
             lines.append(f"| {label}, horizon {horizon[1:]} | {s['median_ms']:.3f} ms | {s['p99_ms']:.3f} ms | {note} |")
+        for pattern in mpc.get("contact_patterns", {}).values():
+            s, dense = pattern["stagewise"], pattern["dense"]
+            lines.append(f"| MPC tick, project (DAQP), {pattern['label']}, horizon {horizon[1:]} | "
+                         f"{s['median_ms']:.3f} ms | {s['p99_ms']:.3f} ms | **{pattern['ratio_to_trot']:.2f} × the "
+                         f"trot's**; the dense condensed QP {dense['median_ms']:.3f} ms (p99 {dense['p99_ms']:.3f}), "
+                         f"{pattern['dense_ratio_to_trot']:.2f} × its trot's; forces differ by "
+                         f"≤ {pattern['max_force_difference_N']:.1e} N |")
     reg, leg = figures["regressor_periodic_10s_window"], figures["leg_controller"]
     lines.append(f"| regressor update (periodic, 10 s window) | {reg['median_ms']:.3f} ms | {reg['p99_ms']:.3f} ms | |")
     lines.append(f"| leg controller tick (500 Hz) | {leg['median_ms']:.3f} ms | {leg['p99_ms']:.3f} ms | |")

@@ -4,13 +4,13 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.solvers import MathematicalProgram, OsqpSolver, SolverOptions
 from threadpoolctl import threadpool_limits
 
-from drake_a1.config import MpcConfig
+from drake_a1.config import GaitConfig, MpcConfig
 from drake_a1.force_qp import friction_pyramid, ForceQpSettings
 from drake_a1.model import nominal_foot_positions_in_trunk, whole_body_parameters
 from drake_a1.systems.convex_mpc import ConvexMpc
@@ -148,6 +148,71 @@ def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[Mp
 
 
 
+# The contact patterns the recorded ticks are replayed with, besides the run's own (the trot): each
+# tick's contact horizon from a schedule of this gait (the run's period and start) at the tick's time.
+CONTACT_PATTERNS = {
+    "stand": GaitConfig(kind="stand"),
+    "walk": GaitConfig(duty=0.75, phase_offsets=[0.0, 0.5, 0.25, 0.75]),
+    "pronk": GaitConfig(duty=0.5, phase_offsets=[0.0, 0.0, 0.0, 0.0]),
+    "flying trot": GaitConfig(duty=0.4, phase_offsets=[0.0, 0.5, 0.5, 0.0]),
+}
+
+
+def pattern_label(name: str, gait: GaitConfig | None) -> str:
+    """What a pattern of `CONTACT_PATTERNS` is ("trot" with None: the recorded run's own)."""
+    if gait is None:
+        return f"{name} (the run's own)"
+    if gait.kind == "stand":
+        return f"{name} (all four feet down)"
+    return f"{name} (duty {gait.duty:g}, offsets {' '.join(f'{o:g}' for o in gait.phase_offsets)})"
+
+
+class DenseQpMpc(ConvexMpc):
+    """The MPC with its QP formed dense and solved by the configured solver at every tick
+    (`ConvexMpc.solve_dense_qp`), the reference the stage-wise path is set against."""
+
+    def solve_qp(self, reference, x, feet, contact, command, wrench, previous_forces=None):
+        return self.solve_dense_qp(reference, x, feet, contact, command, wrench, previous_forces)
+
+
+def pattern_path(mpc: ConvexMpc, config: MpcConfig, gait: GaitConfig | None):
+    """`project_mpc_path` on each tick's inputs with the contact horizon of `gait`'s schedule at the
+    tick's time (None: the recorded one); the horizon is computed outside the timed update."""
+    tick = project_mpc_path(mpc)
+    if gait is None:
+        return tick
+    schedule = GaitScheduler(gait, config.period, config.horizon)
+
+    def path(inputs: MpcInputs) -> tuple[float, np.ndarray]:
+        n, _ = schedule.tick(inputs.time)
+        contact = schedule.contact_at(np.arange(n, n + config.horizon)).astype(float).ravel()
+        return tick(replace(inputs, contact=contact))
+
+    return path
+
+
+def contact_pattern_figures(mpc_of, config: MpcConfig, gait: GaitConfig, inputs: list[MpcInputs]) -> dict:
+    """Per contact pattern (the recorded trot and `CONTACT_PATTERNS` on `gait`'s period and start):
+    the MPC tick on the stage-wise path and on the dense QP (`DenseQpMpc`), interleaved over the
+    same ticks, each with its ratio to the trot's, and the largest difference of their forces."""
+    patterns = {"trot": None, **{name: replace(gait, kind=g.kind, duty=g.duty, phase_offsets=list(g.phase_offsets))
+                                 for name, g in CONTACT_PATTERNS.items()}}
+    paths = {}
+    for name, pattern in patterns.items():
+        paths[name] = pattern_path(mpc_of(config), config, pattern)
+        paths[f"{name} dense"] = pattern_path(mpc_of(config, DenseQpMpc), config, pattern)
+    timed = time_paths(paths, inputs)
+    trot, trot_dense = np.median(timed["trot"][0]), np.median(timed["trot dense"][0])
+    figures = {}
+    for name, pattern in patterns.items():
+        (times, forces), (dense_times, dense_forces) = timed[name], timed[f"{name} dense"]
+        figures[name] = {"label": pattern_label(name, pattern), "stagewise": stats_ms(times),
+                         "dense": stats_ms(dense_times), "ratio_to_trot": float(np.median(times) / trot),
+                         "dense_ratio_to_trot": float(np.median(dense_times) / trot_dense),
+                         "max_force_difference_N": float(np.max(np.abs(forces - dense_forces)))}
+    return figures
+
+
 def mpc_figures(result: RunResult, horizon: int, progress) -> dict:
     """The MPC paths replayed over the recorded run's ticks at `horizon`: their timings and agreement."""
     progress(f"MPC replay, horizon {horizon} ...")
@@ -156,8 +221,8 @@ def mpc_figures(result: RunResult, horizon: int, progress) -> dict:
     body = whole_body_parameters(handles.plant, handles.model_instance)
     anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
 
-    def mpc_of(c: MpcConfig) -> ConvexMpc:
-        return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
+    def mpc_of(c: MpcConfig, kind: type = ConvexMpc) -> ConvexMpc:
+        return kind(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
 
     config = MpcConfig(**{**scenario.mpc.__dict__, "horizon": horizon})
     inputs = recorded_mpc_inputs(result, horizon)
@@ -166,10 +231,13 @@ def mpc_figures(result: RunResult, horizon: int, progress) -> dict:
         timed = time_paths({"project": project_mpc_path(mpc_of(config)),
                             "osqp": project_mpc_path(mpc_of(osqp_config)),
                             "program": mathematical_program_path(mpc_of(config), config)}, inputs)
+        progress(f"MPC replay per contact pattern, horizon {horizon} ...")
+        patterns = contact_pattern_figures(mpc_of, config, scenario.gait, inputs)
     (project_times, project_forces), (osqp_times, _), (program_times, program_forces) = (
         timed["project"], timed["osqp"], timed["program"])
     difference = np.abs(project_forces - program_forces)
     return {
+        "contact_patterns": patterns,
         "project_daqp": stats_ms(project_times), "project_osqp_workspace": stats_ms(osqp_times),
         "mathematical_program_osqp": stats_ms(program_times),
         "speedup_median": float(np.median(program_times) / np.median(project_times)),
