@@ -65,11 +65,12 @@ class ConvexMpc(WitnessFreeLeafSystem):
     solves it (`mpc.solver`): "daqp" solves it on its stage-wise structure (`solve_qp`,
     `drake_a1.stagewise_qp`) and falls back to the dense condensed QP by DAQP where that method gives
     up; "osqp" solves the dense condensed QP (`build_qp`) in a persistent OSQP workspace. The
-    solution is held in state, so the outputs have no direct feedthrough. The desired x, y and yaw are integrated from the command (and kept within
-    ``max_position_error`` / ``max_yaw_error`` of the robot) so that drift is pulled back. With a
-    force-rate weight (`MpcConfig.resolved_force_rate_weight`) the cost also holds the first step's
-    force of each foot that pushed at the previous tick near that force, which damps the mode at
-    half the MPC rate that stiff attitude weights excite (see `WEIGHT_PRESETS`).
+    solution is held in state, so the outputs have no direct feedthrough. The desired x, y and yaw
+    are integrated from the command (and kept within ``max_position_error`` / ``max_yaw_error`` of
+    the robot) so that drift is pulled back. With a force-rate weight
+    (`MpcConfig.resolved_force_rate_weight`) the cost also holds the first step's force of each foot
+    that pushed at the previous tick near that force, which damps the mode at half the MPC rate
+    that stiff attitude weights excite (see `WEIGHT_PRESETS`).
 
     Fault option ``drop_probability``: each tick after the first is skipped with that probability,
     decided by a draw keyed by (``random_seed``, tick index) (see `drake_a1.tick_random`), so the
