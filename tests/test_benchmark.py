@@ -3,6 +3,7 @@
 import subprocess
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -35,6 +36,40 @@ def test_project_and_mathematical_program_agree_on_recorded_ticks():
     _, project = time_project_mpc(mpc(), inputs)
     _, program = time_mathematical_program(mpc(), scenario.mpc, inputs)
     np.testing.assert_allclose(project, program, atol=1e-3)
+
+
+def test_every_contact_pattern_replays_the_same_forces_on_both_paths():
+    from drake_a1.diagrams.mpc_replay import CONTACT_PATTERNS, DenseQpMpc, contact_pattern_figures, pattern_path
+
+    scenario = protocol_scenario(PAPER_TABLE1[4], "oracle")
+    scenario.duration = 1.5
+    result = run_scenario(scenario, progress_interval=0)
+    _, handles = build_quadruped_diagram(scenario)
+    body = whole_body_parameters(handles.plant, handles.model_instance)
+    anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
+    inputs = recorded_mpc_inputs(result, scenario.mpc.horizon)
+
+    def mpc_of(config, kind=ConvexMpc):
+        return kind(config, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
+
+    figures = contact_pattern_figures(mpc_of, scenario.mpc, scenario.gait, inputs)
+    assert list(figures) == ["trot", *CONTACT_PATTERNS]
+    for pattern in figures.values():
+        assert pattern["stagewise"]["count"] == pattern["dense"]["count"] == len(inputs)
+        assert pattern["max_force_difference_N"] < 1e-6
+    assert figures["trot"]["ratio_to_trot"] == figures["trot"]["dense_ratio_to_trot"] == 1.0
+    # The replayed ticks carry each pattern's contact: the stand's forces on all four feet, the
+    # flying trot's on none at some ticks.
+    stand_forces = time_paths_forces(pattern_path(mpc_of(scenario.mpc), scenario.mpc, CONTACT_PATTERNS["stand"]),
+                                     inputs)
+    assert np.all(stand_forces.reshape(-1, 4, 3)[:, :, 2] > 1.0)
+    flight = time_paths_forces(pattern_path(mpc_of(scenario.mpc, DenseQpMpc), scenario.mpc,
+                                            replace(scenario.gait, duty=0.4)), inputs)
+    assert np.any(np.all(flight == 0.0, axis=1)) and np.any(flight != 0.0)
+
+
+def time_paths_forces(path, inputs):
+    return np.array([path(tick)[1] for tick in inputs])
 
 
 def test_the_logged_torques_replay_the_run_exactly():
