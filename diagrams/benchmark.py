@@ -274,7 +274,7 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
 def format_benchmark(figures: dict) -> str:
     lines = ["| what | median | p99 | note |", "| --- | --- | --- | --- |"]
     for horizon, mpc in figures["mpc"].items():
-        for name, label in (("project_daqp", "MPC tick, project (DAQP)"),
+        for name, label in (("project_daqp", "MPC tick, project (stage-wise QP, `mpc.solver: daqp`)"),
                             ("project_osqp_workspace", "MPC tick, project with OSQP workspace"),
                             ("mathematical_program_osqp", "MPC tick, MathematicalProgram + OsqpSolver")):
             s = mpc[name]
@@ -285,7 +285,7 @@ def format_benchmark(figures: dict) -> str:
             lines.append(f"| {label}, horizon {horizon[1:]} | {s['median_ms']:.3f} ms | {s['p99_ms']:.3f} ms | {note} |")
         for pattern in mpc.get("contact_patterns", {}).values():
             s, dense = pattern["stagewise"], pattern["dense"]
-            lines.append(f"| MPC tick, project (DAQP), {pattern['label']}, horizon {horizon[1:]} | "
+            lines.append(f"| MPC tick, project (stage-wise QP), {pattern['label']}, horizon {horizon[1:]} | "
                          f"{s['median_ms']:.3f} ms | {s['p99_ms']:.3f} ms | **{pattern['ratio_to_trot']:.2f} × the "
                          f"trot's**; the dense condensed QP {dense['median_ms']:.3f} ms (p99 {dense['p99_ms']:.3f}), "
                          f"{pattern['dense_ratio_to_trot']:.2f} × its trot's; forces differ by "

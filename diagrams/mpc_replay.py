@@ -1,5 +1,5 @@
-"""The MPC's ticks of a recorded run replayed through each solver path on the same inputs, timed
-(for `drake-a1 bench`)."""
+"""The MPC's ticks of a recorded run replayed through each solver path on the same inputs, and
+with other gaits' contact horizons, timed (for `drake-a1 bench`)."""
 
 from __future__ import annotations
 
