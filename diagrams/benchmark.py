@@ -25,7 +25,7 @@ from drake_a1.diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, prot
 from drake_a1.diagrams.report import stamp
 from drake_a1.diagrams.mpc_replay import mpc_figures, stats_ms
 from drake_a1.diagrams.outputs import write_atomically
-from drake_a1.diagrams.station import add_a1_plant, add_disturbance_source, connect_plant_inputs, periodic_force_source
+from drake_a1.diagrams.station import add_robot_plant, add_disturbance_source, connect_plant_inputs, periodic_force_source
 from drake_a1.diagrams.simulation import RunResult, run_scenario
 
 _log = logging.getLogger(__name__)
@@ -56,7 +56,7 @@ class PlantAlone(_Stepped):
 
     def __init__(self, scenario: Scenario):
         builder = DiagramBuilder()
-        plant, _, model_instance = add_a1_plant(builder, scenario)
+        plant, _, model_instance = add_robot_plant(builder, scenario)
         source = builder.AddSystem(ConstantVectorSource(standing_torques(plant, model_instance)))
         builder.Connect(source.get_output_port(), plant.get_actuation_input_port(model_instance))
         self._diagram = builder.Build()
@@ -78,7 +78,7 @@ def torque_replay(result: RunResult, plant_settings: dict | None = None) -> tupl
     """
     scenario = result.scenario if plant_settings is None else with_plant_settings(result.scenario, plant_settings)
     builder = DiagramBuilder()
-    plant, _, model_instance = add_a1_plant(builder, scenario)
+    plant, _, model_instance = add_robot_plant(builder, scenario)
     signals = {}
     add_disturbance_source(builder, periodic_force_source(scenario, plant, model_instance), signals)
     connect_plant_inputs(builder, plant, model_instance, signals)

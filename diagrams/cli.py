@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from drake_a1.config import load_scenario
+from drake_a1.robots import DEFAULT_ROBOT, ROBOTS
 from drake_a1.diagrams._pool import MAX_WORKERS
 from drake_a1.diagrams.outputs import (check_output_directory, check_outputs_are_not_inputs, input_file, npz_file,
                                        output_directory, output_file, staged, write_atomically)
@@ -136,6 +137,8 @@ def add_table1_arguments(parser: argparse.ArgumentParser) -> None:
                         help="directory for table1.md, the logs (npz) and the plots (default: ./table1)")
     parser.add_argument("--plot", action="store_true",
                         help="also write figure4_velocity.png and disturbance_estimate.png")
+    parser.add_argument("--robot", choices=ROBOTS, default=DEFAULT_ROBOT,
+                        help=f"the robot the protocol runs on (default: {DEFAULT_ROBOT}), with its profile's defaults")
     parser.add_argument("--scenario_text", default=None,
                         help="YAML applied to Table 1's base before each run, e.g. \"{mpc: {horizon: 10}}\" "
                              "(not duration, command, disturbance or controller: the table sets them)")
@@ -146,7 +149,8 @@ def table1_from_args(args: argparse.Namespace) -> int:
     """Runs the paper's Table 1 (6 rows × 6 controllers) and prints and writes the table."""
     from drake_a1.diagrams.experiments import plot_table1, run_table1, table1_base_from_text
 
-    base = table1_base_from_text(args.scenario_text) if args.scenario_text else None
+    base = (table1_base_from_text(args.scenario_text, args.robot)
+            if args.scenario_text or args.robot != DEFAULT_ROBOT else None)
     check_outputs_are_not_inputs([], [args.out / "table1.md", *report_outputs(args, "table1")])
     check_output_directory(args.out)  # made by run_table1 (its logs) once it has checked every run
     if args.report is not None:

@@ -41,7 +41,7 @@ from drake_a1.validation import validate_scenario
 from drake_a1.diagrams.outputs import write_atomically
 from drake_a1.diagrams.report import stamp
 from drake_a1.diagrams.cases import beyond_scenario, protocol_case, with_sensor_noise
-from drake_a1.diagrams.station import add_a1_plant
+from drake_a1.diagrams.station import add_robot_plant
 
 APPROXIMATIONS = ("lagged", "similar", "sap", "tamsi")
 TIME_STEPS = (0.001, 0.002)
@@ -113,7 +113,7 @@ def run_setting(scenario: Scenario) -> dict:
 
     result = run_scenario(scenario, progress_interval=0)
     s = result.summary
-    plant, _, model_instance = add_a1_plant(DiagramBuilder(), scenario)  # the run's plant, for its kinematics
+    plant, _, model_instance = add_robot_plant(DiagramBuilder(), scenario)  # the run's plant, for its kinematics
     physics = contact_figures(plant, model_instance, result.times, result.plant_states, result.contact)
     return {"realtime_factor": s.realtime_factor, "fell": s.fell, "fell_at": s.fell_at,
             "diverged_at": s.diverged_at, "diverged_because": s.diverged_because,
@@ -147,7 +147,7 @@ def drop_test(plant_config: MultibodyPlantConfig) -> DropFigures:
     constant torques' work, so that only the PD's damping and the contact can take it away."""
     scenario = Scenario(plant_config=copy.deepcopy(plant_config))
     builder = DiagramBuilder()
-    plant, _, model_instance = add_a1_plant(builder, scenario)
+    plant, _, model_instance = add_robot_plant(builder, scenario)
     q0 = nominal_positions(plant, model_instance)
     context = plant.CreateDefaultContext()
     standing = standing_torques(plant, model_instance)

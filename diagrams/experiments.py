@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from drake_a1.config import ForceTerm, Scenario, protocol_segments
+from drake_a1.config import ForceTerm, Scenario, protocol_segments, robot_scenario
+from drake_a1.robots import DEFAULT_ROBOT
 from drake_a1.metrics import heading_velocity
 from drake_a1.estimator_config import with_controller
 from drake_a1.validation import validate_scenario
@@ -62,10 +63,12 @@ TABLE1_CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "a
 _TABLE1_COLUMNS = ("static", "periodic", "baseline", "oracle", "observer", "adaptive")
 
 
-def table1_base() -> Scenario:
-    """The base of Table 1: the protocol's 30 s and command, and the paper's MPC weights
-    (``mpc.preset: paper``), the set its figures were measured with."""
-    scenario = Scenario(duration=30.0)
+def table1_base(robot: str = DEFAULT_ROBOT) -> Scenario:
+    """The base of Table 1 on `robot` (its default Scenario, `drake_a1.config.robot_scenario`): the
+    protocol's 30 s and command, and the paper's MPC weights (``mpc.preset: paper``), the set its
+    figures were measured with."""
+    scenario = robot_scenario(robot)
+    scenario.duration = 30.0
     scenario.command.segments = protocol_segments()
     scenario.mpc.preset = "paper"
     return scenario
@@ -76,14 +79,15 @@ def table1_base() -> Scenario:
 TABLE1_KEYS = ("duration", "command", "disturbance", "controller")
 
 
-def table1_base_from_text(scenario_text: str) -> Scenario:
-    """`table1_base()` with `scenario_text` applied; ValueError of one line if the text sets one of
-    TABLE1_KEYS (`run_table1` checks every run of the base before the first)."""
+def table1_base_from_text(scenario_text: str | None, robot: str = DEFAULT_ROBOT) -> Scenario:
+    """`table1_base(robot)` with `scenario_text` applied; ValueError of one line if the text sets one
+    of TABLE1_KEYS (`run_table1` checks every run of the base before the first)."""
     from drake_a1.config import load_scenario
     from drake_a1.diagrams.cases import refuse_keys
 
-    refuse_keys(scenario_text, TABLE1_KEYS, "Table 1")
-    return load_scenario(scenario_text=scenario_text, defaults=table1_base())
+    if scenario_text:
+        refuse_keys(scenario_text, TABLE1_KEYS, "Table 1")
+    return load_scenario(scenario_text=scenario_text, defaults=table1_base(robot))
 
 
 def check_table1(base: Scenario | None, rows=PAPER_TABLE1, controllers=TABLE1_CONTROLLERS) -> None:
@@ -151,6 +155,7 @@ class Table1:
     runs: list[TableRun] = field(default_factory=list)
     wall_time: float = 0.0
     workers: int = 1
+    robot: str = DEFAULT_ROBOT
 
     def get(self, row: PaperRow, controller: str) -> TableRun | None:
         for run in self.runs:
@@ -177,7 +182,8 @@ class Table1:
                          + f" | {ratio} | {row.static:.3f} | {row.periodic:.3f} | {row.baseline:.3f} "
                          f"| {row.ratio:.2f} |")
         lines.append("")
-        lines.append(f"1000 × MSE of the trunk's vx in its heading frame over [1, 30] s. {len(self.runs)} runs in "
+        robot = "" if self.robot == DEFAULT_ROBOT else f"The {self.robot}. "
+        lines.append(f"{robot}1000 × MSE of the trunk's vx in its heading frame over [1, 30] s. {len(self.runs)} runs in "
                      f"{self.wall_time:.0f} s of wall time on {self.workers} worker process(es).")
         return "\n".join(lines)
 
@@ -192,7 +198,7 @@ def run_table1(workers: int | None = None, base: Scenario | None = None, rows=PA
     workers = pool_size(workers, len(jobs))
     if npz_dir is not None:
         Path(npz_dir).mkdir(parents=True, exist_ok=True)
-    table = Table1(workers=workers)
+    table = Table1(workers=workers, robot=DEFAULT_ROBOT if base is None else base.robot)
     start = time.perf_counter()
     own = executor is None
     if own:

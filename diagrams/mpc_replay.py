@@ -12,7 +12,7 @@ from threadpoolctl import threadpool_limits
 
 from drake_a1.config import MpcConfig
 from drake_a1.force_qp import friction_pyramid, ForceQpSettings
-from drake_a1.model import nominal_foot_positions_in_trunk, whole_body_parameters
+from drake_a1.model import model_geometry, nominal_foot_positions_in_trunk, whole_body_parameters
 from drake_a1.systems.convex_mpc import ConvexMpc
 from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.leg_kinematics import LegChains, body_states
@@ -157,7 +157,8 @@ def mpc_figures(result: RunResult, horizon: int, progress) -> dict:
     anchors = nominal_foot_positions_in_trunk(handles.plant, handles.model_instance)
 
     def mpc_of(c: MpcConfig) -> ConvexMpc:
-        return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
+        return ConvexMpc(c, body, anchors, handles.gait.stance_duration(), scenario.leg_control,
+                         foot_radius=model_geometry(scenario.robot).foot_radius)
 
     config = MpcConfig(**{**scenario.mpc.__dict__, "horizon": horizon})
     inputs = recorded_mpc_inputs(result, horizon)

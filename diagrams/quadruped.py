@@ -1,4 +1,4 @@
-"""The trotting A1's closed loop: the station, the controller blocks, loggers and a visualizer.
+"""The trotting robot's closed loop: the station, the controller blocks, loggers and a visualizer.
 
 `build_quadruped_diagram(scenario)` builds the package's controller; each controller block is made by a
 factory given as a keyword argument, so one block of your own replaces one of ours:
@@ -49,7 +49,7 @@ BlockFactory = Callable[[Scenario, QuadrupedStation], System]
 def convex_mpc(scenario: Scenario, station: QuadrupedStation) -> ConvexMpc:
     """The default MPC: the paper's convex single-rigid-body MPC."""
     return ConvexMpc(scenario.mpc, station.body, station.foot_anchors_B, station.gait.stance_duration(),
-                     scenario.leg_control, scenario.random_seed)
+                     scenario.leg_control, scenario.random_seed, foot_radius=station.geometry.foot_radius)
 
 
 def leg_controller(scenario: Scenario, station: QuadrupedStation) -> LegController:
@@ -196,7 +196,7 @@ def build_quadruped_diagram(scenario: Scenario, meshcat: Meshcat | None = None, 
     if prebuild is not None:
         prebuild(builder, handles)
     diagram = builder.Build()
-    diagram.set_name("a1_convex_mpc")
+    diagram.set_name(f"{scenario.robot}_convex_mpc")
     return diagram, handles
 
 

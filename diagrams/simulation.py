@@ -21,6 +21,7 @@ from drake_a1.config import Scenario
 from drake_a1.validation import validate_scenario
 from drake_a1.metrics import RunSummary, failure_time, heading_velocity, summarize
 from drake_a1.leg_kinematics import LegChains, body_states_batch
+from drake_a1.model import robot_of
 from drake_a1.diagrams.outputs import replacing, write_atomically
 from drake_a1.diagrams.quadruped import QuadrupedHandles, build_quadruped_diagram, set_standing_state
 
@@ -55,7 +56,7 @@ class RunResult:
     regressor_times: np.ndarray  # the MPC ticks at which the next two were logged
     parameters: np.ndarray  # (24, m): per axis offset, amplitude, frequency, phase (the estimator)
     residual: np.ndarray  # (6, m): the latest finite w* sample (DisturbanceRegressor)
-    plant_states: np.ndarray  # the A1's plant state [q, v]
+    plant_states: np.ndarray  # the robot's plant state [q, v]
     summary: RunSummary
     # Wall time of each update of the MPC, the regressor and estimator (together) and the leg
     # controller, s (diagnostics; empty for a block that does not offer them).
@@ -221,7 +222,8 @@ def _fallen(handles: QuadrupedHandles, context, chains: tuple, commanded_height:
     having left the ground: "fell", "left the ground", or ""."""
     log = handles.state_logger.FindLog(context)
     body, trunk, feet = body_states_batch(log.data()[:, -250:], *chains)
-    return failure_time(log.sample_times()[-250:], trunk, body, commanded_height, feet)[1]
+    return failure_time(log.sample_times()[-250:], trunk, body, commanded_height, feet,
+                        robot_of(handles.plant, handles.model_instance))[1]
 
 
 def diagnostic(block, name: str, *args):
@@ -260,7 +262,7 @@ def _collect(scenario: Scenario, handles: QuadrupedHandles, context, wall_time: 
     summary = summarize(times, command, trunk, body, segment_bounds(scenario), wall_time,
                         np.zeros(0) if solve_times is None else solve_times,
                         np.zeros(0) if estimator_times is None else estimator_times, scenario.mpc.body_height,
-                        feet=feet)
+                        feet=feet, robot=scenario.robot)
     mpc_context = mpc.GetMyContextFromRoot(context)
     summary.mpc_failures = diagnostic(mpc, "failure_count", mpc_context)
     summary.mpc_dropped = diagnostic(mpc, "dropped_count", mpc_context)

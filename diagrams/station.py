@@ -1,6 +1,6 @@
-"""The quadruped station: the A1 on the ground and the blocks every controller reads, wired by name.
+"""The quadruped station: the scenario's robot on the ground and the blocks every controller reads, wired by name.
 
-`add_quadruped_station` adds the plant and scene graph (the A1 on flat ground), the body-state
+`add_quadruped_station` adds the plant and scene graph (the robot on flat ground), the body-state
 extraction (and the sensor-noise fault when it is on), the gait, the velocity command and the
 disturbance source to a `DiagramBuilder`, and returns their handles with `signals`: every output
 they offer, by port name. A controller block is then connected by the names of its input ports
@@ -27,8 +27,8 @@ from pydrake.geometry import SceneGraph
 from pydrake.systems.framework import DiagramBuilder, OutputPort, PortDataType, System
 
 from drake_a1.config import Scenario
-from drake_a1.model import (TRUNK_BODY, RigidBodyParameters, add_a1, add_ground, add_payload,
-                            nominal_foot_positions_in_trunk, whole_body_parameters)
+from drake_a1.model import (TRUNK_BODY, ModelGeometry, RigidBodyParameters, add_ground, add_payload, add_robot,
+                            model_geometry, nominal_foot_positions_in_trunk, whole_body_parameters)
 from drake_a1.systems.body_state import BodyState
 from drake_a1.systems.gait_scheduler import GaitScheduler
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
@@ -37,7 +37,7 @@ from drake_a1.systems.velocity_command import VelocityCommand
 
 # Every signal a block's input port can be connected to by its name, and where it comes from.
 SIGNALS = {
-    "state": "the A1's plant state [q, v] (MultibodyPlant)",
+    "state": "the robot's plant state [q, v] (MultibodyPlant)",
     "body_state": "[rpy, p_WCom, w_WB, v_WCom] as the controllers measure it (BodyState, through SensorNoise)",
     "true_body_state": "the same without sensor noise (BodyState)",
     "trunk_state": "[rpy, p_WBo, w_WB, v_WBo] of the trunk origin (BodyState)",
@@ -86,6 +86,7 @@ class QuadrupedStation:
     model_instance: ModelInstanceIndex
     body: RigidBodyParameters  # whole-robot mass and inertia (for a model-based controller)
     foot_anchors_B: np.ndarray  # (4, 3) nominal foot positions in the trunk frame, m
+    geometry: ModelGeometry  # the robot's foot radius and trunk box
     body_state: BodyState
     gait: GaitScheduler
     command: VelocityCommand
@@ -95,11 +96,11 @@ class QuadrupedStation:
     signals: dict[str, OutputPort] = field(default_factory=dict)
 
 
-def add_a1_plant(builder: DiagramBuilder, scenario: Scenario) -> tuple[MultibodyPlant, SceneGraph, ModelInstanceIndex]:
-    """Adds the scenario's finalized plant (the A1 on flat ground, with its payload if any) and
+def add_robot_plant(builder: DiagramBuilder, scenario: Scenario) -> tuple[MultibodyPlant, SceneGraph, ModelInstanceIndex]:
+    """Adds the scenario's finalized plant (its robot on flat ground, with its payload if any) and
     scene graph to `builder`."""
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    model_instance = add_a1(plant, scene_graph)
+    model_instance = add_robot(plant, scenario.robot, scene_graph)
     if scenario.payload.mass > 0.0:
         add_payload(plant, model_instance, scenario.payload.mass, scenario.payload.position)
     add_ground(plant, scenario.ground_friction)
@@ -116,7 +117,7 @@ def add_quadruped_station(builder: DiagramBuilder, scenario: Scenario,
     ``applied_generalized_force`` or ``applied_spatial_force`` for the plant), or a `SourceAdder`
     that adds it and returns such ports (see the module).
     """
-    plant, scene_graph, model_instance = add_a1_plant(builder, scenario)
+    plant, scene_graph, model_instance = add_robot_plant(builder, scenario)
     signals = {"state": plant.get_state_output_port(model_instance)}
     body_state = add_block(builder, "body_state", BodyState(plant, model_instance), signals)
     signals["true_body_state"] = signals["body_state"]
@@ -131,7 +132,8 @@ def add_quadruped_station(builder: DiagramBuilder, scenario: Scenario,
     return QuadrupedStation(
         plant=plant, scene_graph=scene_graph, model_instance=model_instance,
         body=whole_body_parameters(plant, model_instance),
-        foot_anchors_B=nominal_foot_positions_in_trunk(plant, model_instance), body_state=body_state, gait=gait,
+        foot_anchors_B=nominal_foot_positions_in_trunk(plant, model_instance),
+        geometry=model_geometry(scenario.robot), body_state=body_state, gait=gait,
         command=command, disturbance_source=source, sensor_noise=sensor_noise, signals=signals)
 
 

@@ -18,7 +18,8 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_a1 import mpc_cost
-from drake_a1.yaml_schema import check_yaml
+from drake_a1.robots import DEFAULT_ROBOT, apply_profile
+from drake_a1.yaml_schema import check_yaml, compose
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, ResidualConfig,
                                        StaticEstimator, controller_of)
 
@@ -259,6 +260,9 @@ class SensorNoiseConfig:
 class Scenario:
     """Everything one simulation run needs."""
 
+    # The robot (`drake_a1.robots.ROBOTS`): "a1", "go1" or "go2". A scenario text that sets it gets
+    # that robot's profile (`drake_a1.robots.PROFILES`) on the fields it does not set itself.
+    robot: str = DEFAULT_ROBOT
     # Simulated time, s.
     duration: float = 10.0
     # Seed for every random source of the run (the fault options' draws), a whole number in [0, 2³²).
@@ -325,15 +329,18 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
     if defaults is not None and not isinstance(defaults, Scenario):
         raise ValueError(f"defaults = {defaults!r}: must be a Scenario or None")
     scenario = Scenario() if defaults is None else copy.deepcopy(defaults)
-    sources = []  # (where, text)
+    sources = []  # (where, text, top-level keys)
     if filename is not None:
         sources.append((str(filename), _read_scenario_file(filename)))
     if scenario_text:
         if not isinstance(scenario_text, str):
             raise ValueError(f"scenario text = {scenario_text!r}: must be a string of YAML")
         sources.append(("scenario text", scenario_text))
-    for where, text in sources:
-        keys = check_yaml(text, Scenario, where)
+    checked = [(where, text, check_yaml(text, Scenario, where)) for where, text in sources]
+    robot = _given_robot(checked)
+    if robot is not None and robot != scenario.robot:  # the profile first: what the texts set wins
+        apply_profile(scenario, robot)
+    for where, text, keys in checked:
         if keys is None:  # an empty document changes nothing
             continue
         try:
@@ -342,6 +349,20 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
                 yaml.YAMLError) as error:  # what the schema check above lets through, named by its source
             raise ValueError(f"{where}: {' '.join(str(error).split()) or type(error).__name__}") from None
     return scenario
+
+
+def _given_robot(sources) -> "str | None":
+    """The robot the last of the (where, text, keys) sources that sets one names, or None."""
+    robot = None
+    for where, text, keys in sources:
+        if keys is not None and "robot" in keys:  # the text has passed check_yaml: a mapping, robot a string
+            robot = next(value.value for key, value in compose(text, where).value if key.value == "robot")
+    return robot
+
+
+def robot_scenario(robot: str) -> Scenario:
+    """The default Scenario of `robot` (`drake_a1.robots.ROBOTS`): `Scenario()` with its profile."""
+    return apply_profile(Scenario(), robot)
 
 
 def _read_scenario_file(filename: "str | Path") -> str:

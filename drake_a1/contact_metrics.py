@@ -14,7 +14,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
 from drake_a1.leg_kinematics import LegChains, body_states_batch
-from drake_a1.model import LEGS, model_geometry
+from drake_a1.model import LEGS, model_geometry, robot_of
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ def contact_figures(plant: MultibodyPlant, model_instance: ModelInstanceIndex, t
     """
     keep = times >= start
     times, states, contact = times[keep], states[:, keep], contact[:, keep]
-    radius = model_geometry().foot_radius
+    radius = model_geometry(robot_of(plant, model_instance)).foot_radius
     chains = LegChains.from_plant(plant, model_instance).arrays()
     _, trunk, feet = body_states_batch(states, *chains)
     dt = float(np.median(np.diff(times))) if len(times) > 1 else np.nan

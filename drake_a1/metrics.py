@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from drake_a1.model import model_geometry
+from drake_a1.robots import DEFAULT_ROBOT
 
 # A trunk origin more than FALL_DROP (m) below the commanded CoM height (below FALL_HEIGHT, m,
 # where no height is commanded), touching the ground, or tilted past FALL_TILT counts as a fall.
@@ -38,12 +39,12 @@ def heading_velocity(trunk_state: np.ndarray) -> np.ndarray:
     return np.stack([cos * vx + sin * vy, -sin * vx + cos * vy])
 
 
-def lowest_trunk_corner(trunk_state: np.ndarray) -> np.ndarray:
-    """Height of the lowest corner of the trunk's collision box for each sample (12, n) → (n,), m.
+def lowest_trunk_corner(trunk_state: np.ndarray, robot: str = DEFAULT_ROBOT) -> np.ndarray:
+    """Height of the lowest corner of `robot`'s trunk collision box for each sample (12, n) → (n,), m.
 
     Below zero the trunk touches the ground (the box is exact geometry against a flat ground)."""
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-    corners_B = signs * model_geometry().trunk_half_extents  # (8, 3)
+    corners_B = signs * model_geometry(robot).trunk_half_extents  # (8, 3)
     roll, pitch = trunk_state[0], trunk_state[1]
     # The bottom row of R_WB = R_z(yaw) R_y(pitch) R_x(roll) (Drake's RollPitchYaw): the world z of
     # each trunk axis, whatever the yaw.
@@ -60,7 +61,7 @@ MAX_FLIGHT = 0.25
 
 
 def lift_off_time(times: np.ndarray, body_state: np.ndarray, commanded_height: float,
-                  feet: np.ndarray | None = None) -> float | None:
+                  feet: np.ndarray | None = None, robot: str = DEFAULT_ROBOT) -> float | None:
     """First time the robot has left the ground (see LIFT_HEIGHT, MAX_FLIGHT); None if it never does.
 
     Args:
@@ -68,7 +69,7 @@ def lift_off_time(times: np.ndarray, body_state: np.ndarray, commanded_height: f
     lifted = body_state[5] > commanded_height + LIFT_HEIGHT if np.isfinite(commanded_height) else np.zeros(len(times), bool)
     first = float(times[np.argmax(lifted)]) if np.any(lifted) else None
     if feet is not None and len(times):
-        airborne = np.min(feet[2::3], axis=0) > model_geometry().foot_radius + FOOT_CONTACT_CLEARANCE
+        airborne = np.min(feet[2::3], axis=0) > model_geometry(robot).foot_radius + FOOT_CONTACT_CLEARANCE
         # Flights: runs of airborne samples; the first that lasts longer than MAX_FLIGHT.
         edges = np.flatnonzero(np.diff(np.concatenate([[0], airborne.astype(np.int8), [0]])))
         for begin, end in zip(edges[::2], edges[1::2]):
@@ -79,22 +80,24 @@ def lift_off_time(times: np.ndarray, body_state: np.ndarray, commanded_height: f
     return first
 
 
-def fall_time(times: np.ndarray, trunk_state: np.ndarray, commanded_height: float = float("nan")) -> float | None:
+def fall_time(times: np.ndarray, trunk_state: np.ndarray, commanded_height: float = float("nan"),
+              robot: str = DEFAULT_ROBOT) -> float | None:
     """First time the trunk is FALL_DROP below `commanded_height` (m; below FALL_HEIGHT where it is
     NaN), touches the ground, or has |roll| or |pitch| past FALL_TILT; None if it never does."""
     lowest = commanded_height - FALL_DROP if np.isfinite(commanded_height) else FALL_HEIGHT
     tilted = (np.abs(trunk_state[0]) > FALL_TILT) | (np.abs(trunk_state[1]) > FALL_TILT)
-    fallen = (trunk_state[5] < lowest) | (lowest_trunk_corner(trunk_state) < 0.0) | tilted
+    fallen = (trunk_state[5] < lowest) | (lowest_trunk_corner(trunk_state, robot) < 0.0) | tilted
     if not np.any(fallen):
         return None
     return float(times[np.argmax(fallen)])
 
 
 def failure_time(times: np.ndarray, trunk_state: np.ndarray, body_state: np.ndarray, commanded_height: float,
-                 feet: np.ndarray | None = None) -> tuple[float | None, str]:
+                 feet: np.ndarray | None = None, robot: str = DEFAULT_ROBOT) -> tuple[float | None, str]:
     """(first time, "fell" or "left the ground") of a fall (`fall_time`) or a lift-off
     (`lift_off_time`), whichever came first; (None, "") if neither."""
-    fall, lift = fall_time(times, trunk_state, commanded_height), lift_off_time(times, body_state, commanded_height, feet)
+    fall = fall_time(times, trunk_state, commanded_height, robot)
+    lift = lift_off_time(times, body_state, commanded_height, feet, robot)
     if fall is not None and (lift is None or fall <= lift):
         return fall, "fell"
     return (lift, "left the ground") if lift is not None else (None, "")
@@ -198,7 +201,7 @@ def _or_na(value, unit: str = "") -> str:
 def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, body_state: np.ndarray,
               segment_bounds: list[tuple[float, float]], wall_time: float, solve_times: np.ndarray,
               regressor_times: np.ndarray = np.zeros(0), commanded_height: float = float("nan"),
-              feet: np.ndarray | None = None) -> RunSummary:
+              feet: np.ndarray | None = None, robot: str = DEFAULT_ROBOT) -> RunSummary:
     """The RunSummary of logged signals (each (dim, n) against `times`).
 
     The command is in the heading frame, and so are the measured vx and vy it is compared with (the
@@ -214,7 +217,7 @@ def summarize(times: np.ndarray, command: np.ndarray, trunk_state: np.ndarray, b
     mask = times >= start
     roll_rate = 1000 * velocity_mse(times, np.zeros(len(times)), trunk_state[6], start)
     height = 1000 * velocity_mse(times, np.full(len(times), commanded_height), body_state[5], start)
-    falls, kind = failure_time(times, trunk_state, body_state, commanded_height, feet)
+    falls, kind = failure_time(times, trunk_state, body_state, commanded_height, feet, robot)
     solve_ms = 1e3 * np.asarray(solve_times)
     return RunSummary(
         duration=duration, wall_time=wall_time, mse_vx_x1000=mse[0], mse_vy_x1000=mse[1],

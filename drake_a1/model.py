@@ -1,7 +1,10 @@
-"""The Unitree A1 model: loading, names and indices, the nominal pose, whole-body inertia.
+"""The robot models: loading, names and indices, the nominal pose, whole-body inertia.
 
-The model file `drake_a1/models/a1.urdf` is written from the published a1_description parameters
-with primitive geometry; it resolves as ``package://drake_a1/models/a1.urdf``.
+The model files `drake_a1/models/{a1,go1,go2}.urdf` are written from the published Unitree
+descriptions with primitive geometry; each resolves as ``package://drake_a1/models/<robot>.urdf``
+(`drake_a1.robots.model_url`). Every file has the same link, joint and actuator names; the model
+instance a file adds is named after its robot, which is how the functions below that take a plant
+know which robot's pose and geometry apply (`robot_of`).
 """
 
 from __future__ import annotations
@@ -20,12 +23,11 @@ from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex, SpatialInertia
 from pydrake.systems.framework import Context
 
+from drake_a1.robots import DEFAULT_ROBOT, PROFILES, ROBOTS, check_robot, model_url
+
 LEGS = ("FR", "FL", "RR", "RL")
 LEG_JOINTS = ("hip", "thigh", "calf")
-A1_URL = "package://drake_a1/models/a1.urdf"
 PACKAGE_DIR = Path(__file__).resolve().parent
-# The nominal standing pose, joint angles in rad (the same for every leg).
-NOMINAL_JOINT_ANGLES = {"hip": 0.0, "thigh": 0.8, "calf": -1.6}
 TRUNK_BODY = "trunk"
 # The ground box, m.
 GROUND_SIZE = 200.0
@@ -41,19 +43,21 @@ class ModelGeometry:
 
 
 @functools.cache
-def model_geometry() -> ModelGeometry:
-    """The model file's foot radius and trunk box: read from it, so that they are defined once."""
-    root = ElementTree.parse(PACKAGE_DIR / "models" / "a1.urdf").getroot()
+def model_geometry(robot: str = DEFAULT_ROBOT) -> ModelGeometry:
+    """The robot's foot radius and trunk box, read from its model file, so that they are defined once."""
+    check_robot(robot)
+    filename = f"{robot}.urdf"
+    root = ElementTree.parse(PACKAGE_DIR / "models" / filename).getroot()
 
     def collision(link: str, shape: str) -> ElementTree.Element:
         found = root.find(f"./link[@name='{link}']/collision/geometry/{shape}")
         if found is None:
-            raise ValueError(f"a1.urdf: link {link} has no collision {shape}")
+            raise ValueError(f"{filename}: link {link} has no collision {shape}")
         return found
 
     radii = {float(collision(f"{leg}_foot", "sphere").get("radius")) for leg in LEGS}
     if len(radii) != 1:
-        raise ValueError(f"a1.urdf: the feet's collision spheres differ ({sorted(radii)} m)")
+        raise ValueError(f"{filename}: the feet's collision spheres differ ({sorted(radii)} m)")
     box = np.array([float(v) for v in collision(TRUNK_BODY, "box").get("size").split()])
     return ModelGeometry(foot_radius=radii.pop(), trunk_half_extents=box / 2)
 
@@ -64,15 +68,17 @@ def add_package(package_map: PackageMap) -> None:
         package_map.AddPackageXml(str(PACKAGE_DIR / "package.xml"))
 
 
-def add_a1(plant: MultibodyPlant, scene_graph: SceneGraph | None = None) -> ModelInstanceIndex:
-    """Adds the A1 to an unfinalized plant and returns its model instance.
+def add_robot(plant: MultibodyPlant, robot: str = DEFAULT_ROBOT,
+              scene_graph: SceneGraph | None = None) -> ModelInstanceIndex:
+    """Adds `robot` (`drake_a1.robots.ROBOTS`) to an unfinalized plant and returns its model
+    instance (named after the robot).
 
     With `scene_graph`, every collision between two geometries of the robot is filtered out: Drake
-    filters only bodies joined by a joint, and the A1's link geometries overlap elsewhere.
+    filters only bodies joined by a joint, and the link geometries overlap elsewhere.
     """
     parser = Parser(plant)
     add_package(parser.package_map())
-    (model_instance,) = parser.AddModels(url=A1_URL)
+    (model_instance,) = parser.AddModels(url=model_url(robot))
     if scene_graph is not None:
         geometries = GeometrySet()
         for body_index in plant.GetBodyIndices(model_instance):
@@ -81,20 +87,28 @@ def add_a1(plant: MultibodyPlant, scene_graph: SceneGraph | None = None) -> Mode
     return model_instance
 
 
+def robot_of(plant: MultibodyPlant, model_instance: ModelInstanceIndex) -> str:
+    """The robot whose model instance this is (its name: `add_robot` names it after the robot)."""
+    name = plant.GetModelInstanceName(model_instance)
+    if name not in ROBOTS:
+        raise ValueError(f"model instance {name!r} is none of the robots ({', '.join(ROBOTS)})")
+    return name
+
+
 # The payload's shape: a cube of this side, m (its inertia is a solid cube's; it draws, and does
 # not collide).
 PAYLOAD_SIDE = 0.08
 
 
-def add_payload(plant: MultibodyPlant, a1: ModelInstanceIndex, mass: float, p_BP: np.ndarray) -> ModelInstanceIndex:
-    """Welds a payload of `mass` kg centred at `p_BP` (trunk frame, m) to the A1's trunk, in a model
-    instance of its own ("payload"), and returns that instance. Being outside the A1's instance,
+def add_payload(plant: MultibodyPlant, robot: ModelInstanceIndex, mass: float, p_BP: np.ndarray) -> ModelInstanceIndex:
+    """Welds a payload of `mass` kg centred at `p_BP` (trunk frame, m) to the robot's trunk, in a model
+    instance of its own ("payload"), and returns that instance. Being outside the robot's instance,
     it is in none of the robot's figures (`whole_body_parameters`, `BodyState`'s CoM): the MPC does
     not know it, but the plant carries it."""
     instance = plant.AddModelInstance("payload")
     body = plant.AddRigidBody("payload", instance,
                               SpatialInertia.SolidBoxWithMass(mass, PAYLOAD_SIDE, PAYLOAD_SIDE, PAYLOAD_SIDE))
-    plant.WeldFrames(plant.GetBodyByName(TRUNK_BODY, a1).body_frame(), body.body_frame(),
+    plant.WeldFrames(plant.GetBodyByName(TRUNK_BODY, robot).body_frame(), body.body_frame(),
                      RigidTransform(np.asarray(p_BP, dtype=float)))
     if plant.geometry_source_is_registered():
         plant.RegisterVisualGeometry(body, RigidTransform(), Box(PAYLOAD_SIDE, PAYLOAD_SIDE, PAYLOAD_SIDE),
@@ -119,7 +133,7 @@ def add_ground(plant: MultibodyPlant, friction: float = 0.8) -> None:
 
 @dataclass(frozen=True)
 class A1Indices:
-    """Where each quantity of the A1 sits in the plant's vectors, taken from names."""
+    """Where each quantity of the robot (any of them: they share the names) sits in the plant's vectors, taken from names."""
 
     trunk_body_index: object
     foot_frames: tuple  # one Frame per leg, in LEGS order
@@ -153,17 +167,18 @@ def nominal_positions(plant: MultibodyPlant, model_instance: ModelInstanceIndex,
     """The plant's positions at the nominal standing pose, feet resting on the ground (z = 0).
 
     The trunk is level, at the origin in x and y, at the height that puts the lowest foot sphere on
-    the ground.
+    the ground; the joint angles are the robot's profile's (`drake_a1.robots.PROFILES`).
     """
+    robot = robot_of(plant, model_instance)
     context = context if context is not None else plant.CreateDefaultContext()
     indices = A1Indices.from_plant(plant, model_instance)
     q = plant.GetPositions(context).copy()
     q[:7] = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     for j, name in enumerate(LEG_JOINTS):
-        q[indices.position_indices[:, j]] = NOMINAL_JOINT_ANGLES[name]
+        q[indices.position_indices[:, j]] = PROFILES[robot].nominal_joint_angles[name]
     plant.SetPositions(context, q)
     foot_z = [frame.CalcPoseInWorld(context).translation()[2] for frame in indices.foot_frames]
-    q[6] = model_geometry().foot_radius - min(foot_z)
+    q[6] = model_geometry(robot).foot_radius - min(foot_z)
     return q
 
 

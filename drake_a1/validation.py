@@ -23,6 +23,7 @@ from drake_a1.config import (CONTROLLERS, FORCE_REFERENCES, GAIT_KINDS, SOLVERS,
                              PayloadConfig, Scenario, SensorNoiseConfig)
 from drake_a1.estimator_config import (ESTIMATOR_CONFIGS, AdaptiveEstimator, ObserverEstimator, PeriodicEstimator,
                                        ResidualConfig, StaticEstimator, controller_of, estimator_config)
+from drake_a1.robots import check_robot
 from drake_a1.srb_model import STATE_SIZE
 from drake_a1.tick_random import SEED_LIMIT
 from drake_a1.validation_bounds import check_bounds, check_memory, check_realtime_rate
@@ -350,6 +351,7 @@ def check_simulator_config(config: SimulatorConfig, field: str = "simulator_conf
 def validate_scenario(scenario: Scenario) -> None:
     """Raises ValueError for the first invalid field of `scenario`."""
     check_types(scenario)
+    check_robot(scenario.robot)
     _positive("duration", scenario.duration)
     if not (isinstance(scenario.random_seed, (int, np.integer)) and not isinstance(scenario.random_seed, bool)
             and 0 <= scenario.random_seed < SEED_LIMIT):

@@ -6,13 +6,13 @@ import time
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_a1.model import add_a1, nominal_foot_positions_in_trunk, whole_body_parameters
+from drake_a1.model import add_robot, nominal_foot_positions_in_trunk, whole_body_parameters
 
 
 @pytest.fixture(scope="session")
 def a1():
     plant = MultibodyPlant(0.001)
-    model_instance = add_a1(plant)
+    model_instance = add_robot(plant)
     plant.Finalize()
     return plant, model_instance
 

@@ -5,7 +5,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_a1.diagrams.contact_study import contact_markdown, drop_test, run_contact_study, with_plant
-from drake_a1.diagrams.station import add_a1_plant
+from drake_a1.diagrams.station import add_robot_plant
 from drake_a1.config import CommandSegment, Scenario
 from drake_a1.contact_metrics import contact_figures
 from drake_a1.model import model_geometry, nominal_positions
@@ -13,7 +13,7 @@ from drake_a1.model import model_geometry, nominal_positions
 
 def _plant():
     builder = DiagramBuilder()
-    plant, _, model_instance = add_a1_plant(builder, Scenario())
+    plant, _, model_instance = add_robot_plant(builder, Scenario())
     return plant, model_instance
 
 

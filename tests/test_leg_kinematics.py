@@ -7,7 +7,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, SpatialInertia, UnitInertia
 
 from drake_a1.leg_kinematics import LegChains, body_states, leg_kinematics
-from drake_a1.model import A1Indices, add_a1, nominal_positions
+from drake_a1.model import A1Indices, add_robot, nominal_positions
 
 
 def random_states(plant, model_instance, count, seed=3):
@@ -49,7 +49,7 @@ def test_feet_jacobians_gravity_and_com_equal_the_plants(a1):
 
 def test_a_body_on_no_chain_is_refused():
     plant = MultibodyPlant(0.001)
-    model_instance = add_a1(plant)
+    model_instance = add_robot(plant)
     # A payload on its own free joint: its mass would be missing from the CoM.
     plant.AddRigidBody("payload", model_instance,
                        SpatialInertia(1.0, np.zeros(3), UnitInertia.SolidSphere(0.05)))
@@ -60,7 +60,7 @@ def test_a_body_on_no_chain_is_refused():
 
 def test_a_payload_welded_to_the_trunk_counts_in_the_com():
     plant = MultibodyPlant(0.001)
-    model_instance = add_a1(plant)
+    model_instance = add_robot(plant)
     payload = plant.AddRigidBody("payload", model_instance,
                                  SpatialInertia(2.0, np.zeros(3), UnitInertia.SolidSphere(0.05)))
     plant.WeldFrames(plant.GetFrameByName("trunk", model_instance), payload.body_frame(),

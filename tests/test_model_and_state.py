@@ -7,7 +7,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 import drake_a1.systems.body_state as body_state_module
 from drake_a1.leg_kinematics import LegChains
-from drake_a1.model import LEGS, model_geometry, A1Indices, add_a1, add_ground, nominal_positions
+from drake_a1.model import LEGS, model_geometry, A1Indices, add_robot, add_ground, nominal_positions
 from drake_a1.systems.body_state import BodyState
 
 
@@ -40,7 +40,7 @@ def test_nominal_pose_puts_the_feet_on_the_ground(a1):
 def test_robot_collisions_are_filtered_except_with_the_ground():
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001, contact_model="point"), builder)
-    model_instance = add_a1(plant, scene_graph)
+    model_instance = add_robot(plant, "a1", scene_graph)
     add_ground(plant)
     plant.Finalize()
     diagram = builder.Build()

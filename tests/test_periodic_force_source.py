@@ -5,13 +5,13 @@ from pydrake.systems.primitives import MatrixGain
 
 from drake_a1.config import DisturbanceConfig, ForceTerm, Scenario
 from drake_a1.systems.periodic_force_source import PeriodicForceSource, term_value
-from drake_a1.diagrams.station import add_a1_plant
+from drake_a1.diagrams.station import add_robot_plant
 
 DT, H = 0.026, 16
 
 
 def source(*terms, point=(0.0, 0.0, 0.0)):
-    plant, _, model_instance = add_a1_plant(DiagramBuilder(), Scenario())
+    plant, _, model_instance = add_robot_plant(DiagramBuilder(), Scenario())
     trunk = plant.GetBodyByName("trunk", model_instance)
     return PeriodicForceSource(DisturbanceConfig(terms=list(terms), point=list(point)), plant, trunk.index(), H, DT)
 
@@ -19,7 +19,7 @@ def source(*terms, point=(0.0, 0.0, 0.0)):
 def added(*terms, point=(0.0, 0.0, 0.0)):
     """The source through `AddToBuilder`, alone in a diagram: the diagram, the source and its ports."""
     builder = DiagramBuilder()
-    plant, _, model_instance = add_a1_plant(builder, Scenario())
+    plant, _, model_instance = add_robot_plant(builder, Scenario())
     trunk = plant.GetBodyByName("trunk", model_instance)
     system, ports = PeriodicForceSource.AddToBuilder(builder, DisturbanceConfig(terms=list(terms), point=list(point)),
                                                      plant, trunk.index(), H, DT, name="source")

@@ -77,14 +77,16 @@ class ConvexMpc(WitnessFreeLeafSystem):
     """
 
     def __init__(self, config: MpcConfig, body: RigidBodyParameters, foot_anchors_B: np.ndarray,
-                 stance_duration: float, leg_config: LegControlConfig | None = None, random_seed: int = 0):
+                 stance_duration: float, leg_config: LegControlConfig | None = None, random_seed: int = 0,
+                 foot_radius: float | None = None):
         super().__init__()
         check_mpc(config)
         self._random_seed = random_seed
         self._config = config
         self._body = body
         self._anchors = np.asarray(foot_anchors_B)
-        self._foot_radius = model_geometry().foot_radius
+        # The feet's radius, m (None: the A1's): the contact points sit this far below the foot centres.
+        self._foot_radius = model_geometry().foot_radius if foot_radius is None else float(foot_radius)
         self._stance_duration = stance_duration
         self._raibert_gain = (leg_config or LegControlConfig()).raibert_gain
         n, legs = config.horizon, len(LEGS)

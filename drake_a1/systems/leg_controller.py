@@ -13,7 +13,7 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from drake_a1.config import LegControlConfig
 from drake_a1.validation import check_leg_control
 from drake_a1.leg_kinematics import LegChains, leg_kinematics_into
-from drake_a1.model import LEGS, A1Indices, model_geometry
+from drake_a1.model import LEGS, A1Indices, model_geometry, robot_of
 from drake_a1.swing import swing_targets
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
@@ -68,7 +68,7 @@ class LegController(WitnessFreeLeafSystem):
         check_leg_control(config)
         self._config = config
         self._anchors = np.asarray(foot_anchors_B, dtype=float)
-        self._foot_radius = model_geometry().foot_radius
+        self._foot_radius = model_geometry(robot_of(plant, model_instance)).foot_radius
         self._swing_duration = swing_duration
         self._stance_duration = stance_duration
         legs = len(LEGS)

@@ -1,0 +1,78 @@
+"""The robots the package simulates, and what each one's Scenario defaults to.
+
+Each robot has a model file `drake_a1/models/<name>.urdf` (the same link, joint and actuator names
+in every file, so that `A1Indices` and `LegChains` read any of them), a nominal standing pose, and a
+`RobotProfile`: the values of the Scenario fields that depend on the robot's legs. A scenario that
+sets ``robot`` gets its robot's profile on every one of those fields that the scenario does not set
+itself (`drake_a1.config.load_scenario`); `drake_a1.config.robot_scenario(name)` is that
+robot's default Scenario.
+
+The A1, the Go1 and the Go2 are of one size (legs of 0.20 and 0.213 m, 12–15 kg): they share the
+gait and the leg gains; the commanded height follows the legs' length at the shared pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+# The robots with a model file, the A1 the default.
+ROBOTS = ("a1", "go1", "go2")
+DEFAULT_ROBOT = "a1"
+
+
+@dataclass(frozen=True)
+class RobotProfile:
+    """One robot's pose and the Scenario values that suit its legs."""
+
+    # The nominal standing pose, joint angles of every leg, rad.
+    nominal_joint_angles: dict = field(default_factory=lambda: {"hip": 0.0, "thigh": 0.8, "calf": -1.6})
+    # The Scenario fields that follow the robot, by dotted path, and their values (units as the fields').
+    scenario_fields: dict = field(default_factory=dict)
+    # The fastest forward trot command measured held, m/s (docs/robots.md).
+    max_speed: float = 1.0
+
+
+# What the robots share: the gait and the leg gains (the A1's, which the Go1 and Go2 hold as well).
+_SHARED = {
+    "gait.period": 0.468,  # s: 18 MPC ticks of 0.026 s
+    "leg_control.swing_height": 0.09,  # m
+    "leg_control.swing_kp": [900.0, 900.0, 900.0],  # N/m
+    "leg_control.swing_kd": [15.0, 15.0, 15.0],  # N·s/m
+    "leg_control.stance_kd": 10.0,  # N·s/m
+}
+
+PROFILES = {
+    "a1": RobotProfile(scenario_fields={**_SHARED, "mpc.body_height": 0.28}),
+    "go1": RobotProfile(scenario_fields={**_SHARED, "mpc.body_height": 0.30}),
+    "go2": RobotProfile(scenario_fields={**_SHARED, "mpc.body_height": 0.30}),
+}
+# The fields a profile may set: every profile sets all of them, so that changing the robot
+# changes each one.
+PROFILE_FIELDS = tuple(PROFILES[DEFAULT_ROBOT].scenario_fields)
+
+
+def model_url(robot: str) -> str:
+    """The `package://` URL of the robot's model file."""
+    check_robot(robot)
+    return f"package://drake_a1/models/{robot}.urdf"
+
+
+def check_robot(robot) -> None:
+    """ValueError of one line unless `robot` is one of ROBOTS."""
+    if robot not in ROBOTS:
+        raise ValueError(f"robot = {robot!r}: must be one of {', '.join(ROBOTS)}")
+
+
+def apply_profile(scenario, robot: str):
+    """Sets `scenario.robot` and every profile field of `robot` in place; returns `scenario`. An
+    unknown robot sets the name alone (`drake_a1.validation` names it)."""
+    scenario.robot = robot
+    if robot not in PROFILES:
+        return scenario
+    for path, value in PROFILES[robot].scenario_fields.items():
+        *parents, name = path.split(".")
+        target = scenario
+        for parent in parents:
+            target = getattr(target, parent)
+        setattr(target, name, list(value) if isinstance(value, list) else value)
+    return scenario
