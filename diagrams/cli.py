@@ -151,7 +151,10 @@ def table1_from_args(args: argparse.Namespace) -> int:
 
     base = (table1_base_from_text(args.scenario_text, args.robot)
             if args.scenario_text or args.robot != DEFAULT_ROBOT else None)
-    check_outputs_are_not_inputs([], [args.out / "table1.md", *report_outputs(args, "table1")])
+    # The A1's report is table1.md; another robot's is named after it (table1_go1.md).
+    robot = DEFAULT_ROBOT if base is None else base.robot
+    report_name = "table1" if robot == DEFAULT_ROBOT else f"table1_{robot}"
+    check_outputs_are_not_inputs([], [args.out / "table1.md", *report_outputs(args, report_name)])
     check_output_directory(args.out)  # made by run_table1 (its logs) once it has checked every run
     if args.report is not None:
         check_output_directory(args.report)
@@ -165,7 +168,8 @@ def table1_from_args(args: argparse.Namespace) -> int:
     if args.report is not None:
         from drake_a1.diagrams.report import write_report
 
-        for path in write_report(args.report, "table1", "Table 1 of the paper, reproduced", text):
+        title = "Table 1 of the paper, reproduced" + ("" if robot == DEFAULT_ROBOT else f" on the {robot}")
+        for path in write_report(args.report, report_name, title, text):
             print(f"wrote {path}")
     if args.plot:
         with staged(args.out) as stage:

@@ -18,8 +18,8 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_a1 import mpc_cost
-from drake_a1.robots import DEFAULT_ROBOT, apply_profile
-from drake_a1.yaml_schema import check_yaml, compose
+from drake_a1.robots import DEFAULT_ROBOT, apply_profile, named_robot
+from drake_a1.yaml_schema import check_yaml
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, ResidualConfig,
                                        StaticEstimator, controller_of)
 
@@ -102,7 +102,8 @@ class MpcConfig:
     horizon: int = 16
     # Prediction step and re-solve period, s. A whole number of leg-control periods.
     period: float = 0.026
-    # Commanded height of the whole-robot centre of mass above the ground, m.
+    # Commanded height of the whole-robot centre of mass above the ground, m (the A1's; `robot`
+    # sets its robot's: 0.30 for the Go1 and the Go2).
     body_height: float = 0.28
     # The named weight set (`WEIGHT_PRESETS`): "all_directions" or "paper" (`drake-a1 table1`
     # uses it); it supplies the weights below that are left empty or None.
@@ -337,7 +338,7 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
             raise ValueError(f"scenario text = {scenario_text!r}: must be a string of YAML")
         sources.append(("scenario text", scenario_text))
     checked = [(where, text, check_yaml(text, Scenario, where)) for where, text in sources]
-    robot = _given_robot(checked)
+    robot = named_robot(checked)
     if robot is not None and robot != scenario.robot:  # the profile first: what the texts set wins
         apply_profile(scenario, robot)
     for where, text, keys in checked:
@@ -349,15 +350,6 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
                 yaml.YAMLError) as error:  # what the schema check above lets through, named by its source
             raise ValueError(f"{where}: {' '.join(str(error).split()) or type(error).__name__}") from None
     return scenario
-
-
-def _given_robot(sources) -> "str | None":
-    """The robot the last of the (where, text, keys) sources that sets one names, or None."""
-    robot = None
-    for where, text, keys in sources:
-        if keys is not None and "robot" in keys:  # the text has passed check_yaml: a mapping, robot a string
-            robot = next(value.value for key, value in compose(text, where).value if key.value == "robot")
-    return robot
 
 
 def robot_scenario(robot: str) -> Scenario:

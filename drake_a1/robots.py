@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from drake_a1.yaml_schema import top_level_scalar
+
 # The robots with a model file, the A1 the default.
 ROBOTS = ("a1", "go1", "go2")
 DEFAULT_ROBOT = "a1"
@@ -76,3 +78,14 @@ def apply_profile(scenario, robot: str):
             target = getattr(target, parent)
         setattr(target, name, list(value) if isinstance(value, list) else value)
     return scenario
+
+
+def named_robot(sources) -> str | None:
+    """The robot that the last of the (where, YAML text, its top-level keys) sources that sets
+    ``robot`` names, or None. Each text has passed `drake_a1.yaml_schema.check_yaml` against the
+    Scenario: a mapping whose ``robot`` is a string."""
+    robot = None
+    for where, text, keys in sources:
+        if keys is not None and "robot" in keys:
+            robot = top_level_scalar(text, where, "robot")
+    return robot

@@ -87,6 +87,16 @@ def check_yaml(text: str, schema: type, where: str) -> tuple[str, ...] | None:
         loader.dispose()
 
 
+def top_level_scalar(text: str, where: str, key: str) -> str:
+    """The scalar text of `key` at the top level of a text that has passed `check_yaml` with `key`
+    among its keys (merge keys flattened as the load does)."""
+    loader = _Loader("")
+    try:
+        return dict(_items(loader, compose(text, where), ""))[key].value
+    finally:
+        loader.dispose()
+
+
 class _Refusal(Exception):
     def __init__(self, path: str, problem: str, node: yaml.Node):
         super().__init__(_printable(f"{path or 'the document'}: {problem} (line {node.start_mark.line + 1})"))

@@ -1,4 +1,5 @@
-"""Shared fixtures: a finalized A1 plant and its derived parameters; whether a process group lives on."""
+"""Shared fixtures: a finalized A1 plant and its derived parameters, a plant of each robot; whether a
+process group lives on."""
 
 import os
 import time
@@ -7,12 +8,22 @@ import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
 from drake_a1.model import add_robot, nominal_foot_positions_in_trunk, whole_body_parameters
+from drake_a1.robots import ROBOTS
 
 
 @pytest.fixture(scope="session")
 def a1():
     plant = MultibodyPlant(0.001)
     model_instance = add_robot(plant)
+    plant.Finalize()
+    return plant, model_instance
+
+
+@pytest.fixture(scope="session", params=ROBOTS)
+def robot_plant(request):
+    """(plant, model instance) of each robot in turn, finalized."""
+    plant = MultibodyPlant(0.001)
+    model_instance = add_robot(plant, request.param)
     plant.Finalize()
     return plant, model_instance
 

@@ -95,7 +95,8 @@ PLAUSIBLE = st.one_of(st.floats(min_value=0.0, max_value=2.0), st.floats(min_val
                       st.sampled_from([0.0, 0.001, 0.002, 0.01, 0.03, 0.1, 0.3, 0.5, 1.0, 5.0, 10.0]))
 NAMES = st.sampled_from(["trot", "stand", "force", "torque", "adaptive", "baseline", "static", "periodic", "oracle",
                          "observer", "lagged", "sap", "tamsi", "similar", "runge_kutta3", "explicit_euler", "paper",
-                         "all_directions", "hydroelastic", "point", "hydroelastic_with_fallback", "polygon"])
+                         "all_directions", "hydroelastic", "point", "hydroelastic_with_fallback", "polygon",
+                         "a1", "go1", "go2"])
 # Any shape: a scalar, a list or a mapping of them, nested a little.
 SHAPES = st.recursive(SCALARS, lambda inner: st.one_of(st.lists(inner, max_size=4),
                                                         st.dictionaries(st.text(max_size=5), inner, max_size=3)),

@@ -1,4 +1,4 @@
-"""The closed-form leg kinematics against the plant's own answers."""
+"""The closed-form leg kinematics against the plant's own answers, on every robot."""
 
 import numpy as np
 import pytest
@@ -21,8 +21,8 @@ def random_states(plant, model_instance, count, seed=3):
         yield np.concatenate([q, rng.normal(size=plant.num_velocities())])
 
 
-def test_feet_jacobians_gravity_and_com_equal_the_plants(a1):
-    plant, model_instance = a1
+def test_feet_jacobians_gravity_and_com_equal_the_plants(robot_plant):
+    plant, model_instance = robot_plant
     chains = LegChains.from_plant(plant, model_instance).arrays()
     indices = A1Indices.from_plant(plant, model_instance)
     context = plant.CreateDefaultContext()
@@ -78,8 +78,8 @@ def test_a_payload_welded_to_the_trunk_counts_in_the_com():
             rtol=0, atol=1e-12)
 
 
-def test_body_states_equal_the_plants(a1):
-    plant, model_instance = a1
+def test_body_states_equal_the_plants(robot_plant):
+    plant, model_instance = robot_plant
     chains = LegChains.from_plant(plant, model_instance).arrays()
     indices = A1Indices.from_plant(plant, model_instance)
     context = plant.CreateDefaultContext()

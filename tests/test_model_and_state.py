@@ -8,6 +8,7 @@ from pydrake.systems.framework import DiagramBuilder
 import drake_a1.systems.body_state as body_state_module
 from drake_a1.leg_kinematics import LegChains
 from drake_a1.model import LEGS, model_geometry, A1Indices, add_robot, add_ground, nominal_positions
+from drake_a1.robots import ROBOTS
 from drake_a1.systems.body_state import BodyState
 
 
@@ -28,19 +29,21 @@ def test_joints_actuators_and_limits(a1):
         assert calf.position_upper_limits()[0] == pytest.approx(-0.916298)
 
 
-def test_nominal_pose_puts_the_feet_on_the_ground(a1):
-    plant, model_instance = a1
+def test_nominal_pose_puts_the_feet_on_the_ground(robot_plant):
+    plant, model_instance = robot_plant
+    robot = plant.GetModelInstanceName(model_instance)
     context = plant.CreateDefaultContext()
     plant.SetPositions(context, nominal_positions(plant, model_instance))
     for frame in A1Indices.from_plant(plant, model_instance).foot_frames:
-        assert frame.CalcPoseInWorld(context).translation()[2] == pytest.approx(model_geometry().foot_radius)
-    assert 0.28 < plant.GetPositions(context)[6] < 0.31
+        assert frame.CalcPoseInWorld(context).translation()[2] == pytest.approx(model_geometry(robot).foot_radius)
+    assert 0.28 < plant.GetPositions(context)[6] < 0.33
 
 
-def test_robot_collisions_are_filtered_except_with_the_ground():
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_robot_collisions_are_filtered_except_with_the_ground(robot):
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001, contact_model="point"), builder)
-    model_instance = add_robot(plant, "a1", scene_graph)
+    model_instance = add_robot(plant, robot, scene_graph)
     add_ground(plant)
     plant.Finalize()
     diagram = builder.Build()
