@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 from drake_a1.config import load_scenario
-from drake_a1.robots import DEFAULT_ROBOT, ROBOTS
+from drake_a1.robots import DEFAULT_ROBOT, DISPLAY_NAMES, ROBOTS
 from drake_a1.diagrams._pool import MAX_WORKERS
 from drake_a1.diagrams.outputs import (check_output_directory, check_outputs_are_not_inputs, input_file, npz_file,
                                        output_directory, output_file, staged, write_atomically)
@@ -168,7 +168,7 @@ def table1_from_args(args: argparse.Namespace) -> int:
     if args.report is not None:
         from drake_a1.diagrams.report import write_report
 
-        title = "Table 1 of the paper, reproduced" + ("" if robot == DEFAULT_ROBOT else f" on the {robot}")
+        title = "Table 1 of the paper, reproduced" + ("" if robot == DEFAULT_ROBOT else f" on the {DISPLAY_NAMES[robot]}")
         for path in write_report(args.report, report_name, title, text):
             print(f"wrote {path}")
     if args.plot:

@@ -13,7 +13,7 @@ import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from drake_a1.config import ForceTerm, Scenario, protocol_segments, robot_scenario
-from drake_a1.robots import DEFAULT_ROBOT
+from drake_a1.robots import DEFAULT_ROBOT, DISPLAY_NAMES
 from drake_a1.metrics import heading_velocity
 from drake_a1.estimator_config import with_controller
 from drake_a1.validation import validate_scenario
@@ -182,7 +182,7 @@ class Table1:
                          + f" | {ratio} | {row.static:.3f} | {row.periodic:.3f} | {row.baseline:.3f} "
                          f"| {row.ratio:.2f} |")
         lines.append("")
-        robot = "" if self.robot == DEFAULT_ROBOT else f"The {self.robot}. "
+        robot = "" if self.robot == DEFAULT_ROBOT else f"On the {DISPLAY_NAMES.get(self.robot, self.robot)}: "
         lines.append(f"{robot}1000 × MSE of the trunk's vx in its heading frame over [1, 30] s. {len(self.runs)} runs in "
                      f"{self.wall_time:.0f} s of wall time on {self.workers} worker process(es).")
         return "\n".join(lines)

@@ -45,7 +45,7 @@ def contact_figures(plant: MultibodyPlant, model_instance: ModelInstanceIndex, t
     Args:
         plant, model_instance: the run's plant (for the feet's velocities).
         times: (n,) s, uniformly spaced.
-        states: (n_x, n) the A1's plant states [q, v] at `times`.
+        states: (n_x, n) the robot's plant states [q, v] at `times`.
         contact: (4, n) the gait's stance flags (1 stance, 0 swing), FR FL RR RL.
         start: s; samples before it are left out (the start from standing).
     """

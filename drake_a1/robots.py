@@ -7,8 +7,9 @@ sets ``robot`` gets its robot's profile on every one of those fields that the sc
 itself (`drake_a1.config.load_scenario`); `drake_a1.config.robot_scenario(name)` is that
 robot's default Scenario.
 
-The A1, the Go1 and the Go2 are of one size (legs of 0.20 and 0.213 m, 12–15 kg): they share the
-gait and the leg gains; the commanded height follows the legs' length at the shared pose.
+The A1, the Go1 and the Go2 are of one size (legs of 0.20 and 0.213 m, 13–16 kg): they share the
+pose, the gait, the swing and the leg gains; the commanded height is the CoM height of the shared
+pose on each robot's legs (docs/robots.md has the measurements behind each value).
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ from drake_a1.yaml_schema import top_level_scalar
 # The robots with a model file, the A1 the default.
 ROBOTS = ("a1", "go1", "go2")
 DEFAULT_ROBOT = "a1"
+# How the reports name them.
+DISPLAY_NAMES = {"a1": "A1", "go1": "Go1", "go2": "Go2"}
 
 
 @dataclass(frozen=True)
@@ -30,23 +33,15 @@ class RobotProfile:
     nominal_joint_angles: dict = field(default_factory=lambda: {"hip": 0.0, "thigh": 0.8, "calf": -1.6})
     # The Scenario fields that follow the robot, by dotted path, and their values (units as the fields').
     scenario_fields: dict = field(default_factory=dict)
-    # The fastest forward trot command measured held, m/s (docs/robots.md).
-    max_speed: float = 1.0
 
 
-# What the robots share: the gait and the leg gains (the A1's, which the Go1 and Go2 hold as well).
-_SHARED = {
-    "gait.period": 0.468,  # s: 18 MPC ticks of 0.026 s
-    "leg_control.swing_height": 0.09,  # m
-    "leg_control.swing_kp": [900.0, 900.0, 900.0],  # N/m
-    "leg_control.swing_kd": [15.0, 15.0, 15.0],  # N·s/m
-    "leg_control.stance_kd": 10.0,  # N·s/m
-}
-
+# What differs between the robots. What they share (the gait of 0.468 s, the swing height of
+# 0.09 m, the leg gains) stays the Scenario's defaults; the A1's entries equal those defaults, so
+# that a scenario that names the A1 is the default Scenario.
 PROFILES = {
-    "a1": RobotProfile(scenario_fields={**_SHARED, "mpc.body_height": 0.28}),
-    "go1": RobotProfile(scenario_fields={**_SHARED, "mpc.body_height": 0.30}),
-    "go2": RobotProfile(scenario_fields={**_SHARED, "mpc.body_height": 0.30}),
+    "a1": RobotProfile(scenario_fields={"mpc.body_height": 0.28}),  # m
+    "go1": RobotProfile(scenario_fields={"mpc.body_height": 0.30}),
+    "go2": RobotProfile(scenario_fields={"mpc.body_height": 0.30}),
 }
 # The fields a profile may set: every profile sets all of them, so that changing the robot
 # changes each one.

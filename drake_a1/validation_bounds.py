@@ -98,7 +98,7 @@ BOUNDS: dict[type, dict[str, Bound]] = {
         # take seconds per solve already.
         "horizon": Bound(1, 200, "steps", "the QP's solve grows as the cube of the horizon"),
         "period": Bound(None, 0.2, "s", "a plan held 0.2 s cannot balance a trot"),
-        "body_height": Bound(None, 0.45, "m", "the A1's thigh and calf are 0.2 m each"),
+        "body_height": Bound(None, 0.45, "m", "a thigh and a calf are 0.2 m (A1) to 0.213 m (Go1, Go2) each"),
         "state_weights": _WEIGHTS,
         "force_weight": Bound(1e-12, 1e3, "1/N²", "positive for a positive-definite QP"),
         "force_rate_weight": Bound(0.0, 1e3, "1/N²", "relative weights"),

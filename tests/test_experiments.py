@@ -55,3 +55,19 @@ def test_every_run_of_table1_is_checked_before_the_first():
     with pytest.raises(ValueError, match="--scenario_text sets duration: Table 1 sets duration, command"):
         table1_base_from_text("{duration: 5}")
     assert table1_base_from_text("{mpc: {horizon: 12}}").mpc.horizon == 12
+
+
+def test_table1_on_another_robot_runs_its_profile_and_names_it():
+    from drake_a1.config import robot_scenario
+    from drake_a1.diagrams.experiments import table1_base, table1_base_from_text
+
+    base = table1_base("go2")
+    assert base.robot == "go2" and base.mpc.preset == "paper" and base.duration == 30.0
+    assert base.mpc.body_height == robot_scenario("go2").mpc.body_height != Scenario().mpc.body_height
+    assert table1_base_from_text("{mpc: {horizon: 12}}", "go1").robot == "go1"
+    short = table1_base("go1")
+    short.duration = 1.5
+    table = run_table1(workers=1, base=short, rows=PAPER_TABLE1[:1], controllers=("baseline",),
+                       progress=lambda line: None)
+    assert table.robot == "go1" and not table.runs[0].fell
+    assert table.markdown().splitlines()[-1].startswith("On the Go1: 1000 × MSE")
