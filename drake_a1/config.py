@@ -320,7 +320,8 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
     """Loads a Scenario from a YAML file and/or a YAML text override (applied last), on top of
     `defaults` (default: `Scenario()`; not modified).
 
-    The file is read once (a pipe or ``<(...)`` works). Each source is checked against the schema
+    A source that sets ``robot`` puts that robot's profile (`drake_a1.robots.PROFILES`) under all of
+    them: a field any source sets keeps its value. The file is read once (a pipe or ``<(...)`` works). Each source is checked against the schema
     first (`drake_a1.yaml_schema.check_yaml`): YAML syntax, a key given twice, an unknown key, a
     value of the wrong shape or type (a scalar where a mapping belongs, a quoted "5" where a number
     belongs) and nesting deeper than a Scenario's raise a one-line ValueError naming the source, the
@@ -330,7 +331,7 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
     if defaults is not None and not isinstance(defaults, Scenario):
         raise ValueError(f"defaults = {defaults!r}: must be a Scenario or None")
     scenario = Scenario() if defaults is None else copy.deepcopy(defaults)
-    sources = []  # (where, text, top-level keys)
+    sources = []  # (where, text)
     if filename is not None:
         sources.append((str(filename), _read_scenario_file(filename)))
     if scenario_text:
