@@ -18,6 +18,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_a1 import mpc_cost
+from drake_a1.robots import DEFAULT_ROBOT, apply_profile, named_robot
 from drake_a1.yaml_schema import check_yaml
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, ResidualConfig,
                                        StaticEstimator, controller_of)
@@ -101,7 +102,8 @@ class MpcConfig:
     horizon: int = 16
     # Prediction step and re-solve period, s. A whole number of leg-control periods.
     period: float = 0.026
-    # Commanded height of the whole-robot centre of mass above the ground, m.
+    # Commanded height of the whole-robot centre of mass above the ground, m (the A1's; `robot`
+    # sets its robot's: 0.30 for the Go1 and the Go2).
     body_height: float = 0.28
     # The named weight set (`WEIGHT_PRESETS`): "all_directions" or "paper" (`drake-a1 table1`
     # uses it); it supplies the weights below that are left empty or None.
@@ -261,6 +263,9 @@ class SensorNoiseConfig:
 class Scenario:
     """Everything one simulation run needs."""
 
+    # The robot (`drake_a1.robots.ROBOTS`): "a1", "go1" or "go2". A scenario text that sets it gets
+    # that robot's profile (`drake_a1.robots.PROFILES`) on the fields it does not set itself.
+    robot: str = DEFAULT_ROBOT
     # Simulated time, s.
     duration: float = 10.0
     # Seed for every random source of the run (the fault options' draws), a whole number in [0, 2³²).
@@ -317,7 +322,8 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
     """Loads a Scenario from a YAML file and/or a YAML text override (applied last), on top of
     `defaults` (default: `Scenario()`; not modified).
 
-    The file is read once (a pipe or ``<(...)`` works). Each source is checked against the schema
+    A source that sets ``robot`` puts that robot's profile (`drake_a1.robots.PROFILES`) under all of
+    them: a field any source sets keeps its value. The file is read once (a pipe or ``<(...)`` works). Each source is checked against the schema
     first (`drake_a1.yaml_schema.check_yaml`): YAML syntax, a key given twice, an unknown key, a
     value of the wrong shape or type (a scalar where a mapping belongs, a quoted "5" where a number
     belongs) and nesting deeper than a Scenario's raise a one-line ValueError naming the source, the
@@ -334,8 +340,11 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
         if not isinstance(scenario_text, str):
             raise ValueError(f"scenario text = {scenario_text!r}: must be a string of YAML")
         sources.append(("scenario text", scenario_text))
-    for where, text in sources:
-        keys = check_yaml(text, Scenario, where)
+    checked = [(where, text, check_yaml(text, Scenario, where)) for where, text in sources]
+    robot = named_robot(checked)
+    if robot is not None and robot != scenario.robot:  # the profile first: what the texts set wins
+        apply_profile(scenario, robot)
+    for where, text, keys in checked:
         if keys is None:  # an empty document changes nothing
             continue
         try:
@@ -344,6 +353,11 @@ def load_scenario(filename: "str | Path | None" = None, scenario_text: "str | No
                 yaml.YAMLError) as error:  # what the schema check above lets through, named by its source
             raise ValueError(f"{where}: {' '.join(str(error).split()) or type(error).__name__}") from None
     return scenario
+
+
+def robot_scenario(robot: str) -> Scenario:
+    """The default Scenario of `robot` (`drake_a1.robots.ROBOTS`): `Scenario()` with its profile."""
+    return apply_profile(Scenario(), robot)
 
 
 def _read_scenario_file(filename: "str | Path") -> str:
