@@ -17,11 +17,12 @@ from threadpoolctl import threadpool_limits
 
 from drake_a1.config import Scenario
 from drake_a1.model import TRUNK_BODY, nominal_positions, standing_torques
+from drake_a1.robots import DEFAULT_ROBOT, DISPLAY_NAMES, ROBOTS
 from drake_a1.systems.periodic_force_source import PeriodicForceSource
 from drake_a1.leg_kinematics import LegChains
 from drake_a1.diagrams._pool import pool_size
 from drake_a1.diagrams.contact_study import with_plant_settings
-from drake_a1.diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1
+from drake_a1.diagrams.experiments import PAPER_TABLE1, TABLE1_CONTROLLERS, protocol_scenario, run_table1, table1_base
 from drake_a1.diagrams.report import stamp
 from drake_a1.diagrams.mpc_replay import mpc_figures, stats_ms
 from drake_a1.diagrams.outputs import write_atomically
@@ -219,6 +220,16 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
         progress(f"closed loop against the plant alone again ({k + 1} of {ratio_runs}) ...")
         again, again_plant = interleaved_ratio(scenario)
         ratios.append(again.summary.realtime_factor / again_plant.realtime_factor())
+    per_robot = {DEFAULT_ROBOT: {"realtime_factor": result.summary.realtime_factor,
+                                 "plant_alone_realtime_factor": plant.realtime_factor(), "ratio": ratios[0]}}
+    for robot in ROBOTS:
+        if robot != DEFAULT_ROBOT:
+            progress(f"the same on the {DISPLAY_NAMES[robot]} (30 s), taking turns with its plant alone ...")
+            on_robot, its_plant = interleaved_ratio(protocol_scenario(row, "periodic", table1_base(robot)))
+            per_robot[robot] = {"realtime_factor": on_robot.summary.realtime_factor,
+                                "plant_alone_realtime_factor": its_plant.realtime_factor(),
+                                "ratio": on_robot.summary.realtime_factor / its_plant.realtime_factor(),
+                                "fell": on_robot.summary.fell}
     progress("plant replaying the closed loop's torques (30 s), on its settings and on the fastest ...")
     replay_rtf, replay_difference = torque_replay(result)
     costs = replay_costs(result)
@@ -233,6 +244,7 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
         "closed_loop": {"realtime_factor": result.summary.realtime_factor, "wall_s": result.summary.wall_time,
                         "mse_vx_x1000": result.summary.mse_vx_x1000},
         "plant_alone": {"realtime_factor": plant.realtime_factor(), "simulated_s": plant.simulated},
+        "per_robot": per_robot,
         "plant_replaying_the_trot": {"realtime_factor": replay_rtf, "max_state_difference": replay_difference},
         "plant_replaying_the_trot_fastest": {"realtime_factor": fastest_rtf, "settings": FASTEST_PLANT},
         "plant_replay_costs": costs,
@@ -303,6 +315,10 @@ def format_benchmark(figures: dict) -> str:
                  f"{closed['ratio_to_plant_alone']:.2f} × the plant alone{repeated} |")
     lines.append(f"| real-time factor, plant alone (torques held) | {alone['realtime_factor']:.2f} | | "
                  f"{alone['simulated_s']:.0f} s, taking turns with the closed loop second by second |")
+    for robot, figure in figures.get("per_robot", {}).items():
+        lines.append(f"| real-time factor, closed loop on the {DISPLAY_NAMES[robot]} (protocol, periodic) | "
+                     f"{figure['realtime_factor']:.2f} | | {figure['ratio']:.2f} × its plant alone "
+                     f"({figure['plant_alone_realtime_factor']:.2f}), second by second |")
     replay = figures["plant_replaying_the_trot"]
     lines.append(f"| real-time factor, plant replaying the closed loop's torques | {replay['realtime_factor']:.2f} | | "
                  f"the closed loop is {closed['ratio_to_plant_replaying_the_trot']:.2f} × this; states differ by "
