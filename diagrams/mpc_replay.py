@@ -46,7 +46,7 @@ def recorded_mpc_inputs(result: RunResult, horizon: int) -> list[MpcInputs]:
     scenario = result.scenario
     diagram, handles = build_quadruped_diagram(scenario)
     chains = LegChains.from_plant(handles.plant, handles.model_instance).arrays()
-    gait = GaitScheduler(scenario.gait, scenario.mpc.period, horizon)
+    gait = GaitScheduler(scenario.gait, scenario.mpc.period, horizon, scenario.command.segments)
     source = handles.disturbance_source
     states = result.plant_states
     ticks = np.round(np.arange(0.0, result.times[-1], scenario.mpc.period) / (result.times[1] - result.times[0]))

@@ -77,8 +77,10 @@ def _low_pass_observer(config: ObserverEstimator, scenario: Scenario, station: Q
 
 
 def _adaptive_fit(config: AdaptiveEstimator, scenario: Scenario, station: QuadrupedStation) -> AdaptiveFit:
-    # Told the stride when the gait is a trot (the stride profile, `AdaptiveEstimator.stride_profile`).
-    stride = scenario.gait.period if scenario.gait.kind == "trot" else None
+    # Told the stride when one gait that steps runs throughout (the stride profile,
+    # `AdaptiveEstimator.stride_profile`); a run that switches gaits has no one stride.
+    switches = any(segment.gait is not None for segment in scenario.command.segments)
+    stride = None if switches or scenario.gait.kind == "stand" else scenario.gait.definition().period
     return AdaptiveFit(config, scenario.mpc.period, scenario.mpc.horizon, stride_period=stride)
 
 

@@ -46,6 +46,7 @@ SIGNALS = {
     "contact_horizon": "stance flags of the N MPC steps from now (GaitScheduler)",
     "swing_phase": "elapsed fraction of each swing (GaitScheduler)",
     "swing_windows": "when each current swing began and ends (GaitScheduler)",
+    "step_durations": "each leg's current or next swing and the stance after it (GaitScheduler)",
     "command": "[vx, vy, yaw_rate] in the heading frame (VelocityCommand)",
     "wrench": "the applied disturbance [f, tau] in W now (the disturbance source)",
     "wrench_horizon": "the applied disturbance over the N MPC steps (the disturbance source; the oracle)",
@@ -124,8 +125,8 @@ def add_quadruped_station(builder: DiagramBuilder, scenario: Scenario,
     if scenario.sensor_noise.enabled:  # the fault's system is only there when it is on
         sensor_noise = add_block(builder, "sensor_noise", SensorNoise(
             scenario.sensor_noise, scenario.mpc.period, scenario.random_seed), signals, replaces=("body_state",))
-    gait = add_block(builder, "gait_scheduler", GaitScheduler(scenario.gait, scenario.mpc.period,
-                                                               scenario.mpc.horizon), signals)
+    gait = add_block(builder, "gait_scheduler", GaitScheduler(scenario.gait, scenario.mpc.period, scenario.mpc.horizon,
+                                                               scenario.command.segments), signals)
     command = add_block(builder, "velocity_command", VelocityCommand(scenario.command), signals)
     source = add_disturbance_source(builder, disturbance_source(scenario, plant, model_instance), signals)
     return QuadrupedStation(

@@ -26,7 +26,7 @@ from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, Per
 FORCE_REFERENCES = mpc_cost.FORCE_REFERENCES
 
 # The allowed values of the string fields below (checked in `drake_a1.validation`).
-GAIT_KINDS = ("trot", "stand")
+GAIT_KINDS = ("trot", "walk", "pace", "bound", "pronk", "flying_trot", "stand")
 SOLVERS = ("daqp", "osqp")
 TERM_KINDS = ("force", "torque")
 CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "adaptive")
@@ -50,21 +50,60 @@ WEIGHT_PRESETS = {
 }
 
 
+@dataclass(frozen=True)
+class GaitDefinition:
+    """A gait as phase offsets, duty and period (`GAITS`; docs/method.md, "Gaits")."""
+
+    period: float  # the cycle, s: a whole number of MPC periods
+    duty: float  # the fraction of the cycle each foot is on the ground
+    phase_offsets: tuple[float, ...]  # each leg's touchdown as a fraction of the cycle, FR FL RR RL
+
+
+# The named gaits (`GaitConfig.kind`), in MPC periods of 0.026 s: MIT Cheetah's offsets, in its leg
+# order FR FL RR RL (the package's); durations and periods chosen for the A1 (docs/method.md, "Gaits").
+GAITS = {
+    # Diagonal pairs, FR+RL against FL+RR: 18 ticks, 9 down.
+    "trot": GaitDefinition(0.468, 0.5, (0.0, 0.5, 0.5, 0.0)),
+    # Four-beat lateral sequence RL, FL, RR, FR, three feet down at every tick: 24 ticks, 18 down.
+    "walk": GaitDefinition(0.624, 0.75, (0.75, 0.25, 0.5, 0.0)),
+    # Lateral pairs, FL+RL against FR+RR: 14 ticks, 7 down.
+    "pace": GaitDefinition(0.364, 0.5, (0.5, 0.0, 0.5, 0.0)),
+    # Front pair against rear pair: 14 ticks, 7 down.
+    "bound": GaitDefinition(0.364, 0.5, (0.5, 0.5, 0.0, 0.0)),
+    # All four feet together, then a flight: 12 ticks, 6 down.
+    "pronk": GaitDefinition(0.312, 0.5, (0.0, 0.0, 0.0, 0.0)),
+    # The trot's pairs with a flight between them: 20 ticks, 8 down, 2 in the air.
+    "flying_trot": GaitDefinition(0.52, 0.4, (0.0, 0.5, 0.5, 0.0)),
+    # All four feet down (the period is not used: a switch from a stand is at the segment's start).
+    "stand": GaitDefinition(0.468, 1.0, (0.0, 0.0, 0.0, 0.0)),
+}
+
+
 @dataclass
 class GaitConfig:
     """The contact schedule. Every switch falls on an MPC tick (see `GaitScheduler`)."""
 
-    # "trot" (diagonal pairs) or "stand" (all four feet down).
+    # The named gait (`GAITS`): "trot", "walk", "pace", "bound", "pronk", "flying_trot" or "stand"
+    # (all four feet down); it supplies the fields below that are left None or empty.
     kind: str = "trot"
-    # Gait cycle, s. Must be a whole number of MPC periods (0.468 s = 18 × 0.026 s).
-    period: float = 0.468
-    # Fraction of the cycle each foot is on the ground, in (0, 1).
-    duty: float = 0.5
+    # Gait cycle, s. A whole number of MPC periods (the trot's 0.468 s = 18 × 0.026 s). None: the kind's.
+    period: float | None = None
+    # Fraction of the cycle each foot is on the ground, in (0, 1). None: the kind's.
+    duty: float | None = None
     # Each leg's touchdown (start of stance) as a fraction of the cycle, in `LEGS` order
-    # (FR FL RR RL); the default pairs FR+RL against FL+RR.
-    phase_offsets: list[float] = field(default_factory=lambda: [0.0, 0.5, 0.5, 0.0])
-    # Time standing on four feet before the gait starts, s (rounded to whole MPC periods).
+    # (FR FL RR RL). Empty: the kind's (the trot pairs FR+RL against FL+RR).
+    phase_offsets: list[float] = field(default_factory=list)
+    # Time standing on four feet before the gait starts, s (rounded to whole MPC periods); the
+    # scenario's gait only (a segment's gait starts at a stride boundary).
     start_time: float = 0.26
+
+    def definition(self) -> GaitDefinition:
+        """The gait: the fields given, the kind's for the others."""
+        named = GAITS[self.kind]  # the kind is checked by validation.check_gait
+        return GaitDefinition(
+            period=named.period if self.period is None else self.period,
+            duty=named.duty if self.duty is None else self.duty,
+            phase_offsets=tuple(self.phase_offsets) if len(self.phase_offsets) else named.phase_offsets)
 
 
 @dataclass
@@ -79,6 +118,9 @@ class CommandSegment:
     vy: float = 0.0
     # Yaw rate, rad/s.
     yaw_rate: float = 0.0
+    # The gait from the first stride boundary at or after the segment's start (the end of the
+    # running cycle; a stand's at once), e.g. ``{kind: walk}``. None: the gait goes on.
+    gait: GaitConfig | None = None
 
 
 @dataclass

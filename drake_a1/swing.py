@@ -78,20 +78,20 @@ def raibert_footholds(p_W: np.ndarray, yaw: float, v_W: np.ndarray, command: np.
     """
     n = time_to_touchdown.shape[0]
     footholds = np.empty((n, 3))
-    _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, stance_duration, gain, anchors_B, foot_height,
-                            footholds)
+    _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, np.full(n, stance_duration), gain, anchors_B,
+                            foot_height, footholds)
     return footholds
 
 
 @nested_kernel
-def _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, stance_duration, gain, anchors_B, foot_height,
+def _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, stance_durations, gain, anchors_B, foot_height,
                             footholds) -> None:
-    """`raibert_footholds` written into `footholds` (n, 3)."""
+    """`raibert_footholds` written into `footholds` (n, 3), with a stance duration per foot (n,)."""
     vx_now, vy_now, feedback_x, feedback_y = _raibert_terms(p_W[2], yaw, v_W[0], v_W[1], command, gain)
     for i in range(time_to_touchdown.shape[0]):
         footholds[i, 0], footholds[i, 1] = _raibert_foothold(
             p_W[0], p_W[1], yaw, command[2], v_W[0], v_W[1], vx_now, vy_now, feedback_x, feedback_y,
-            time_to_touchdown[i], stance_duration, anchors_B[i, 0], anchors_B[i, 1])
+            time_to_touchdown[i], stance_durations[i], anchors_B[i, 0], anchors_B[i, 1])
         footholds[i, 2] = foot_height
 
 
@@ -107,14 +107,15 @@ def swing_reference(p0: np.ndarray, pf: np.ndarray, phase: np.ndarray, duration:
     n = p0.shape[0]
     position = np.empty((n, 3))
     velocity = np.empty((n, 3))
-    _swing_reference_into(p0, pf, phase, duration, apex_height, position, velocity)
+    _swing_reference_into(p0, pf, phase, np.full(n, duration), apex_height, position, velocity)
     return position, velocity
 
 
 @nested_kernel
-def _swing_reference_into(p0, pf, phase, duration, apex_height, position, velocity) -> None:
-    """`swing_reference` written into `position` and `velocity` (n, 3)."""
+def _swing_reference_into(p0, pf, phase, durations, apex_height, position, velocity) -> None:
+    """`swing_reference` written into `position` and `velocity` (n, 3), with a duration per foot (n,)."""
     for i in range(p0.shape[0]):
+        duration = durations[i]
         s = min(max(phase[i], 0.0), 1.0)
         # The blend 3s² − 2s³ and its time derivative, for the whole swing (x, y) ...
         blend, rate = s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / duration
@@ -134,7 +135,8 @@ def _swing_reference_into(p0, pf, phase, duration, apex_height, position, veloci
 
 @njit(cache=True)
 def planned_lever_arms(x: np.ndarray, feet: np.ndarray, contact: np.ndarray, command: np.ndarray, dt: float,
-                       stance_duration: float, gain: float, anchors_B: np.ndarray, foot_height: float) -> np.ndarray:
+                       stance_durations: np.ndarray, gain: float, anchors_B: np.ndarray, foot_height: float
+                       ) -> np.ndarray:
     """(N, 4, 3) lever arms foot − CoM over the MPC horizon (the paper's time-varying linearisation).
 
     The CoM is planned to move with the command from where it is; a foot keeps its position until
@@ -144,7 +146,8 @@ def planned_lever_arms(x: np.ndarray, feet: np.ndarray, contact: np.ndarray, com
     Args:
         x: the MPC state [rpy, p_com, w, v_com] now. feet: (4, 3) foot centres now, W.
         contact: (N, 4) bool stance flags of the horizon steps. command: [vx, vy, yaw_rate].
-        dt: MPC step, s. The rest as for `raibert_footholds`.
+        dt: MPC step, s. stance_durations: (4,) the length of each foot's next stance, s.
+        The rest as for `raibert_footholds`.
     """
     n, legs = contact.shape
     vx, vy, yaw_rate = command[0], command[1], command[2]
@@ -165,7 +168,7 @@ def planned_lever_arms(x: np.ndarray, feet: np.ndarray, contact: np.ndarray, com
                 if contact[i, leg] and not contact[i - 1, leg]:
                     planned[leg, 0], planned[leg, 1] = _raibert_foothold(
                         x[3], x[4], x[2], yaw_rate, x[9], x[10], vx_now, vy_now, feedback_x, feedback_y, i * dt,
-                        stance_duration, anchors_B[leg, 0], anchors_B[leg, 1])
+                        stance_durations[leg], anchors_B[leg, 0], anchors_B[leg, 1])
                     planned[leg, 2] = foot_height
         for leg in range(legs):
             lever_arms[i, leg, 0] = planned[leg, 0] - com_x
@@ -176,21 +179,22 @@ def planned_lever_arms(x: np.ndarray, feet: np.ndarray, contact: np.ndarray, com
 
 @njit(cache=True)
 def swing_targets(p_W: np.ndarray, R_WB: np.ndarray, v_W: np.ndarray, command: np.ndarray, liftoff: np.ndarray,
-                  phase: np.ndarray, swing_duration: float, stance_duration: float, gain: float,
+                  phase: np.ndarray, swing_durations: np.ndarray, stance_durations: np.ndarray, gain: float,
                   anchors_B: np.ndarray, foot_height: float, apex_height: float, position: np.ndarray,
                   velocity: np.ndarray) -> None:
     """The leg controller's swing targets, one call per 500 Hz tick: writes the (n, 3) `position`
     and `velocity` in W.
 
     Each foot swings from `liftoff` to its `raibert_footholds` foothold for a touchdown in
-    ``(1 − phase) swing_duration`` (`swing_reference`); the heading is R_WB's yaw.
+    ``(1 − phase) swing_duration`` (`swing_reference`), each foot with its own swing and next
+    stance durations (n,); the heading is R_WB's yaw.
     """
     yaw = math.atan2(R_WB[1, 0], R_WB[0, 0])
     n = phase.shape[0]
     time_to_touchdown = np.empty(n)
     for i in range(n):
-        time_to_touchdown[i] = (1.0 - phase[i]) * swing_duration
+        time_to_touchdown[i] = (1.0 - phase[i]) * swing_durations[i]
     footholds = np.empty((n, 3))
-    _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, stance_duration, gain, anchors_B, foot_height,
+    _raibert_footholds_into(p_W, yaw, v_W, command, time_to_touchdown, stance_durations, gain, anchors_B, foot_height,
                             footholds)
-    _swing_reference_into(liftoff, footholds, phase, swing_duration, apex_height, position, velocity)
+    _swing_reference_into(liftoff, footholds, phase, swing_durations, apex_height, position, velocity)

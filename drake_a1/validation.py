@@ -86,12 +86,25 @@ def check_whole_multiple(field: str, value: float, unit_field: str, unit: float)
 
 def check_gait(gait: GaitConfig, field: str = "gait") -> None:
     check_one_of(f"{field}.kind", gait.kind, GAIT_KINDS)
-    _positive(f"{field}.period", gait.period)
-    if not (_is_number(gait.duty) and 0.0 < gait.duty < 1.0):
+    if gait.period is not None:
+        _positive(f"{field}.period", gait.period)
+    if gait.duty is not None and not (_is_number(gait.duty) and 0.0 < gait.duty < 1.0):
         _fail(f"{field}.duty", gait.duty, "must be in (0, 1)")
-    _vector(f"{field}.phase_offsets", gait.phase_offsets, 4, _finite)
+    if isinstance(gait.phase_offsets, (str, bytes)) or not hasattr(gait.phase_offsets, "__len__") or len(gait.phase_offsets):
+        _vector(f"{field}.phase_offsets", gait.phase_offsets, 4, _finite)
     _non_negative(f"{field}.start_time", gait.start_time)
     check_bounds(gait, field)
+
+
+def check_gait_clock(gait: GaitConfig, mpc_period: float, field: str = "gait") -> int:
+    """The gait's cycle in MPC ticks; ValueError unless it is a whole number of them with a stance
+    tick and a swing tick at least (the gait scheduler's rule; a stand has no cycle to check)."""
+    definition = gait.definition()
+    ticks = check_whole_multiple(f"{field}.period", definition.period, "mpc.period", mpc_period)
+    if gait.kind != "stand" and not 0 < round(definition.duty * ticks) < ticks:
+        _fail(f"{field}.duty", definition.duty,
+              f"leaves no stance or no swing tick in the {ticks} MPC ticks of {field}.period")
+    return ticks
 
 
 def check_command(command: CommandConfig, field: str = "command") -> None:
@@ -106,6 +119,10 @@ def check_command(command: CommandConfig, field: str = "command") -> None:
     check_bounds(command, field)
     for i, segment in enumerate(command.segments):
         check_bounds(segment, f"{field}.segments[{i}]")
+        if segment.gait is not None:
+            if not isinstance(segment.gait, GaitConfig):
+                _fail(f"{field}.segments[{i}].gait", segment.gait, "must be a gait ({kind: walk, ...}) or None")
+            check_gait(segment.gait, f"{field}.segments[{i}].gait")
 
 
 def check_mpc(mpc: MpcConfig, field: str = "mpc") -> None:
@@ -335,9 +352,10 @@ def check_clock(scenario: Scenario) -> None:
     legs, mpc, gait = scenario.leg_control, scenario.mpc, scenario.gait
     check_whole_multiple("leg_control.period", legs.period, "plant_config.time_step", scenario.plant_config.time_step)
     check_whole_multiple("mpc.period", mpc.period, "leg_control.period", legs.period)
-    ticks = check_whole_multiple("gait.period", gait.period, "mpc.period", mpc.period)
-    if not 0 < round(gait.duty * ticks) < ticks:  # the gait scheduler's rule: a stance and a swing tick at least
-        _fail("gait.duty", gait.duty, f"leaves no stance or no swing tick in the {ticks} MPC ticks of gait.period")
+    check_gait_clock(gait, mpc.period)
+    for i, segment in enumerate(scenario.command.segments):
+        if segment.gait is not None:
+            check_gait_clock(segment.gait, mpc.period, f"command.segments[{i}].gait")
 
 
 def check_simulator_config(config: SimulatorConfig, field: str = "simulator_config") -> None:

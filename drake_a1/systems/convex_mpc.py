@@ -45,6 +45,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
         - contact_horizon
         - command
         - disturbance (optional)
+        - step_durations (optional)
         output_ports:
         - forces
         - force_plan
@@ -56,6 +57,9 @@ class ConvexMpc(WitnessFreeLeafSystem):
     - ``disturbance`` (N × 6): the external wrench [f (N), tau (N·m)] on the CoM in W expected
       during each horizon step. Positive means the force acting on the robot (the paper's
       ``xi`` is its negative). Zeros when the port is not connected.
+    - ``step_durations`` (4 × 2): per leg, the length of its current (or next) swing and of the
+      stance after it, s (`GaitScheduler`): the stance's sets the footholds of touchdowns in the
+      horizon. When not connected, every leg's stance is the constructor's `stance_duration`.
     - ``forces`` (12): ground-reaction forces on the feet in W for the current step, N (the force
       the ground exerts on each foot); zero for swing feet.
     - ``force_plan`` (N × 12): the whole planned force sequence.
@@ -101,6 +105,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
         self._contact_port = self.DeclareVectorInputPort("contact_horizon", n * legs)
         self._command_port = self.DeclareVectorInputPort("command", 3)
         self._disturbance_port = self.DeclareVectorInputPort("disturbance", n * WRENCH_SIZE)
+        self._durations_port = self.DeclareVectorInputPort("step_durations", 2 * legs)
 
         self._forces_index = self.DeclareDiscreteState(3 * legs)
         self._plan_index = self.DeclareDiscreteState(n * 3 * legs)
@@ -128,6 +133,9 @@ class ConvexMpc(WitnessFreeLeafSystem):
 
     def get_disturbance_input_port(self):
         return self._disturbance_port
+
+    def get_step_durations_input_port(self):
+        return self._durations_port
 
     def get_forces_output_port(self):
         return self._forces_port
@@ -163,8 +171,8 @@ class ConvexMpc(WitnessFreeLeafSystem):
 
     # The MPC.
     def build_qp(self, reference: np.ndarray, x: np.ndarray, feet: np.ndarray, contact: np.ndarray,
-                 command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                 command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None,
+                 stance_durations: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The condensed force QP of one tick: ``min ½ uᵀHu + gᵀu`` over the stance forces.
 
         Args:
@@ -173,6 +181,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
             previous_forces (12,): the forces applied since the previous tick, for the force-rate
                 term ``force_rate_weight |u_0,leg − u_prev,leg|²`` over the feet in stance now that
                 pushed then (None: no such term).
+            stance_durations (4,): each leg's next stance, s (None: the constructor's for all).
         Returns:
             H, g, the mask of the N·12 force components that are variables, the updated reference.
         """
@@ -185,9 +194,10 @@ class ConvexMpc(WitnessFreeLeafSystem):
         reference = _desired_pose(x_des, y_des, yaw_des)
         contact = np.asarray(contact, dtype=np.bool_)
         if cfg.time_varying_lever_arms:
+            stance = (np.full(len(LEGS), self._stance_duration) if stance_durations is None
+                      else np.ascontiguousarray(stance_durations, dtype=float))
             lever_arms = planned_lever_arms(x, np.asarray(feet, dtype=float), contact, np.asarray(command, dtype=float),
-                                            cfg.period, self._stance_duration, self._raibert_gain, self._anchors,
-                                            self._foot_radius)
+                                            cfg.period, stance, self._raibert_gain, self._anchors, self._foot_radius)
         else:
             lever_arms = np.broadcast_to(feet - x[3:6], (cfg.horizon, len(LEGS), 3)).copy()
         prediction = condensed_prediction(x_ref[:, 2], lever_arms, wrench, contact, cfg.period, self._body.mass,
@@ -238,12 +248,17 @@ class ConvexMpc(WitnessFreeLeafSystem):
             else:
                 wrench = np.zeros((n, WRENCH_SIZE))
             previous = np.asarray(context.get_discrete_state(self._forces_index).get_value())
+            stance = (np.asarray(self._durations_port.Eval(context))[1::2]
+                      if self._durations_port.HasValue(context) else None)
             hessian, gradient, mask, reference = self.build_qp(
-                reference, self._body_port.Eval(context), feet, contact, command, wrench, previous)
+                reference, self._body_port.Eval(context), feet, contact, command, wrench, previous, stance)
             warm_start = held()[mask] if self._qp.uses_warm_start() else None
-            result = self._qp.solve(hessian, gradient, warm_start=warm_start)
+            # No foot on the ground over the whole horizon (a flight): no force to plan, no QP.
+            result = self._qp.solve(hessian, gradient, warm_start=warm_start) if mask.any() else None
             solved = True
-            if result.solved:
+            if result is None:
+                plan = np.zeros(n * 3 * legs)
+            elif result.solved:
                 plan = np.zeros(n * 3 * legs)
                 plan[mask] = result.forces
             else:

@@ -2,19 +2,70 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Sequence
+
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
-from drake_a1.clock import tick_and_fraction
-from drake_a1.config import GaitConfig
-from drake_a1.validation import check_gait, check_whole_multiple
+from drake_a1.clock import tick_and_fraction, whole_ticks
+from drake_a1.config import CommandSegment, GaitConfig
+from drake_a1.validation import check_gait, check_gait_clock
 from drake_a1.model import LEGS
 from drake_a1.systems._leaf_system import WitnessFreeLeafSystem
 
 
+@dataclass(frozen=True)
+class GaitEpoch:
+    """One gait of the schedule, from its first MPC tick on, in ticks."""
+
+    start: int  # its first tick (a stride boundary of the gait before it)
+    period: int  # ticks per cycle (1 for a stand, which has no stride)
+    stance: int  # stance ticks per cycle (`period` for a stand)
+    offsets: tuple[int, ...]  # each leg's touchdown tick in the cycle, FR FL RR RL
+    kind: str
+
+    @property
+    def standing(self) -> bool:
+        return self.kind == "stand"
+
+
+def gait_epoch(config: GaitConfig, start: int, mpc_period: float, field: str = "gait") -> GaitEpoch:
+    """The `GaitEpoch` of `config` beginning at tick `start` (ValueError for a gait off the clock)."""
+    check_gait(config, field)
+    if config.kind == "stand":
+        return GaitEpoch(start, 1, 1, (0,) * len(LEGS), "stand")
+    definition = config.definition()
+    period = check_gait_clock(config, mpc_period, field)
+    offsets = tuple(round(offset * period) for offset in definition.phase_offsets)
+    return GaitEpoch(start, period, round(definition.duty * period), offsets, config.kind)
+
+
+def gait_epochs(config: GaitConfig, mpc_period: float, segments: Sequence[CommandSegment] = ()) -> list[GaitEpoch]:
+    """The gaits of a run in order: `config` from its start tick, then each segment's gait from the
+    first stride boundary of the gait running then at or after the segment's start (a stand's:
+    the segment's first tick). A gait due before the previous one has begun replaces it."""
+    epochs = [gait_epoch(config, round(config.start_time / mpc_period), mpc_period)]
+    segment_start = 0.0
+    for i, segment in enumerate(segments):
+        if segment.gait is not None:
+            tick = whole_ticks(segment_start, mpc_period) if segment_start > 0.0 else 0
+            if tick is None:  # a start between ticks: the next tick
+                tick = int(np.ceil(segment_start / mpc_period))
+            last = epochs[-1]
+            tick = max(tick, last.start)
+            boundary = last.start + -(-(tick - last.start) // last.period) * last.period
+            epoch = gait_epoch(segment.gait, boundary, mpc_period, f"command.segments[{i}].gait")
+            if boundary == last.start:
+                epochs[-1] = epoch
+            else:
+                epochs.append(epoch)
+        segment_start += segment.duration
+    return epochs
+
 
 class GaitScheduler(WitnessFreeLeafSystem):
-    """A periodic contact schedule on the MPC's clock.
+    """A contact schedule on the MPC's clock: a gait, or a gait per command segment.
 
     .. pydrake_system::
 
@@ -24,48 +75,49 @@ class GaitScheduler(WitnessFreeLeafSystem):
         - contact_horizon
         - swing_phase
         - swing_windows
+        - step_durations
 
     - ``contact`` (4): 1.0 for a foot in stance now, 0.0 in swing (FR FL RR RL).
     - ``contact_horizon`` (N × 4, row-major by step): the flags of the MPC step that contains now and
-      the N − 1 steps after it.
+      the N − 1 steps after it; a gait switch within the horizon shows in it.
     - ``swing_phase`` (4): for a swing foot the elapsed fraction of its swing in [0, 1); 0 in stance.
     - ``swing_windows`` (4 × 2, leg after leg): for a foot in swing during the current MPC step,
       when its swing began and when it ends, s; ``[inf, inf]`` for a foot in stance. A foot swings
       at time t of the step when ``start <= t``, at phase ``(t − start) / (end − start)``: the same
       schedule as ``contact`` and ``swing_phase`` (to rounding). It is state, latched at every MPC
       tick (and at initialization), so reading it costs the 500 Hz leg controller no Python call.
+    - ``step_durations`` (4 × 2, leg after leg): the length of each leg's current (or next) swing
+      and of the stance that follows it, s (latched with ``swing_windows``): the leg controller's
+      and the MPC's footholds. A stance in a stand counts 0 (no stride: the foot lands under its
+      hip); a leg that never swings again has the first stepping gait's swing length.
 
-    In the cycle of P = period / mpc_period ticks, leg i is in stance while
-    ``(n − n_start − offset_i·P) mod P < duty·P`` for the integer MPC tick n, so every switch falls
-    on an MPC tick. Before ``start_time`` (and always for ``stand``) all feet are down. (A swing
-    under way at the start, possible with some phase offsets, has the window it would have had.)
+    In the cycle of P ticks of a gait that begins at tick n₀, leg i is in stance while
+    ``(n − n₀ − offset_i·P) mod P < duty·P`` for the integer MPC tick n, so every switch falls
+    on an MPC tick. Before ``start_time`` and in a stand all feet are down. A segment's gait
+    begins at the end of the running cycle at or after the segment's start (`gait_epochs`), and a
+    swing lasts from the tick its foot lifts off to the tick it touches down, across a switch too.
     """
 
-    def __init__(self, config: GaitConfig, mpc_period: float, horizon: int):
+    def __init__(self, config: GaitConfig, mpc_period: float, horizon: int,
+                 segments: Sequence[CommandSegment] = ()):
         super().__init__()
-        check_gait(config)
         self._config = config
         self._mpc_period = mpc_period
         self._horizon = horizon
-        self._period_ticks = check_whole_multiple("gait.period", config.period, "mpc.period", mpc_period)
-        self._stance_ticks = round(config.duty * self._period_ticks)
-        if not 0 < self._stance_ticks < self._period_ticks:
-            raise ValueError(f"gait.duty = {config.duty} leaves no stance or no swing tick in "
-                             f"{self._period_ticks} ticks")
-        self._offset_ticks = np.array([round(o * self._period_ticks) for o in config.phase_offsets])
-        self._start_tick = round(config.start_time / mpc_period)
-        # `phase_ticks` over one cycle once the gait runs, tabulated for the outputs: the swing phase
-        # at tick k of the cycle is start[k] + rate[k] · (fraction of the tick), and the contact
-        # horizon from tick k is a row (its first four flags are the contact now).
-        cycle_phase = self.phase_ticks(self._start_tick + np.arange(self._period_ticks))
-        swing_ticks = self._period_ticks - self._stance_ticks
-        in_swing = cycle_phase >= self._stance_ticks
-        self._cycle_swing_start = np.where(in_swing, (cycle_phase - self._stance_ticks) / swing_ticks, 0.0)
-        self._cycle_swing_rate = np.where(in_swing, 1.0 / swing_ticks, 0.0)
-        self._cycle_horizon = np.array([self.contact_at(self._start_tick + k + np.arange(horizon)).ravel()
-                                        for k in range(self._period_ticks)], dtype=float)
-        self._all_stance = np.ones(len(LEGS))
-        self._no_swing = np.zeros(len(LEGS))
+        self._epochs = gait_epochs(config, mpc_period, segments)
+        self._epoch_starts = np.array([epoch.start for epoch in self._epochs])
+        # The first gait's swing and stance (in a schedule of stands only, a swing of one tick that
+        # no leg makes).
+        stepping = [epoch for epoch in self._epochs if not epoch.standing] or [GaitEpoch(0, 2, 1, (0,) * 4, "")]
+        self._swing_ticks = stepping[0].period - stepping[0].stance
+        self._stance_ticks = 0 if self._epochs[0].standing else self._epochs[0].stance
+        # The schedule tabulated up to two cycles of the last gait past its start; later ticks fold
+        # back by whole cycles of it into the second one (`_fold`).
+        last = self._epochs[-1]
+        self._fold_from = last.start + last.period
+        table = np.arange(last.start + 3 * last.period + horizon + 1)
+        self._contact = self.contact_at(table)
+        self._swing_start, self._swing_end, self._next_liftoff = _swing_runs(self._contact)
         n = len(LEGS)
         time_only = {self.time_ticket()}
         self._contact_port = self.DeclareVectorOutputPort(
@@ -75,9 +127,11 @@ class GaitScheduler(WitnessFreeLeafSystem):
         self._swing_port = self.DeclareVectorOutputPort(
             "swing_phase", n, self._calc_swing_phase, prerequisites_of_calc=time_only)
         self._windows_index = self.DeclareDiscreteState(self.swing_windows_at(0))
+        self._durations_index = self.DeclareDiscreteState(self.step_durations_at(0))
         self.DeclarePeriodicDiscreteUpdateEvent(mpc_period, 0.0, self._latch_windows)
         self.DeclareInitializationDiscreteUpdateEvent(self._latch_windows)
         self._windows_port = self.DeclareStateOutputPort("swing_windows", self._windows_index)
+        self._durations_port = self.DeclareStateOutputPort("step_durations", self._durations_index)
 
     def get_contact_output_port(self):
         return self._contact_port
@@ -91,12 +145,19 @@ class GaitScheduler(WitnessFreeLeafSystem):
     def get_swing_windows_output_port(self):
         return self._windows_port
 
+    def get_step_durations_output_port(self):
+        return self._durations_port
+
+    def epochs(self) -> list[GaitEpoch]:
+        """The gaits of the schedule, in order, with the tick each begins at."""
+        return list(self._epochs)
+
     def swing_duration(self) -> float:
-        """Length of one swing, s."""
-        return (self._period_ticks - self._stance_ticks) * self._mpc_period
+        """Length of one swing of the first gait that steps, s."""
+        return self._swing_ticks * self._mpc_period
 
     def stance_duration(self) -> float:
-        """Length of one stance, s."""
+        """Length of one stance of the first gait, s (0 for a stand)."""
         return self._stance_ticks * self._mpc_period
 
     def tick(self, time: float) -> tuple[int, float]:
@@ -104,54 +165,97 @@ class GaitScheduler(WitnessFreeLeafSystem):
         return tick_and_fraction(time, self._mpc_period)
 
     def phase_ticks(self, ticks: np.ndarray) -> np.ndarray:
-        """(len(ticks), 4) position of each leg in its cycle, in ticks; −1 while all feet are down."""
-        ticks = np.asarray(ticks).reshape(-1, 1)
-        phase = np.mod(ticks - self._start_tick - self._offset_ticks.reshape(1, -1), self._period_ticks)
-        if self._config.kind == "stand":
-            return np.full(phase.shape, -1)
-        return np.where(ticks < self._start_tick, -1, phase)
+        """(len(ticks), 4) position of each leg in its gait's cycle, in ticks; −1 while all feet are down."""
+        ticks = np.asarray(ticks, dtype=np.int64).reshape(-1)
+        phase = np.full((ticks.size, len(LEGS)), -1, dtype=np.int64)
+        which = np.searchsorted(self._epoch_starts, ticks, side="right") - 1
+        for index, epoch in enumerate(self._epochs):
+            rows = which == index
+            if epoch.standing or not np.any(rows):
+                continue
+            offsets = np.asarray(epoch.offsets).reshape(1, -1)
+            phase[rows] = np.mod(ticks[rows].reshape(-1, 1) - epoch.start - offsets, epoch.period)
+        return phase
 
     def contact_at(self, ticks: np.ndarray) -> np.ndarray:
         """(len(ticks), 4) stance flags (bool) at the given integer ticks."""
+        ticks = np.asarray(ticks, dtype=np.int64).reshape(-1)
         phase = self.phase_ticks(ticks)
-        return phase < self._stance_ticks
+        which = np.searchsorted(self._epoch_starts, ticks, side="right") - 1
+        stance = np.array([epoch.stance for epoch in self._epochs])[np.maximum(which, 0)].reshape(-1, 1)
+        return (phase < 0) | (phase < stance)
+
+    def _fold(self, n: int) -> tuple[int, int]:
+        """(a tick of the table with the same schedule around it as tick n, n minus it)."""
+        if n < self._fold_from:
+            return n, 0
+        period = self._epochs[-1].period
+        folded = self._fold_from + (n - self._fold_from) % period
+        return folded, n - folded
 
     def swing_windows_at(self, n: int) -> np.ndarray:
         """(8,) the ``swing_windows`` of MPC tick n (see the class): per leg [start, end], s."""
+        k, shift = self._fold(n)
         windows = np.full((len(LEGS), 2), np.inf)
-        if self._gait_running(n):
-            phase = self.phase_ticks([n])[0]
-            start = n - (phase - self._stance_ticks)  # the tick its swing began, for a leg in swing
-            swing = phase >= self._stance_ticks
-            windows[swing, 0] = start[swing] * self._mpc_period
-            windows[swing, 1] = (start[swing] + self._period_ticks - self._stance_ticks) * self._mpc_period
+        swing = ~self._contact[k]
+        windows[swing, 0] = (self._swing_start[k, swing] + shift) * self._mpc_period
+        windows[swing, 1] = (self._swing_end[k, swing] + shift) * self._mpc_period
         return windows.ravel()
+
+    def step_durations_at(self, n: int) -> np.ndarray:
+        """(8,) the ``step_durations`` of MPC tick n (see the class): per leg [swing, stance], s."""
+        k, _ = self._fold(n)
+        durations = np.empty((len(LEGS), 2))
+        for leg in range(len(LEGS)):
+            liftoff = self._swing_start[k, leg] if not self._contact[k, leg] else self._next_liftoff[k, leg]
+            if liftoff < 0:  # no swing ahead
+                durations[leg] = self._swing_ticks, 0
+                continue
+            touchdown = self._swing_end[liftoff, leg]
+            epoch = self._epochs[max(int(np.searchsorted(self._epoch_starts, touchdown, side="right")) - 1, 0)]
+            durations[leg] = touchdown - liftoff, 0 if epoch.standing else epoch.stance
+        return durations.ravel() * self._mpc_period
 
     def _latch_windows(self, context, discrete_state):
         n, _ = self.tick(context.get_time())
         discrete_state.get_mutable_value(self._windows_index)[:] = self.swing_windows_at(n)
+        discrete_state.get_mutable_value(self._durations_index)[:] = self.step_durations_at(n)
 
     def _calc_contact(self, context, output: BasicVector):
-        n, _ = self.tick(context.get_time())
-        if self._gait_running(n):
-            output.SetFromVector(self._cycle_horizon[(n - self._start_tick) % self._period_ticks, :len(LEGS)])
-        else:
-            output.SetFromVector(self._all_stance)
-
-    def _gait_running(self, n: int) -> bool:
-        return self._config.kind != "stand" and n >= self._start_tick
+        k, _ = self._fold(self.tick(context.get_time())[0])
+        output.SetFromVector(self._contact[k])
 
     def _calc_contact_horizon(self, context, output: BasicVector):
-        n, _ = self.tick(context.get_time())
-        if self._gait_running(n):
-            output.SetFromVector(self._cycle_horizon[(n - self._start_tick) % self._period_ticks])
-        else:
-            output.SetFromVector(self.contact_at(np.arange(n, n + self._horizon)).astype(float).ravel())
+        k, _ = self._fold(self.tick(context.get_time())[0])
+        output.SetFromVector(self._contact[k:k + self._horizon].ravel())
 
     def _calc_swing_phase(self, context, output: BasicVector):
         n, fraction = self.tick(context.get_time())
-        if self._gait_running(n):
-            k = (n - self._start_tick) % self._period_ticks
-            output.SetFromVector(self._cycle_swing_start[k] + fraction * self._cycle_swing_rate[k])
-        else:
-            output.SetFromVector(self._no_swing)
+        k, _ = self._fold(n)
+        swing = ~self._contact[k]
+        length = np.where(swing, self._swing_end[k] - self._swing_start[k], 1)
+        output.SetFromVector(np.where(swing, (k - self._swing_start[k]) / length + fraction * (1.0 / length), 0.0))
+
+
+def _swing_runs(contact: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per tick and leg of a (T, 4) stance table: the first tick of the swing under way and the tick
+    it ends (its touchdown), for a swinging tick; the first swinging tick at or after it (−1 if none
+    in the table)."""
+    ticks, legs = contact.shape
+    start = np.zeros((ticks, legs), dtype=np.int64)
+    end = np.full((ticks, legs), ticks, dtype=np.int64)
+    next_liftoff = np.full((ticks, legs), -1, dtype=np.int64)
+    for leg in range(legs):
+        run_start, upcoming, touchdown = 0, -1, ticks
+        for k in range(ticks):
+            if not contact[k, leg] and (k == 0 or contact[k - 1, leg]):
+                run_start = k
+            start[k, leg] = run_start
+        for k in range(ticks - 1, -1, -1):
+            if contact[k, leg]:
+                touchdown = k
+            else:
+                upcoming = k
+                end[k, leg] = touchdown
+            next_liftoff[k, leg] = upcoming
+    return start, end, next_liftoff

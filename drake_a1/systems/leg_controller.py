@@ -29,6 +29,7 @@ class LegController(WitnessFreeLeafSystem):
         - swing_windows
         - forces
         - command
+        - step_durations (optional)
         output_ports:
         - actuation
 
@@ -38,6 +39,9 @@ class LegController(WitnessFreeLeafSystem):
       ``(t − start) / (end − start)``.
     - ``forces`` (12): ground-reaction forces on the feet in W, N (from `ConvexMpc`).
     - ``command`` (3): [vx, vy, yaw_rate] in the heading frame (for the footholds).
+    - ``step_durations`` (4 × 2): per leg, the length of its current (or next) swing and of the
+      stance after it, s (`GaitScheduler`); when not connected, every leg's are the constructor's
+      `swing_duration` and `stance_duration`.
     - ``actuation`` (12): joint torques in the plant's actuator order, N·m, held between ticks.
 
     Stance: ``tau = J_legᵀ(−f)`` with ``J_leg`` the foot-centre Jacobian in W restricted to the leg's
@@ -76,6 +80,7 @@ class LegController(WitnessFreeLeafSystem):
         self._windows_port = self.DeclareVectorInputPort("swing_windows", 2 * legs)
         self._forces_port = self.DeclareVectorInputPort("forces", 3 * legs)
         self._command_port = self.DeclareVectorInputPort("command", 3)
+        self._durations_port = self.DeclareVectorInputPort("step_durations", 2 * legs)
         self._chains = LegChains.from_plant(plant, model_instance).arrays()
         indices = A1Indices.from_plant(plant, model_instance)
         self._joint_rates = indices.velocity_indices + plant.num_positions()
@@ -98,6 +103,7 @@ class LegController(WitnessFreeLeafSystem):
                             np.empty(3), np.empty(3))
         self._liftoff, self._swinging, self._phase = np.empty((legs, 3)), np.empty(legs, dtype=np.bool_), np.empty(legs)
         self._p_des, self._v_des = np.empty((legs, 3)), np.empty((legs, 3))
+        self._swing_durations, self._stance_durations = np.full(legs, swing_duration), np.full(legs, stance_duration)
 
     def get_state_input_port(self):
         return self._state_port
@@ -110,6 +116,9 @@ class LegController(WitnessFreeLeafSystem):
 
     def get_command_input_port(self):
         return self._command_port
+
+    def get_step_durations_input_port(self):
+        return self._durations_port
 
     def get_actuation_output_port(self):
         return self._actuation_port
@@ -129,9 +138,12 @@ class LegController(WitnessFreeLeafSystem):
         swing_state(discrete_state.get_mutable_value(self._liftoff_index),
                     discrete_state.get_mutable_value(self._was_swinging_index), feet, self._windows_port.Eval(context),
                     context.get_time(), self._liftoff, self._swinging, self._phase)
+        if self._durations_port.HasValue(context):
+            durations = self._durations_port.Eval(context)
+            self._swing_durations[:], self._stance_durations[:] = durations[0::2], durations[1::2]
         # Swing targets for every leg (a stance leg's rows go unused: cheaper than selecting).
-        swing_targets(p_com, R_WB, v_com, command, self._liftoff, self._phase, self._swing_duration,
-                      self._stance_duration, cfg.raibert_gain, self._anchors, self._foot_radius, cfg.swing_height,
+        swing_targets(p_com, R_WB, v_com, command, self._liftoff, self._phase, self._swing_durations,
+                      self._stance_durations, cfg.raibert_gain, self._anchors, self._foot_radius, cfg.swing_height,
                       self._p_des, self._v_des)
         leg_torques(state, R_WB, feet, jacobians, gravity, self._joint_rates, self._swinging, self._p_des,
                     self._v_des, self._forces_port.Eval(context), command, self._gains, self._actuation_indices,
