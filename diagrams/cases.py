@@ -13,6 +13,10 @@ does sideways. The suites:
 - ``turning``: trotting at 0.3 m/s for 30 s straight, and on a circle at 0.4 rad/s: undisturbed,
   and pushed along world x (−5 N + 10 N at 0.5 Hz, so the push turns in the heading frame); and
   straight under a torque about z (4 N·m + 3 N·m at 0.5 Hz) that turns the heading;
+- ``gaits``: each named gait held for 20 s from standing, undisturbed (`GAIT_CASES`): the trot
+  0 → 0.5 → 1.0 m/s and at 0.5 m/s turning at 0.5 rad/s, the walk at 0.3 m/s, the pace and the
+  bound at 0.5 m/s, the pronk in place and at 0.3 m/s, the flying trot at 1.5 m/s, and the
+  switches trot → walk → bound → trot at 0.3 m/s, 5 s each;
 - ``beyond``: the scenario files of ``examples/scenarios/beyond/`` (`BEYOND_CASES`):
   torques about z and x, two frequencies, a chirp, a push switched on, one switched off, a step in
   frequency, a payload welded to the trunk. Read from the source tree, so it needs the editable install (``pip install -e``).
@@ -21,6 +25,7 @@ does sideways. The suites:
 from __future__ import annotations
 
 import contextlib
+import copy
 import json
 import logging
 import math
@@ -32,7 +37,8 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, given_keys, protocol_segments
+from drake_a1.config import (CONTROLLERS, CommandSegment, ForceTerm, GaitConfig, Scenario, given_keys,
+                             protocol_segments)
 from drake_a1.estimator_config import with_controller
 from drake_a1.metrics import METRIC_START, MIN_METRIC_WINDOW
 from drake_a1.systems.disturbance_estimators import estimates_at_ticks
@@ -43,13 +49,15 @@ from drake_a1.diagrams.report import json_safe
 
 _log = logging.getLogger(__name__)
 
-SUITES = ("frequency", "noise", "lateral", "none", "turning", "beyond")
+SUITES = ("frequency", "noise", "lateral", "none", "turning", "gaits", "beyond")
 # The suite "beyond": its scenario files, in examples/scenarios/beyond/ of the source tree, in order.
 BEYOND_CASES = ("yaw_torque", "roll_torque", "two_freq", "chirp", "onset", "switch_off", "freq_step", "payload")
 _BEYOND_DIRECTORY = Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "beyond"
 # The record of one run, in this order (`cases.json` holds a list of them).
 RECORD_KEYS = ("case", "controller", "mse_vx_x1000", "mse_vy_x1000", "mse_yaw_rate_x1000", "mse_planar_x1000",
                "mse_roll_rate_x1000", "mse_height_x1000", "fell")
+# The records of the suite "gaits" also keep these (`gaits_markdown` shows them).
+GAIT_RECORD_KEYS = ("mean_com_height", "fell_at")
 _DIAGONAL = [math.sqrt(0.5), math.sqrt(0.5), 0.0]
 
 
@@ -75,6 +83,48 @@ def walk(vx: float, yaw_rate: float, terms: list[ForceTerm], duration: float = 3
     scenario.command.segments = [CommandSegment(duration=duration, vx=vx, yaw_rate=yaw_rate)]
     scenario.disturbance.terms = terms
     return scenario
+
+
+@dataclass(frozen=True)
+class GaitCase:
+    """One case of the suite "gaits": command segments (duration s, vx m/s, yaw rate rad/s, the
+    segment's gait or None) from standing, in the scenario's `gait` to begin with."""
+
+    name: str
+    gait: str
+    segments: tuple[tuple[float, float, float, str | None], ...]
+
+
+# The suite "gaits", robot-independent: `gait_cases` makes the scenarios on a robot's base scenario.
+GAIT_CASES = (
+    GaitCase("trot 0 → 0.5 → 1.0 m/s", "trot", ((5.0, 0.0, 0.0, None), (5.0, 0.5, 0.0, None), (10.0, 1.0, 0.0, None))),
+    GaitCase("trot 0.5 m/s, 0.5 rad/s", "trot", ((20.0, 0.5, 0.5, None),)),
+    GaitCase("walk 0.3 m/s", "walk", ((20.0, 0.3, 0.0, None),)),
+    GaitCase("pace 0.5 m/s", "pace", ((20.0, 0.5, 0.0, None),)),
+    GaitCase("bound 0.5 m/s", "bound", ((20.0, 0.5, 0.0, None),)),
+    GaitCase("pronk in place", "pronk", ((20.0, 0.0, 0.0, None),)),
+    GaitCase("pronk 0.3 m/s", "pronk", ((20.0, 0.3, 0.0, None),)),
+    GaitCase("flying trot 1.5 m/s", "flying_trot", ((20.0, 1.5, 0.0, None),)),
+    GaitCase("trot → walk → bound → trot 0.3 m/s", "trot",
+             ((5.0, 0.3, 0.0, None), (5.0, 0.3, 0.0, "walk"), (5.0, 0.3, 0.0, "bound"), (5.0, 0.3, 0.0, "trot"))),
+)
+
+
+def gait_scenario(case: GaitCase, base: Scenario | None = None) -> Scenario:
+    """The scenario of `case` on `base` (default `Scenario()`; not modified): its gait, its
+    segments, and a duration that is their sum."""
+    scenario = copy.deepcopy(base) if base is not None else Scenario()
+    scenario.gait = GaitConfig(kind=case.gait, start_time=scenario.gait.start_time)
+    scenario.command.segments = [CommandSegment(duration=duration, vx=vx, yaw_rate=yaw_rate,
+                                                gait=None if gait is None else GaitConfig(kind=gait))
+                                 for duration, vx, yaw_rate, gait in case.segments]
+    scenario.duration = sum(duration for duration, *_ in case.segments)
+    return scenario
+
+
+def gait_cases(base: Scenario | None = None, prefix: str = "") -> list[Case]:
+    """The cases of the suite "gaits" on `base` (a robot's scenario), named with `prefix`."""
+    return [Case(prefix + case.name, gait_scenario(case, base)) for case in GAIT_CASES]
 
 
 def with_sensor_noise(scenario: Scenario) -> Scenario:
@@ -108,6 +158,8 @@ def suite_cases(suite: str) -> list[Case]:
         return [Case("straight 0.3 m/s", walk(0.3, 0.0, [])), Case("circle 0.3 m/s, 0.4 rad/s", walk(0.3, 0.4, [])),
                 Case("circle, x -5 N + 10 N 0.5 Hz", walk(0.3, 0.4, [push])),
                 Case("z torque 4 + 3 N·m 0.5 Hz, 0.3 m/s", walk(0.3, 0.0, [torque]))]
+    if suite == "gaits":
+        return gait_cases()
     if suite == "beyond":
         return [Case(name, beyond_scenario(name)) for name in BEYOND_CASES]
     raise ValueError(f"suite = {suite!r}: must be one of {', '.join(SUITES)}")
@@ -156,7 +208,8 @@ def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool 
     scenario = with_controller(yaml_load_typed(schema=Scenario, data=scenario_yaml), controller)
     result = run_scenario(scenario, progress_interval=0)
     summary = result.summary
-    record = {"case": name, "controller": controller} | {key: getattr(summary, key) for key in RECORD_KEYS[2:]}
+    record = {"case": name, "controller": controller} | {key: getattr(summary, key)
+                                                          for key in RECORD_KEYS[2:] + GAIT_RECORD_KEYS}
     if keep_series:
         # Along the case's direction, every 20 ms: the applied force (or torque), and the
         # estimator's estimate (offset + sinusoid of each axis, and the second sinusoid where
@@ -221,8 +274,11 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     return sorted(records, key=lambda r: order[(r["case"], r["controller"])])
 
 
-def cases_markdown(records: list[dict]) -> str:
-    """A table a case per row, a controller per column: 1000 × MSE of vx / planar (and "fell")."""
+def cases_markdown(records: list[dict], suite: str | None = None) -> str:
+    """A table a case per row, a controller per column: 1000 × MSE of vx / planar (and "fell");
+    for the suite "gaits" (`gaits_markdown`) also the yaw rate's and the mean CoM height."""
+    if suite == "gaits":
+        return gaits_markdown(records)
     controllers = list(dict.fromkeys(r["controller"] for r in records))
     names = list(dict.fromkeys(r["case"] for r in records))
     by_key = {(r["case"], r["controller"]): r for r in records}
@@ -239,14 +295,43 @@ def cases_markdown(records: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def write_cases(records: list[dict], directory: str | Path) -> list[Path]:
+def record_keys(suite: str | None = None) -> tuple[str, ...]:
+    """The keys of a record of `suite` as written (`RECORD_KEYS`, and `GAIT_RECORD_KEYS` for "gaits")."""
+    return RECORD_KEYS + (GAIT_RECORD_KEYS if suite == "gaits" else ())
+
+
+def gaits_markdown(records: list[dict]) -> str:
+    """The table of the suite "gaits": per case and controller, 1000 × MSE of vx / planar / yaw
+    rate and the mean CoM height, or when it fell."""
+    controllers = list(dict.fromkeys(r["controller"] for r in records))
+    names = list(dict.fromkeys(r["case"] for r in records))
+    by_key = {(r["case"], r["controller"]): r for r in records}
+    lines = ["| case | " + " | ".join(controllers) + " |", "| --- |" + " --- |" * len(controllers)]
+    for name in names:
+        cells = []
+        for controller in controllers:
+            r = by_key.get((name, controller))
+            if r is None:
+                cells.append("—")
+            elif r["fell"]:
+                cells.append(f"fell at {r.get('fell_at') or float('nan'):.1f} s")
+            else:
+                cells.append(f"{r['mse_vx_x1000']:.3f} / {r['mse_planar_x1000']:.3f} / {r['mse_yaw_rate_x1000']:.3f}, "
+                             f"{r.get('mean_com_height', float('nan')):.3f} m")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += ["", "1000 × MSE of vx / of the planar error (vx − vx*)² + (vy − vy*)² / of the yaw rate over [1, T] s, "
+                  "and the mean CoM height; undisturbed, each case held 20 s from standing."]
+    return "\n".join(lines)
+
+
+def write_cases(records: list[dict], directory: str | Path, suite: str | None = None) -> list[Path]:
     """Writes `cases.md` and `cases.json` into `directory` (a figure that is not a number, as of a
     run too short for the metric window, is null in the JSON); returns their paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     markdown, data = directory / "cases.md", directory / "cases.json"
-    markdown.write_text(cases_markdown(records) + "\n")
-    records = [{key: record[key] for key in RECORD_KEYS} for record in records]
+    markdown.write_text(cases_markdown(records, suite) + "\n")
+    records = [{key: record.get(key) for key in record_keys(suite)} for record in records]
     data.write_text(json.dumps(json_safe(records), indent=2, allow_nan=False) + "\n")  # NaN (no figure): null
     return [markdown, data]
 

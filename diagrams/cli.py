@@ -210,18 +210,18 @@ def cases_from_args(args: argparse.Namespace) -> int:
         print(f"error: {error}", file=sys.stderr)
         return 2
     print()
-    print(cases_markdown(records))
+    print(cases_markdown(records, args.suite))
     with staged(out) as stage:
-        written = [out / path.relative_to(stage) for path in write_cases(records, stage)]
+        written = [out / path.relative_to(stage) for path in write_cases(records, stage, args.suite)]
     for path in written:
         print(f"wrote {path}")
     if args.report is not None:
-        from drake_a1.diagrams.cases import RECORD_KEYS
+        from drake_a1.diagrams.cases import record_keys
         from drake_a1.diagrams.report import write_report
 
-        data = {"records": [{key: record[key] for key in RECORD_KEYS} for record in records]}
-        for path in write_report(args.report, f"cases_{args.suite}", f"Suite {args.suite}", cases_markdown(records),
-                                 data):
+        data = {"records": [{key: record.get(key) for key in record_keys(args.suite)} for record in records]}
+        for path in write_report(args.report, f"cases_{args.suite}", f"Suite {args.suite}",
+                                 cases_markdown(records, args.suite), data):
             print(f"wrote {path}")
     if args.plot:
         from drake_a1.diagrams.cases import plot_cases

@@ -48,7 +48,7 @@ BlockFactory = Callable[[Scenario, QuadrupedStation], System]
 
 def convex_mpc(scenario: Scenario, station: QuadrupedStation) -> ConvexMpc:
     """The default MPC: the paper's convex single-rigid-body MPC."""
-    return ConvexMpc(scenario.mpc, station.body, station.foot_anchors_B, station.gait.stance_duration(),
+    return ConvexMpc(scenario.mpc_config(), station.body, station.foot_anchors_B, station.gait.stance_duration(),
                      scenario.leg_control, scenario.random_seed)
 
 
@@ -79,8 +79,8 @@ def _low_pass_observer(config: ObserverEstimator, scenario: Scenario, station: Q
 def _adaptive_fit(config: AdaptiveEstimator, scenario: Scenario, station: QuadrupedStation) -> AdaptiveFit:
     # Told the stride when one gait that steps runs throughout (the stride profile,
     # `AdaptiveEstimator.stride_profile`); a run that switches gaits has no one stride.
-    switches = any(segment.gait is not None for segment in scenario.command.segments)
-    stride = None if switches or scenario.gait.kind == "stand" else scenario.gait.definition().period
+    gaits = scenario.gaits()
+    stride = None if len(gaits) > 1 or gaits[0].kind == "stand" else gaits[0].definition().period
     return AdaptiveFit(config, scenario.mpc.period, scenario.mpc.horizon, stride_period=stride)
 
 

@@ -7,6 +7,7 @@ rejects unknown keys; `load_scenario` also applies a text override such as
 
 
 import copy
+import dataclasses
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -57,6 +58,9 @@ class GaitDefinition:
     period: float  # the cycle, s: a whole number of MPC periods
     duty: float  # the fraction of the cycle each foot is on the ground
     phase_offsets: tuple[float, ...]  # each leg's touchdown as a fraction of the cycle, FR FL RR RL
+    # The MPC's force-rate weight the gait needs, 1/N², where the scenario leaves it to the preset;
+    # None: the preset's.
+    force_rate_weight: float | None = None
 
 
 # The named gaits (`GaitConfig.kind`), in MPC periods of 0.026 s: MIT Cheetah's offsets, in its leg
@@ -66,12 +70,13 @@ GAITS = {
     "trot": GaitDefinition(0.468, 0.5, (0.0, 0.5, 0.5, 0.0)),
     # Four-beat lateral sequence RL, FL, RR, FR, three feet down at every tick: 24 ticks, 18 down.
     "walk": GaitDefinition(0.624, 0.75, (0.75, 0.25, 0.5, 0.0)),
-    # Lateral pairs, FL+RL against FR+RR: 14 ticks, 7 down.
-    "pace": GaitDefinition(0.364, 0.5, (0.5, 0.0, 0.5, 0.0)),
-    # Front pair against rear pair: 14 ticks, 7 down.
-    "bound": GaitDefinition(0.364, 0.5, (0.5, 0.5, 0.0, 0.0)),
-    # All four feet together, then a flight: 12 ticks, 6 down.
-    "pronk": GaitDefinition(0.312, 0.5, (0.0, 0.0, 0.0, 0.0)),
+    # Lateral pairs, FL+RL against FR+RR, all four down between them: 20 ticks, 14 down.
+    "pace": GaitDefinition(0.52, 0.7, (0.5, 0.0, 0.5, 0.0)),
+    # Front pair against rear pair, all four down between them: 12 ticks, 8 down.
+    "bound": GaitDefinition(0.312, 0.667, (0.5, 0.5, 0.0, 0.0)),
+    # All four feet together, then a flight: 12 ticks, 6 down. Four feet pushing at once excite
+    # the MPC's half-rate attitude mode that the preset's force-rate weight damps in a stand.
+    "pronk": GaitDefinition(0.312, 0.5, (0.0, 0.0, 0.0, 0.0), force_rate_weight=1e-4),
     # The trot's pairs with a flight between them: 20 ticks, 8 down, 2 in the air.
     "flying_trot": GaitDefinition(0.52, 0.4, (0.0, 0.5, 0.5, 0.0)),
     # All four feet down (the period is not used: a switch from a stand is at the segment's start).
@@ -103,7 +108,8 @@ class GaitConfig:
         return GaitDefinition(
             period=named.period if self.period is None else self.period,
             duty=named.duty if self.duty is None else self.duty,
-            phase_offsets=tuple(self.phase_offsets) if len(self.phase_offsets) else named.phase_offsets)
+            phase_offsets=tuple(self.phase_offsets) if len(self.phase_offsets) else named.phase_offsets,
+            force_rate_weight=named.force_rate_weight)
 
 
 @dataclass
@@ -345,6 +351,19 @@ class Scenario:
     simulator_config: SimulatorConfig = field(
         default_factory=lambda: SimulatorConfig(target_realtime_rate=0.0, publish_every_time_step=False)
     )
+
+    def gaits(self) -> "list[GaitConfig]":
+        """The gaits of the run: the scenario's, then each command segment's, in order."""
+        return [self.gait] + [segment.gait for segment in self.command.segments if segment.gait is not None]
+
+    def mpc_config(self) -> MpcConfig:
+        """`mpc`, with the largest force-rate weight the run's gaits ask for where `mpc` leaves it to
+        the preset and the preset's is smaller (`GaitDefinition.force_rate_weight`)."""
+        wanted = [gait.definition().force_rate_weight for gait in self.gaits()]
+        wanted = [weight for weight in wanted if weight is not None]
+        if self.mpc.force_rate_weight is not None or not wanted or max(wanted) <= self.mpc.resolved_force_rate_weight():
+            return self.mpc
+        return dataclasses.replace(self.mpc, force_rate_weight=max(wanted))
 
 
 # The largest scenario file read, bytes (a scenario is a few hundred; a device or a wrong file is

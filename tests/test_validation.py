@@ -21,6 +21,11 @@ CASES = [
     ("{gait: {duty: 1.0}}", "gait.duty"),
     ("{gait: {duty: 0}}", "gait.duty"),
     ("{gait: {kind: gallop}}", "gait.kind"),
+    ("{gait: {kind: walk, period: 0.5}}", "gait.period"),  # not whole MPC periods
+    ("{gait: {kind: pronk, phase_offsets: [0, 0]}}", "gait.phase_offsets"),
+    ("{command: {segments: [{duration: 5}, {duration: 5, gait: {kind: gallop}}]}}", r"command.segments\[1\].gait.kind"),
+    ("{command: {segments: [{duration: 5, gait: {kind: bound, period: 0.5}}]}}", r"command.segments\[0\].gait.period"),
+    ("{command: {segments: [{duration: 5, gait: {kind: trot, duty: 0.01}}]}}", r"command.segments\[0\].gait.duty"),
     ("{mpc: {horizon: 0}}", "mpc.horizon"),
     ("{mpc: {period: 0.025}}", "mpc.period"),  # not a whole number of 2 ms leg ticks
     ("{mpc: {period: .nan}}", "mpc.period"),
