@@ -64,21 +64,22 @@ class GaitDefinition:
 
 
 # The named gaits (`GaitConfig.kind`), in MPC periods of 0.026 s: MIT Cheetah's offsets, in its leg
-# order FR FL RR RL (the package's); durations and periods chosen for the A1 (docs/method.md, "Gaits").
+# order FR FL RR RL (the package's), and its 10-tick cycle where the A1 holds it (docs/method.md, "Gaits").
 GAITS = {
-    # Diagonal pairs, FR+RL against FL+RR: 18 ticks, 9 down.
+    # Diagonal pairs, FR+RL against FL+RR: 18 ticks, 9 down (the paper's trot).
     "trot": GaitDefinition(0.468, 0.5, (0.0, 0.5, 0.5, 0.0)),
-    # Four-beat lateral sequence RL, FL, RR, FR, three feet down at every tick: 24 ticks, 18 down.
-    "walk": GaitDefinition(0.624, 0.75, (0.75, 0.25, 0.5, 0.0)),
-    # Lateral pairs, FL+RL against FR+RR, all four down between them: 20 ticks, 14 down.
-    "pace": GaitDefinition(0.52, 0.7, (0.5, 0.0, 0.5, 0.0)),
-    # Front pair against rear pair, all four down between them: 12 ticks, 8 down.
-    "bound": GaitDefinition(0.312, 0.667, (0.5, 0.5, 0.0, 0.0)),
-    # All four feet together, then a flight: 12 ticks, 6 down. Four feet pushing at once excite
-    # the MPC's half-rate attitude mode that the preset's force-rate weight damps in a stand.
-    "pronk": GaitDefinition(0.312, 0.5, (0.0, 0.0, 0.0, 0.0), force_rate_weight=1e-4),
-    # The trot's pairs with a flight between them: 20 ticks, 8 down, 2 in the air.
-    "flying_trot": GaitDefinition(0.52, 0.4, (0.0, 0.5, 0.5, 0.0)),
+    # Four-beat lateral sequence RL, FL, RR, FR, three feet down at every tick: 20 ticks, 15 down.
+    "walk": GaitDefinition(0.52, 0.75, (0.75, 0.25, 0.5, 0.0)),
+    # Lateral pairs, FL+RL against FR+RR, all four down between them: 10 ticks, 7 down. Its
+    # rocking excites the roll mode that the preset's force-rate weight damps in a stand.
+    "pace": GaitDefinition(0.26, 0.7, (0.5, 0.0, 0.5, 0.0), force_rate_weight=1e-4),
+    # Front pair against rear pair, a tick in the air after each: 10 ticks, 4 down.
+    "bound": GaitDefinition(0.26, 0.4, (0.5, 0.5, 0.0, 0.0)),
+    # All four feet together, then 6 ticks in the air: 10 ticks, 4 down. Four feet pushing at once
+    # excite the same roll mode.
+    "pronk": GaitDefinition(0.26, 0.4, (0.0, 0.0, 0.0, 0.0), force_rate_weight=1e-4),
+    # The trot's pairs with a tick in the air between them: 10 ticks, 4 down.
+    "flying_trot": GaitDefinition(0.26, 0.4, (0.0, 0.5, 0.5, 0.0)),
     # All four feet down (the period is not used: a switch from a stand is at the segment's start).
     "stand": GaitDefinition(0.468, 1.0, (0.0, 0.0, 0.0, 0.0)),
 }

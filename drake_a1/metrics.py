@@ -53,7 +53,7 @@ def lowest_trunk_corner(trunk_state: np.ndarray) -> np.ndarray:
 
 # Leaving the ground counts as a failure like a fall: the CoM this far above the commanded height,
 # m, or no foot near the ground (its centre within FOOT_CONTACT_CLEARANCE of its radius, m) for
-# longer than MAX_FLIGHT, s (a trot or a stand always has a foot down).
+# longer than MAX_FLIGHT, s (longer than a gait's flight: the pronk's is 0.156 s, the bound's and the flying trot's 0.026 s).
 LIFT_HEIGHT = 0.25
 FOOT_CONTACT_CLEARANCE = 0.03
 MAX_FLIGHT = 0.25

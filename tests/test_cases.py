@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_dump_typed
 
+from drake_a1.config import Scenario
 from drake_a1.diagrams.cases import RECORD_KEYS, SUITES, _run_case, cases_markdown, run_cases, suite_cases, write_cases
 
 
@@ -28,12 +29,27 @@ def test_the_suites_hold_the_cases_the_issue_names():
     assert none.scenario.disturbance.terms == [] and constant.scenario.disturbance.terms[0].amplitude == 0.0
     with pytest.raises(ValueError, match="suite = 'x'"):
         suite_cases("x")
-    assert set(SUITES) == {"frequency", "noise", "lateral", "none", "turning", "beyond"}
+    assert set(SUITES) == {"frequency", "noise", "lateral", "none", "turning", "gaits", "beyond"}
     straight, circle, pushed, torque = (case.scenario for case in suite_cases("turning"))
     assert [(s.vx, s.yaw_rate) for c in (straight, circle, pushed, torque) for s in c.command.segments] == [
         (0.3, 0.0), (0.3, 0.4), (0.3, 0.4), (0.3, 0.0)]
     assert [t.kind for t in pushed.disturbance.terms] == ["force"] and not circle.disturbance.terms
     assert torque.disturbance.terms[0].kind == "torque" and list(torque.disturbance.terms[0].direction) == [0, 0, 1]
+
+
+def test_the_gaits_suite_holds_every_gait_at_its_speed_and_the_switches():
+    cases = {case.name: case.scenario for case in suite_cases("gaits")}
+    speeds = {name: (s.gait.kind, [(g.vx, g.yaw_rate) for g in s.command.segments]) for name, s in cases.items()}
+    assert speeds["trot 0 → 0.5 → 1.0 m/s"] == ("trot", [(0.0, 0.0), (0.5, 0.0), (1.0, 0.0)])
+    assert speeds["trot 0.5 m/s, 0.5 rad/s"] == ("trot", [(0.5, 0.5)])
+    assert speeds["walk 0.3 m/s"] == ("walk", [(0.3, 0.0)])
+    assert speeds["pace 0.5 m/s"] == ("pace", [(0.5, 0.0)]) and speeds["bound 0.5 m/s"] == ("bound", [(0.5, 0.0)])
+    assert speeds["pronk in place"] == ("pronk", [(0.0, 0.0)]) and speeds["pronk 0.3 m/s"] == ("pronk", [(0.3, 0.0)])
+    assert speeds["flying trot 1.5 m/s"] == ("flying_trot", [(1.5, 0.0)])
+    switching = cases["trot → walk → bound → trot 0.3 m/s"]
+    assert [s.gait.kind if s.gait else None for s in switching.command.segments] == [None, "walk", "bound", "trot"]
+    assert all(s.duration == 20.0 and not s.disturbance.terms for s in cases.values())
+    assert all(s.gait.start_time == Scenario().gait.start_time for s in cases.values())
 
 
 def test_the_beyond_suite_is_its_scenario_files():
@@ -132,7 +148,8 @@ def test_cases_json_is_json_when_a_figure_is_not_a_number(tmp_path):
     import json
     import math
 
-    from drake_a1.diagrams.cases import RECORD_KEYS, write_cases
+    from drake_a1.config import Scenario
+from drake_a1.diagrams.cases import RECORD_KEYS, write_cases
 
     record = {key: math.nan for key in RECORD_KEYS} | {"case": "short", "controller": "baseline", "fell": False}
     _, data = write_cases([record], tmp_path)

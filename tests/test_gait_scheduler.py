@@ -155,7 +155,7 @@ def test_windows_are_initialised_at_the_start_time():
 # Per named gait: which legs move together, and how many feet are down at a tick of its cycle.
 PAIRS = {"trot": [(0, 3), (1, 2)], "pace": [(1, 3), (0, 2)], "bound": [(0, 1), (2, 3)], "pronk": [(0, 1, 2, 3)],
          "flying_trot": [(0, 3), (1, 2)], "walk": [(0,), (1,), (2,), (3,)]}
-FEET_DOWN = {"trot": {2}, "walk": {3}, "pace": {2, 4}, "bound": {2, 4}, "pronk": {0, 4}, "flying_trot": {0, 2}}
+FEET_DOWN = {"trot": {2}, "walk": {3}, "pace": {2, 4}, "bound": {0, 2}, "pronk": {0, 4}, "flying_trot": {0, 2}}
 
 
 def cycle_of(kind):
@@ -194,7 +194,7 @@ def test_the_walk_is_a_four_beat_lateral_sequence():
 
 def test_stand_has_all_four_feet_down_and_the_flights_none():
     assert GaitScheduler(GaitConfig(kind="stand"), DT, H).contact_at(np.arange(100)).all()
-    for kind in ("pronk", "flying_trot"):
+    for kind in ("pronk", "flying_trot", "bound"):
         _, _, _, flags = cycle_of(kind)
         assert np.any(flags.sum(axis=1) == 0)  # a flight
 
@@ -243,15 +243,15 @@ def test_a_swing_across_a_switch_lasts_from_its_liftoff_to_its_touchdown():
             assert durations[leg, 0] == pytest.approx((end - begin) * DT)
             epoch = [e for e in gait.epochs() if e.start <= end][-1]
             assert durations[leg, 1] == pytest.approx(0.0 if epoch.kind == "stand" else epoch.stance * DT)
-    # In the walk, a swing of 6 ticks and a stance of 18.
-    np.testing.assert_allclose(gait.step_durations_at(60), np.tile([6 * DT, 18 * DT], 4))
+    # In the walk, a swing of 5 ticks and a stance of 15.
+    np.testing.assert_allclose(gait.step_durations_at(60), np.tile([5 * DT, 15 * DT], 4))
 
 
 def test_a_flight_tick_has_every_leg_in_its_swing_window():
-    gait = GaitScheduler(GaitConfig(kind="pronk"), DT, H)  # 12 ticks: 6 down, 6 in the air
-    windows = gait.swing_windows_at(10 + 8).reshape(4, 2)
-    np.testing.assert_allclose(windows, [[16 * DT, 22 * DT]] * 4)
-    contact, horizon, swing = outputs(gait, 18.5 * DT)
+    gait = GaitScheduler(GaitConfig(kind="pronk"), DT, H)  # 10 ticks: 4 down, 6 in the air
+    windows = gait.swing_windows_at(10 + 6).reshape(4, 2)
+    np.testing.assert_allclose(windows, [[14 * DT, 20 * DT]] * 4)
+    contact, horizon, swing = outputs(gait, 16.5 * DT)
     np.testing.assert_array_equal(contact, 0)
     np.testing.assert_allclose(swing, 2.5 / 6)
-    np.testing.assert_array_equal(horizon.sum(axis=1)[:4], 0)  # the rest of the flight
+    np.testing.assert_array_equal(horizon.sum(axis=1)[:5], [0, 0, 0, 0, 4])  # the rest of the flight, the landing
