@@ -19,6 +19,7 @@ source's ``wrench_horizon``). An estimator factory may return None (the default 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Callable
 
@@ -29,7 +30,7 @@ from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
-from drake_a1.config import Scenario
+from drake_a1.config import MpcConfig, Scenario
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, StaticEstimator,
                                        estimator_config)
 from drake_a1.model import nominal_positions
@@ -46,9 +47,21 @@ from drake_a1.diagrams.station import (DisturbanceSourceFactory, QuadrupedStatio
 BlockFactory = Callable[[Scenario, QuadrupedStation], System]
 
 
+def mpc_config(scenario: Scenario) -> MpcConfig:
+    """`scenario.mpc`, with the largest force-rate weight the run's gaits ask for where it leaves the
+    weight to the preset and the preset's is smaller (`GaitDefinition.force_rate_weight`)."""
+    wanted = [gait.definition().force_rate_weight for gait in scenario.gaits()]
+    wanted = [weight for weight in wanted if weight is not None]
+    mpc = scenario.mpc
+    if mpc.force_rate_weight is not None or not wanted or max(wanted) <= mpc.resolved_force_rate_weight():
+        return mpc
+    return dataclasses.replace(mpc, force_rate_weight=max(wanted))
+
+
 def convex_mpc(scenario: Scenario, station: QuadrupedStation) -> ConvexMpc:
-    """The default MPC: the paper's convex single-rigid-body MPC."""
-    return ConvexMpc(scenario.mpc_config(), station.body, station.foot_anchors_B, station.gait.stance_duration(),
+    """The default MPC: the paper's convex single-rigid-body MPC, with the gaits' force-rate weight
+    (`mpc_config`)."""
+    return ConvexMpc(mpc_config(scenario), station.body, station.foot_anchors_B, station.gait.stance_duration(),
                      scenario.leg_control, scenario.random_seed)
 
 

@@ -7,7 +7,6 @@ rejects unknown keys; `load_scenario` also applies a text override such as
 
 
 import copy
-import dataclasses
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,6 +18,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_a1 import mpc_cost
+from drake_a1.gait_definitions import GAITS, GaitDefinition
 from drake_a1.yaml_schema import check_yaml
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, ResidualConfig,
                                        StaticEstimator, controller_of)
@@ -27,7 +27,7 @@ from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, Per
 FORCE_REFERENCES = mpc_cost.FORCE_REFERENCES
 
 # The allowed values of the string fields below (checked in `drake_a1.validation`).
-GAIT_KINDS = ("trot", "walk", "pace", "bound", "pronk", "flying_trot", "stand")
+GAIT_KINDS = tuple(GAITS)
 SOLVERS = ("daqp", "osqp")
 TERM_KINDS = ("force", "torque")
 CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "adaptive")
@@ -48,40 +48,6 @@ WEIGHT_PRESETS = {
     "all_directions": WeightPreset((1.0, 1.0, 10.0, 20.0, 20.0, 50.0, 0.0, 0.0, 0.3, 2.0, 2.0, 0.1), 1e-5, "equilibrium"),
     # The paper code's reference set, tuned for pushes and commands along x; Table 1's.
     "paper": WeightPreset((0.25, 0.25, 10.0, 10.0, 2.0, 50.0, 0.0, 0.0, 0.3, 0.2, 0.2, 0.1), 0.0, "zero"),
-}
-
-
-@dataclass(frozen=True)
-class GaitDefinition:
-    """A gait as phase offsets, duty and period (`GAITS`; docs/method.md, "Gaits")."""
-
-    period: float  # the cycle, s: a whole number of MPC periods
-    duty: float  # the fraction of the cycle each foot is on the ground
-    phase_offsets: tuple[float, ...]  # each leg's touchdown as a fraction of the cycle, FR FL RR RL
-    # The MPC's force-rate weight the gait needs, 1/N², where the scenario leaves it to the preset;
-    # None: the preset's.
-    force_rate_weight: float | None = None
-
-
-# The named gaits (`GaitConfig.kind`), in MPC periods of 0.026 s: MIT Cheetah's offsets, in its leg
-# order FR FL RR RL (the package's), and its 10-tick cycle where the A1 holds it (docs/method.md, "Gaits").
-GAITS = {
-    # Diagonal pairs, FR+RL against FL+RR: 18 ticks, 9 down (the paper's trot).
-    "trot": GaitDefinition(0.468, 0.5, (0.0, 0.5, 0.5, 0.0)),
-    # Four-beat lateral sequence RL, FL, RR, FR, three feet down at every tick: 20 ticks, 15 down.
-    "walk": GaitDefinition(0.52, 0.75, (0.75, 0.25, 0.5, 0.0)),
-    # Lateral pairs, FL+RL against FR+RR, all four down between them: 10 ticks, 7 down. Its
-    # rocking excites the roll mode that the preset's force-rate weight damps in a stand.
-    "pace": GaitDefinition(0.26, 0.7, (0.5, 0.0, 0.5, 0.0), force_rate_weight=1e-4),
-    # Front pair against rear pair, a tick in the air after each: 10 ticks, 4 down.
-    "bound": GaitDefinition(0.26, 0.4, (0.5, 0.5, 0.0, 0.0)),
-    # All four feet together, then 6 ticks in the air: 10 ticks, 4 down. Four feet pushing at once
-    # excite the same roll mode.
-    "pronk": GaitDefinition(0.26, 0.4, (0.0, 0.0, 0.0, 0.0), force_rate_weight=1e-4),
-    # The trot's pairs with a tick in the air between them: 10 ticks, 4 down.
-    "flying_trot": GaitDefinition(0.26, 0.4, (0.0, 0.5, 0.5, 0.0)),
-    # All four feet down (the period is not used: a switch from a stand is at the segment's start).
-    "stand": GaitDefinition(0.468, 1.0, (0.0, 0.0, 0.0, 0.0)),
 }
 
 
@@ -356,15 +322,6 @@ class Scenario:
     def gaits(self) -> "list[GaitConfig]":
         """The gaits of the run: the scenario's, then each command segment's, in order."""
         return [self.gait] + [segment.gait for segment in self.command.segments if segment.gait is not None]
-
-    def mpc_config(self) -> MpcConfig:
-        """`mpc`, with the largest force-rate weight the run's gaits ask for where `mpc` leaves it to
-        the preset and the preset's is smaller (`GaitDefinition.force_rate_weight`)."""
-        wanted = [gait.definition().force_rate_weight for gait in self.gaits()]
-        wanted = [weight for weight in wanted if weight is not None]
-        if self.mpc.force_rate_weight is not None or not wanted or max(wanted) <= self.mpc.resolved_force_rate_weight():
-            return self.mpc
-        return dataclasses.replace(self.mpc, force_rate_weight=max(wanted))
 
 
 # The largest scenario file read, bytes (a scenario is a few hundred; a device or a wrong file is

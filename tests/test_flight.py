@@ -12,13 +12,15 @@ from test_convex_mpc import G, rest_inputs, solve
 from test_leg_controller import SWING, actuation_after_one_tick, controller_and_state
 
 
-def make_mpc(body, anchors):
-    config = MpcConfig()
+def make_mpc(body, anchors, solver="daqp"):
+    config = MpcConfig(solver=solver)
     return config, ConvexMpc(config, body, anchors, stance_duration=0.234)
 
 
-def test_a_horizon_in_the_air_plans_no_force_and_is_no_failure(a1, body, anchors):
-    config, mpc = make_mpc(body, anchors)
+@pytest.mark.parametrize("solver", ["daqp", "osqp"])
+def test_a_horizon_in_the_air_plans_no_force_and_is_no_failure(a1, body, anchors, solver):
+    # A QP without variables: solved, nothing planned (OSQP's warm start is empty too).
+    config, mpc = make_mpc(body, anchors, solver)
     x, feet = rest_inputs(a1, config)
     context = mpc.CreateDefaultContext()
     for port, value in ((mpc.get_body_state_input_port(), x), (mpc.get_foot_positions_input_port(), feet.ravel()),

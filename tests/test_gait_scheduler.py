@@ -255,3 +255,18 @@ def test_a_flight_tick_has_every_leg_in_its_swing_window():
     np.testing.assert_array_equal(contact, 0)
     np.testing.assert_allclose(swing, 2.5 / 6)
     np.testing.assert_array_equal(horizon.sum(axis=1)[:5], [0, 0, 0, 0, 4])  # the rest of the flight, the landing
+
+
+def test_the_mpc_takes_the_force_rate_weight_its_gaits_ask_for():
+    from drake_a1.config import Scenario
+    from drake_a1.diagrams.quadruped import mpc_config
+
+    trot = Scenario()
+    assert mpc_config(trot) is trot.mpc  # the default run is the preset's, untouched
+    pronk = Scenario(gait=GaitConfig(kind="pronk"))
+    assert mpc_config(pronk).resolved_force_rate_weight() == GAITS["pronk"].force_rate_weight == 1e-4
+    switching = Scenario()
+    switching.command.segments = [CommandSegment(duration=2.0), CommandSegment(duration=2.0, gait=GaitConfig(kind="pace"))]
+    assert mpc_config(switching).resolved_force_rate_weight() == 1e-4
+    pronk.mpc.force_rate_weight = 2e-6  # given: used as it is
+    assert mpc_config(pronk).resolved_force_rate_weight() == 2e-6

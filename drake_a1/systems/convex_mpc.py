@@ -253,12 +253,9 @@ class ConvexMpc(WitnessFreeLeafSystem):
             hessian, gradient, mask, reference = self.build_qp(
                 reference, self._body_port.Eval(context), feet, contact, command, wrench, previous, stance)
             warm_start = held()[mask] if self._qp.uses_warm_start() else None
-            # No foot on the ground over the whole horizon (a flight): no force to plan, no QP.
-            result = self._qp.solve(hessian, gradient, warm_start=warm_start) if mask.any() else None
+            result = self._qp.solve(hessian, gradient, warm_start=warm_start)
             solved = True
-            if result is None:
-                plan = np.zeros(n * 3 * legs)
-            elif result.solved:
+            if result.solved:
                 plan = np.zeros(n * 3 * legs)
                 plan[mask] = result.forces
             else:
