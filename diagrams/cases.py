@@ -14,7 +14,7 @@ does sideways. The suites:
   and pushed along world x (−5 N + 10 N at 0.5 Hz, so the push turns in the heading frame); and
   straight under a torque about z (4 N·m + 3 N·m at 0.5 Hz) that turns the heading;
 - ``gaits``: each named gait held for 20 s from standing, undisturbed (`GAIT_CASES`): the trot
-  0 → 0.5 → 1.0 m/s and at 0.5 m/s turning at 0.5 rad/s, the walk at 0.3 m/s, the pace and the
+  0 / 0.5 / 1.0 m/s and at 0.5 m/s turning at 0.5 rad/s, the walk at 0.3 m/s, the pace and the
   bound at 0.5 m/s, the pronk in place and at 0.3 m/s, the flying trot at 1.5 m/s, and the
   switches trot → walk → bound → trot at 0.3 m/s, 5 s each;
 - ``beyond``: the scenario files of ``examples/scenarios/beyond/`` (`BEYOND_CASES`):
@@ -97,7 +97,7 @@ class GaitCase:
 
 # The suite "gaits", robot-independent: `gait_cases` makes the scenarios on a robot's base scenario.
 GAIT_CASES = (
-    GaitCase("trot 0 → 0.5 → 1.0 m/s", "trot", ((5.0, 0.0, 0.0, None), (5.0, 0.5, 0.0, None), (10.0, 1.0, 0.0, None))),
+    GaitCase("trot 0 / 0.5 / 1.0 m/s", "trot", ((5.0, 0.0, 0.0, None), (5.0, 0.5, 0.0, None), (10.0, 1.0, 0.0, None))),
     GaitCase("trot 0.5 m/s, 0.5 rad/s", "trot", ((20.0, 0.5, 0.5, None),)),
     GaitCase("walk 0.3 m/s", "walk", ((20.0, 0.3, 0.0, None),)),
     GaitCase("pace 0.5 m/s", "pace", ((20.0, 0.5, 0.0, None),)),
@@ -166,7 +166,7 @@ def suite_cases(suite: str) -> list[Case]:
 
 
 # What `--scenario_text` may not set in a suite: each case sets its own disturbance, command and
-# duration (`--duration` shortens them all), each column its controller.
+# duration (`--duration` shortens them all), each column its controller; a case of "gaits" its gait.
 CASE_KEYS = ("disturbance", "command", "duration", "controller")
 
 
@@ -202,14 +202,14 @@ def _direction(scenario: Scenario) -> tuple[str, np.ndarray]:
     return kind, direction / np.linalg.norm(direction)
 
 
-def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool = False) -> dict:
+def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool = False,
+              keys: tuple[str, ...] = RECORD_KEYS) -> dict:
     from drake_a1.diagrams.simulation import run_scenario
 
     scenario = with_controller(yaml_load_typed(schema=Scenario, data=scenario_yaml), controller)
     result = run_scenario(scenario, progress_interval=0)
     summary = result.summary
-    record = {"case": name, "controller": controller} | {key: getattr(summary, key)
-                                                          for key in RECORD_KEYS[2:] + GAIT_RECORD_KEYS}
+    record = {"case": name, "controller": controller} | {key: getattr(summary, key) for key in keys[2:]}
     if keep_series:
         # Along the case's direction, every 20 ms: the applied force (or torque), and the
         # estimator's estimate (offset + sinusoid of each axis, and the second sinusoid where
@@ -228,7 +228,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
               duration: float | None = None, progress=None, keep_series: bool = False,
               preset: str | None = None, scenario_text: str | None = None) -> list[dict]:
     """Runs every case of `suite` with every controller, in parallel; returns the records
-    (RECORD_KEYS), case by case in the suite's order, controllers in the given order.
+    (`record_keys(suite)`), case by case in the suite's order, controllers in the given order.
 
     `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s), `preset`
     its MPC weight set (`drake_a1.config.WEIGHT_PRESETS`), `scenario_text` YAML applied on top of each
@@ -237,7 +237,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     checked before the first starts.
     `keep_series` adds to each record a "series" of the applied force and the estimate (for
     `plot_cases`)."""
-    refuse_keys(scenario_text, CASE_KEYS, f"the suite {suite!r}")
+    refuse_keys(scenario_text, CASE_KEYS + (("gait",) if suite == "gaits" else ()), f"the suite {suite!r}")
     if duration is not None and not duration >= METRIC_START + MIN_METRIC_WINDOW:
         raise ValueError(f"duration = {duration!r}: a suite's figures are over [{METRIC_START:g}, T] s and need "
                          f"T ≥ {METRIC_START + MIN_METRIC_WINDOW:g} s")
@@ -256,7 +256,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
             case.scenario.mpc.preset = preset
         for controller in controllers:
             validate_scenario(with_controller(case.scenario, controller))
-    jobs = [(case.name, yaml_dump_typed(case.scenario), controller, keep_series) for case in cases
+    jobs = [(case.name, yaml_dump_typed(case.scenario), controller, keep_series, record_keys(suite)) for case in cases
             for controller in controllers]
     own = executor is None
     if own:
@@ -270,7 +270,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
             (progress or _log.info)(f"[{done}/{len(jobs)}] {record['case']:<36} {record['controller']:<9} planar "
                                     f"{record['mse_planar_x1000']:.3f}{'  FELL' if record['fell'] else ''}  "
                                     f"({time.perf_counter() - start:.0f} s elapsed)")
-    order = {(name, controller): i for i, (name, _, controller, _) in enumerate(jobs)}
+    order = {(name, controller): i for i, (name, _, controller, *_) in enumerate(jobs)}
     return sorted(records, key=lambda r: order[(r["case"], r["controller"])])
 
 
@@ -320,7 +320,7 @@ def gaits_markdown(records: list[dict]) -> str:
                              f"{r.get('mean_com_height', float('nan')):.3f} m")
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += ["", "1000 × MSE of vx / of the planar error (vx − vx*)² + (vy − vy*)² / of the yaw rate over [1, T] s, "
-                  "and the mean CoM height; undisturbed, each case held 20 s from standing."]
+                  "and the mean CoM height; undisturbed, from standing, 20 s unless --duration shortens it."]
     return "\n".join(lines)
 
 

@@ -40,7 +40,7 @@ def test_the_suites_hold_the_cases_the_issue_names():
 def test_the_gaits_suite_holds_every_gait_at_its_speed_and_the_switches():
     cases = {case.name: case.scenario for case in suite_cases("gaits")}
     speeds = {name: (s.gait.kind, [(g.vx, g.yaw_rate) for g in s.command.segments]) for name, s in cases.items()}
-    assert speeds["trot 0 → 0.5 → 1.0 m/s"] == ("trot", [(0.0, 0.0), (0.5, 0.0), (1.0, 0.0)])
+    assert speeds["trot 0 / 0.5 / 1.0 m/s"] == ("trot", [(0.0, 0.0), (0.5, 0.0), (1.0, 0.0)])
     assert speeds["trot 0.5 m/s, 0.5 rad/s"] == ("trot", [(0.5, 0.5)])
     assert speeds["walk 0.3 m/s"] == ("walk", [(0.3, 0.0)])
     assert speeds["pace 0.5 m/s"] == ("pace", [(0.5, 0.0)]) and speeds["bound 0.5 m/s"] == ("bound", [(0.5, 0.0)])
@@ -148,8 +148,7 @@ def test_cases_json_is_json_when_a_figure_is_not_a_number(tmp_path):
     import json
     import math
 
-    from drake_a1.config import Scenario
-from drake_a1.diagrams.cases import RECORD_KEYS, write_cases
+    from drake_a1.diagrams.cases import RECORD_KEYS, write_cases
 
     record = {key: math.nan for key in RECORD_KEYS} | {"case": "short", "controller": "baseline", "fell": False}
     _, data = write_cases([record], tmp_path)
@@ -175,3 +174,21 @@ def test_a_turn_is_measured_in_the_heading_frame_as_well_as_a_straight_walk():
         assert not straight["fell"] and not circle["fell"]
         assert circle["mse_planar_x1000"] <= 2.0 * straight["mse_planar_x1000"], controller
     assert not any(r["fell"] for r in records)
+
+
+def test_the_gaits_table_shows_the_yaw_rate_the_height_and_when_a_run_fell(tmp_path):
+    import json
+
+    held = {key: 1.0 for key in RECORD_KEYS[2:]} | {"case": "pronk", "controller": "baseline", "fell": False,
+                                                    "mse_yaw_rate_x1000": 2.5, "mean_com_height": 0.2916,
+                                                    "fell_at": None}
+    fell = held | {"controller": "adaptive", "fell": True, "fell_at": 3.21}
+    table = cases_markdown([held, fell], "gaits")
+    assert "| pronk | 1.000 / 1.000 / 2.500, 0.292 m | fell at 3.2 s |" in table
+    _, data = write_cases([held, fell], tmp_path, "gaits")
+    written = json.loads(data.read_text())
+    assert [r["mean_com_height"] for r in written] == [0.2916, 0.2916] and written[1]["fell_at"] == 3.21
+    with pytest.raises(ValueError, match="--scenario_text sets gait: the suite 'gaits' sets"):
+        run_cases("gaits", controllers=("baseline",), scenario_text="{gait: {kind: stand}}")
+    _, other = write_cases([held], tmp_path / "other")
+    assert "mean_com_height" not in json.loads(other.read_text())[0]  # the other suites' records as they are

@@ -10,7 +10,7 @@ from drake_a1.diagrams.cases import GaitCase, gait_scenario
 
 # (duration s, vx m/s, yaw rate rad/s, the segment's gait or None) per segment.
 CASES = (
-    GaitCase("trot 0.5 → 1.0 m/s", "trot", ((3.0, 0.5, 0.0, None), (7.0, 1.0, 0.0, None))),
+    GaitCase("trot 0.5 / 1.0 m/s", "trot", ((3.0, 0.5, 0.0, None), (7.0, 1.0, 0.0, None))),
     GaitCase("trot turning", "trot", ((10.0, 0.5, 0.5, None),)),
     GaitCase("walk", "walk", ((10.0, 0.3, 0.0, None),)),
     GaitCase("pace", "pace", ((10.0, 0.5, 0.0, None),)),

@@ -239,23 +239,13 @@ class GaitScheduler(WitnessFreeLeafSystem):
 
 def _swing_runs(contact: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per tick and leg of a (T, 4) stance table: the first tick of the swing under way and the tick
-    it ends (its touchdown), for a swinging tick; the first swinging tick at or after it (−1 if none
-    in the table)."""
-    ticks, legs = contact.shape
-    start = np.zeros((ticks, legs), dtype=np.int64)
-    end = np.full((ticks, legs), ticks, dtype=np.int64)
-    next_liftoff = np.full((ticks, legs), -1, dtype=np.int64)
-    for leg in range(legs):
-        run_start, upcoming, touchdown = 0, -1, ticks
-        for k in range(ticks):
-            if not contact[k, leg] and (k == 0 or contact[k - 1, leg]):
-                run_start = k
-            start[k, leg] = run_start
-        for k in range(ticks - 1, -1, -1):
-            if contact[k, leg]:
-                touchdown = k
-            else:
-                upcoming = k
-                end[k, leg] = touchdown
-            next_liftoff[k, leg] = upcoming
-    return start, end, next_liftoff
+    it ends (its touchdown; T if not in the table), for a swinging tick; the first swinging tick
+    at or after it (−1 if none in the table)."""
+    ticks = contact.shape[0]
+    index = np.arange(ticks).reshape(-1, 1)
+    swing = ~contact
+    lifts_off = swing & np.vstack([np.ones((1, contact.shape[1]), dtype=bool), contact[:-1]])
+    start = np.maximum.accumulate(np.where(lifts_off, index, 0), axis=0)
+    end = np.minimum.accumulate(np.where(contact, index, ticks)[::-1], axis=0)[::-1]
+    next_liftoff = np.minimum.accumulate(np.where(swing, index, ticks)[::-1], axis=0)[::-1]
+    return start, end, np.where(next_liftoff == ticks, -1, next_liftoff)
