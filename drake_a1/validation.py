@@ -90,7 +90,7 @@ def check_gait(gait: GaitConfig, field: str = "gait") -> None:
         _positive(f"{field}.period", gait.period)
     if gait.duty is not None and not (_is_number(gait.duty) and 0.0 < gait.duty < 1.0):
         _fail(f"{field}.duty", gait.duty, "must be in (0, 1)")
-    if isinstance(gait.phase_offsets, (str, bytes)) or not hasattr(gait.phase_offsets, "__len__") or len(gait.phase_offsets):
+    if not (isinstance(gait.phase_offsets, (list, tuple, np.ndarray)) and len(gait.phase_offsets) == 0):  # empty: the kind's
         _vector(f"{field}.phase_offsets", gait.phase_offsets, 4, _finite)
     _non_negative(f"{field}.start_time", gait.start_time)
     check_bounds(gait, field)
@@ -98,7 +98,7 @@ def check_gait(gait: GaitConfig, field: str = "gait") -> None:
 
 def check_gait_clock(gait: GaitConfig, mpc_period: float, field: str = "gait") -> int:
     """The gait's cycle in MPC ticks; ValueError unless it is a whole number of them with a stance
-    tick and a swing tick at least (the gait scheduler's rule; a stand has no cycle to check)."""
+    tick and a swing tick at least (the gait scheduler's rule; a stand's duty is not used)."""
     definition = gait.definition()
     ticks = check_whole_multiple(f"{field}.period", definition.period, "mpc.period", mpc_period)
     if gait.kind != "stand" and not 0 < round(definition.duty * ticks) < ticks:
