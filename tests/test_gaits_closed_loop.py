@@ -20,6 +20,9 @@ CASES = (
     GaitCase("flying trot", "flying_trot", ((10.0, 1.5, 0.0, None),)),
     GaitCase("trot → walk → bound → trot", "trot",
              ((2.5, 0.3, 0.0, None), (2.5, 0.3, 0.0, "walk"), (2.5, 0.3, 0.0, "bound"), (2.5, 0.3, 0.0, "trot"))),
+    # Every gait in turn, 1.25 s each; the stand commanded to stay (a stand cannot follow a velocity).
+    GaitCase("every gait in turn", "trot", tuple((1.25, 0.0 if gait == "stand" else 0.3, 0.0, gait) for gait in (
+        None, "pronk", "flying_trot", "stand", "walk", "pace", "bound", "trot"))),
 )
 NAMES = [case.name for case in CASES]
 # "Tracks the command": an RMS error of 0.1 m/s in vx (0.1 rad/s in the yaw rate of the turn).
@@ -71,4 +74,4 @@ def test_the_gaits_go_where_they_are_commanded(runs):
     assert runs["walk"]["distance"] == pytest.approx(0.3 * 10.0, rel=0.15)
     for name in ("pace", "bound"):
         assert runs[name]["distance"] == pytest.approx(0.5 * 10.0, rel=0.15)
-    assert np.isfinite(runs["trot → walk → bound → trot"]["distance"])
+    assert runs["trot → walk → bound → trot"]["distance"] == pytest.approx(0.3 * 10.0, rel=0.15)
