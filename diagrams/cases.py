@@ -13,6 +13,10 @@ does sideways. The suites:
 - ``turning``: trotting at 0.3 m/s for 30 s straight, and on a circle at 0.4 rad/s: undisturbed,
   and pushed along world x (−5 N + 10 N at 0.5 Hz, so the push turns in the heading frame); and
   straight under a torque about z (4 N·m + 3 N·m at 0.5 Hz) that turns the heading;
+- ``gaits``: on each robot, each named gait held for 20 s from standing, undisturbed (`GAIT_CASES`): the trot
+  0 / 0.5 / 1.0 m/s and at 0.5 m/s turning at 0.5 rad/s, the walk at 0.3 m/s, the pace and the
+  bound at 0.5 m/s, the pronk in place and at 0.3 m/s, the flying trot at 1.5 m/s, and the
+  switches trot → walk → bound → trot at 0.3 m/s, 5 s each;
 - ``beyond``: the scenario files of ``examples/scenarios/beyond/`` (`BEYOND_CASES`):
   torques about z and x, two frequencies, a chirp, a push switched on, one switched off, a step in
   frequency, a payload welded to the trunk. Read from the source tree, so it needs the editable install (``pip install -e``).
@@ -24,6 +28,7 @@ does sideways. The suites:
 from __future__ import annotations
 
 import contextlib
+import copy
 import json
 import logging
 import math
@@ -35,8 +40,10 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from drake_a1.config import CONTROLLERS, CommandSegment, ForceTerm, Scenario, given_keys, protocol_segments
+from drake_a1.config import (CONTROLLERS, CommandSegment, ForceTerm, GaitConfig, Scenario, given_keys,
+                             protocol_segments, robot_scenario)
 from drake_a1.estimator_config import with_controller
+from drake_a1.robots import DISPLAY_NAMES, ROBOTS
 from drake_a1.metrics import METRIC_START, MIN_METRIC_WINDOW
 from drake_a1.systems.disturbance_estimators import estimates_at_ticks
 from drake_a1.validation import validate_scenario
@@ -46,16 +53,15 @@ from drake_a1.diagrams.report import json_safe
 
 _log = logging.getLogger(__name__)
 
-SUITES = ("frequency", "noise", "lateral", "none", "turning", "beyond", "payload")
+SUITES = ("frequency", "noise", "lateral", "none", "turning", "gaits", "beyond", "payload")
 # The suite "beyond": its scenario files, in examples/scenarios/beyond/ of the source tree, in order.
 BEYOND_CASES = ("yaw_torque", "roll_torque", "two_freq", "chirp", "onset", "switch_off", "freq_step", "payload")
 _BEYOND_DIRECTORY = Path(__file__).resolve().parents[1] / "examples" / "scenarios" / "beyond"
 # The record of one run, in this order (`cases.json` holds a list of them).
 RECORD_KEYS = ("case", "controller", "mse_vx_x1000", "mse_vy_x1000", "mse_yaw_rate_x1000", "mse_planar_x1000",
-               "mse_roll_rate_x1000", "mse_height_x1000", "mean_com_height", "fell")
-# The figures of a suite's Markdown table, per cell (`cases_markdown`); a suite not named here has
-# vx / planar.
-SUITE_FIGURES = {"payload": ("mse_vx_x1000", "mse_planar_x1000", "mean_com_height")}
+               "mse_roll_rate_x1000", "mse_height_x1000", "fell")
+# The records of the suites "gaits" and "payload" also keep these (their tables show the height).
+GAIT_RECORD_KEYS = ("mean_com_height", "fell_at")
 _DIAGONAL = [math.sqrt(0.5), math.sqrt(0.5), 0.0]
 
 
@@ -81,6 +87,48 @@ def walk(vx: float, yaw_rate: float, terms: list[ForceTerm], duration: float = 3
     scenario.command.segments = [CommandSegment(duration=duration, vx=vx, yaw_rate=yaw_rate)]
     scenario.disturbance.terms = terms
     return scenario
+
+
+@dataclass(frozen=True)
+class GaitCase:
+    """One case of the suite "gaits": command segments (duration s, vx m/s, yaw rate rad/s, the
+    segment's gait or None) from standing, in the scenario's `gait` to begin with."""
+
+    name: str
+    gait: str
+    segments: tuple[tuple[float, float, float, str | None], ...]
+
+
+# The suite "gaits", robot-independent: `gait_cases` makes the scenarios on a robot's base scenario.
+GAIT_CASES = (
+    GaitCase("trot 0 / 0.5 / 1.0 m/s", "trot", ((5.0, 0.0, 0.0, None), (5.0, 0.5, 0.0, None), (10.0, 1.0, 0.0, None))),
+    GaitCase("trot 0.5 m/s, 0.5 rad/s", "trot", ((20.0, 0.5, 0.5, None),)),
+    GaitCase("walk 0.3 m/s", "walk", ((20.0, 0.3, 0.0, None),)),
+    GaitCase("pace 0.5 m/s", "pace", ((20.0, 0.5, 0.0, None),)),
+    GaitCase("bound 0.5 m/s", "bound", ((20.0, 0.5, 0.0, None),)),
+    GaitCase("pronk in place", "pronk", ((20.0, 0.0, 0.0, None),)),
+    GaitCase("pronk 0.3 m/s", "pronk", ((20.0, 0.3, 0.0, None),)),
+    GaitCase("flying trot 1.5 m/s", "flying_trot", ((20.0, 1.5, 0.0, None),)),
+    GaitCase("trot → walk → bound → trot 0.3 m/s", "trot",
+             ((5.0, 0.3, 0.0, None), (5.0, 0.3, 0.0, "walk"), (5.0, 0.3, 0.0, "bound"), (5.0, 0.3, 0.0, "trot"))),
+)
+
+
+def gait_scenario(case: GaitCase, base: Scenario | None = None) -> Scenario:
+    """The scenario of `case` on `base` (default `Scenario()`; not modified): its gait, its
+    segments, and a duration that is their sum."""
+    scenario = copy.deepcopy(base) if base is not None else Scenario()
+    scenario.gait = GaitConfig(kind=case.gait, start_time=scenario.gait.start_time)
+    scenario.command.segments = [CommandSegment(duration=duration, vx=vx, yaw_rate=yaw_rate,
+                                                gait=None if gait is None else GaitConfig(kind=gait))
+                                 for duration, vx, yaw_rate, gait in case.segments]
+    scenario.duration = sum(duration for duration, *_ in case.segments)
+    return scenario
+
+
+def gait_cases(base: Scenario | None = None, prefix: str = "") -> list[Case]:
+    """The cases of the suite "gaits" on `base` (a robot's scenario), named with `prefix`."""
+    return [Case(prefix + case.name, gait_scenario(case, base)) for case in GAIT_CASES]
 
 
 def carrying(scenario: Scenario, mass: float) -> Scenario:
@@ -121,6 +169,9 @@ def suite_cases(suite: str) -> list[Case]:
         return [Case("straight 0.3 m/s", walk(0.3, 0.0, [])), Case("circle 0.3 m/s, 0.4 rad/s", walk(0.3, 0.4, [])),
                 Case("circle, x -5 N + 10 N 0.5 Hz", walk(0.3, 0.4, [push])),
                 Case("z torque 4 + 3 N·m 0.5 Hz, 0.3 m/s", walk(0.3, 0.0, [torque]))]
+    if suite == "gaits":
+        return [case for robot in ROBOTS
+                for case in gait_cases(robot_scenario(robot), prefix=f"{DISPLAY_NAMES[robot]}: ")]
     if suite == "beyond":
         return [Case(name, beyond_scenario(name)) for name in BEYOND_CASES]
     if suite == "payload":
@@ -132,7 +183,7 @@ def suite_cases(suite: str) -> list[Case]:
 
 
 # What `--scenario_text` may not set in a suite: each case sets its own disturbance, command and
-# duration (`--duration` shortens them all), each column its controller.
+# duration (`--duration` shortens them all), each column its controller; a case of "gaits" its gait.
 CASE_KEYS = ("disturbance", "command", "duration", "controller")
 
 
@@ -168,13 +219,14 @@ def _direction(scenario: Scenario) -> tuple[str, np.ndarray]:
     return kind, direction / np.linalg.norm(direction)
 
 
-def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool = False) -> dict:
+def _run_case(name: str, scenario_yaml: str, controller: str, keep_series: bool = False,
+              keys: tuple[str, ...] = RECORD_KEYS) -> dict:
     from drake_a1.diagrams.simulation import run_scenario
 
     scenario = with_controller(yaml_load_typed(schema=Scenario, data=scenario_yaml), controller)
     result = run_scenario(scenario, progress_interval=0)
     summary = result.summary
-    record = {"case": name, "controller": controller} | {key: getattr(summary, key) for key in RECORD_KEYS[2:]}
+    record = {"case": name, "controller": controller} | {key: getattr(summary, key) for key in keys[2:]}
     if keep_series:
         # Along the case's direction, every 20 ms: the applied force (or torque), and the
         # estimator's estimate (offset + sinusoid of each axis, and the second sinusoid where
@@ -193,7 +245,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
               duration: float | None = None, progress=None, keep_series: bool = False,
               preset: str | None = None, scenario_text: str | None = None) -> list[dict]:
     """Runs every case of `suite` with every controller, in parallel; returns the records
-    (RECORD_KEYS), case by case in the suite's order, controllers in the given order.
+    (`record_keys(suite)`), case by case in the suite's order, controllers in the given order.
 
     `duration` overrides each case's (s; for quick looks: the suites' figures are of 30 s), `preset`
     its MPC weight set (`drake_a1.config.WEIGHT_PRESETS`), `scenario_text` YAML applied on top of each
@@ -202,7 +254,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
     checked before the first starts.
     `keep_series` adds to each record a "series" of the applied force and the estimate (for
     `plot_cases`)."""
-    refuse_keys(scenario_text, CASE_KEYS, f"the suite {suite!r}")
+    refuse_keys(scenario_text, CASE_KEYS + (("gait",) if suite == "gaits" else ()), f"the suite {suite!r}")
     if duration is not None and not duration >= METRIC_START + MIN_METRIC_WINDOW:
         raise ValueError(f"duration = {duration!r}: a suite's figures are over [{METRIC_START:g}, T] s and need "
                          f"T ≥ {METRIC_START + MIN_METRIC_WINDOW:g} s")
@@ -221,7 +273,7 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
             case.scenario.mpc.preset = preset
         for controller in controllers:
             validate_scenario(with_controller(case.scenario, controller))
-    jobs = [(case.name, yaml_dump_typed(case.scenario), controller, keep_series) for case in cases
+    jobs = [(case.name, yaml_dump_typed(case.scenario), controller, keep_series, record_keys(suite)) for case in cases
             for controller in controllers]
     own = executor is None
     if own:
@@ -235,13 +287,17 @@ def run_cases(suite: str, controllers=CONTROLLERS, workers: int | None = None, e
             (progress or _log.info)(f"[{done}/{len(jobs)}] {record['case']:<36} {record['controller']:<9} planar "
                                     f"{record['mse_planar_x1000']:.3f}{'  FELL' if record['fell'] else ''}  "
                                     f"({time.perf_counter() - start:.0f} s elapsed)")
-    order = {(name, controller): i for i, (name, _, controller, _) in enumerate(jobs)}
+    order = {(name, controller): i for i, (name, _, controller, *_) in enumerate(jobs)}
     return sorted(records, key=lambda r: order[(r["case"], r["controller"])])
 
 
-def cases_markdown(records: list[dict], figures: tuple = ("mse_vx_x1000", "mse_planar_x1000")) -> str:
-    """A table a case per row, a controller per column: each cell the record's `figures` (1000 × MSE
-    of vx / planar by default; `SUITE_FIGURES`), or "fell"."""
+def cases_markdown(records: list[dict], suite: str | None = None) -> str:
+    """A table a case per row, a controller per column: 1000 × MSE of vx / planar (and "fell");
+    for the suite "gaits" (`gaits_markdown`) also the yaw rate's and the mean CoM height, for
+    "payload" the mean CoM height."""
+    if suite == "gaits":
+        return gaits_markdown(records)
+    figures = ("mse_vx_x1000", "mse_planar_x1000") + (("mean_com_height",) if suite == "payload" else ())
     controllers = list(dict.fromkeys(r["controller"] for r in records))
     names = list(dict.fromkeys(r["case"] for r in records))
     by_key = {(r["case"], r["controller"]): r for r in records}
@@ -261,15 +317,43 @@ def cases_markdown(records: list[dict], figures: tuple = ("mse_vx_x1000", "mse_p
     return "\n".join(lines)
 
 
-def write_cases(records: list[dict], directory: str | Path,
-                figures: tuple = ("mse_vx_x1000", "mse_planar_x1000")) -> list[Path]:
+def record_keys(suite: str | None = None) -> tuple[str, ...]:
+    """The keys of a record of `suite` as written (`RECORD_KEYS`, and `GAIT_RECORD_KEYS` for "gaits" and "payload")."""
+    return RECORD_KEYS + (GAIT_RECORD_KEYS if suite in ("gaits", "payload") else ())
+
+
+def gaits_markdown(records: list[dict]) -> str:
+    """The table of the suite "gaits": per case and controller, 1000 × MSE of vx / planar / yaw
+    rate and the mean CoM height, or when it fell."""
+    controllers = list(dict.fromkeys(r["controller"] for r in records))
+    names = list(dict.fromkeys(r["case"] for r in records))
+    by_key = {(r["case"], r["controller"]): r for r in records}
+    lines = ["| case | " + " | ".join(controllers) + " |", "| --- |" + " --- |" * len(controllers)]
+    for name in names:
+        cells = []
+        for controller in controllers:
+            r = by_key.get((name, controller))
+            if r is None:
+                cells.append("—")
+            elif r["fell"]:
+                cells.append(f"fell at {r.get('fell_at') or float('nan'):.1f} s")
+            else:
+                cells.append(f"{r['mse_vx_x1000']:.3f} / {r['mse_planar_x1000']:.3f} / {r['mse_yaw_rate_x1000']:.3f}, "
+                             f"{r.get('mean_com_height', float('nan')):.3f} m")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += ["", "1000 × MSE of vx / of the planar error (vx − vx*)² + (vy − vy*)² / of the yaw rate over [1, T] s, "
+                  "and the mean CoM height; undisturbed, from standing, 20 s unless --duration shortens it."]
+    return "\n".join(lines)
+
+
+def write_cases(records: list[dict], directory: str | Path, suite: str | None = None) -> list[Path]:
     """Writes `cases.md` and `cases.json` into `directory` (a figure that is not a number, as of a
     run too short for the metric window, is null in the JSON); returns their paths."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     markdown, data = directory / "cases.md", directory / "cases.json"
-    markdown.write_text(cases_markdown(records, figures) + "\n")
-    records = [{key: record[key] for key in RECORD_KEYS} for record in records]
+    markdown.write_text(cases_markdown(records, suite) + "\n")
+    records = [{key: record.get(key) for key in record_keys(suite)} for record in records]
     data.write_text(json.dumps(json_safe(records), indent=2, allow_nan=False) + "\n")  # NaN (no figure): null
     return [markdown, data]
 

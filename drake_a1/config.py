@@ -18,6 +18,7 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_a1 import mpc_cost
+from drake_a1.gait_definitions import GAITS, GaitDefinition
 from drake_a1.robots import DEFAULT_ROBOT, apply_profile, named_robot
 from drake_a1.yaml_schema import check_yaml
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, ResidualConfig,
@@ -27,7 +28,7 @@ from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, Per
 FORCE_REFERENCES = mpc_cost.FORCE_REFERENCES
 
 # The allowed values of the string fields below (checked in `drake_a1.validation`).
-GAIT_KINDS = ("trot", "stand")
+GAIT_KINDS = tuple(GAITS)
 SOLVERS = ("daqp", "osqp")
 TERM_KINDS = ("force", "torque")
 CONTROLLERS = ("baseline", "static", "periodic", "oracle", "observer", "adaptive")
@@ -55,17 +56,28 @@ WEIGHT_PRESETS = {
 class GaitConfig:
     """The contact schedule. Every switch falls on an MPC tick (see `GaitScheduler`)."""
 
-    # "trot" (diagonal pairs) or "stand" (all four feet down).
+    # The named gait (`GAITS`): "trot", "walk", "pace", "bound", "pronk", "flying_trot" or "stand"
+    # (all four feet down); it supplies the fields below that are left None or empty.
     kind: str = "trot"
-    # Gait cycle, s. Must be a whole number of MPC periods (0.468 s = 18 × 0.026 s).
-    period: float = 0.468
-    # Fraction of the cycle each foot is on the ground, in (0, 1).
-    duty: float = 0.5
+    # Gait cycle, s. A whole number of MPC periods (the trot's 0.468 s = 18 × 0.026 s). None: the kind's.
+    period: float | None = None
+    # Fraction of the cycle each foot is on the ground, in (0, 1). None: the kind's.
+    duty: float | None = None
     # Each leg's touchdown (start of stance) as a fraction of the cycle, in `LEGS` order
-    # (FR FL RR RL); the default pairs FR+RL against FL+RR.
-    phase_offsets: list[float] = field(default_factory=lambda: [0.0, 0.5, 0.5, 0.0])
-    # Time standing on four feet before the gait starts, s (rounded to whole MPC periods).
+    # (FR FL RR RL). Empty: the kind's (the trot pairs FR+RL against FL+RR).
+    phase_offsets: list[float] = field(default_factory=list)
+    # Time standing on four feet before the gait starts, s (rounded to whole MPC periods); the
+    # scenario's gait only (a segment's gait starts at a stride boundary).
     start_time: float = 0.26
+
+    def definition(self) -> GaitDefinition:
+        """The gait: the fields given, the kind's for the others."""
+        named = GAITS[self.kind]  # the kind is checked by validation.check_gait
+        return GaitDefinition(
+            period=named.period if self.period is None else self.period,
+            duty=named.duty if self.duty is None else self.duty,
+            phase_offsets=tuple(self.phase_offsets) if len(self.phase_offsets) else named.phase_offsets,
+            force_rate_weight=named.force_rate_weight)
 
 
 @dataclass
@@ -80,6 +92,9 @@ class CommandSegment:
     vy: float = 0.0
     # Yaw rate, rad/s.
     yaw_rate: float = 0.0
+    # The gait from the first stride boundary at or after the segment's start (the end of the
+    # running cycle; a stand's at once), e.g. ``{kind: walk}``. None: the gait goes on.
+    gait: GaitConfig | None = None
 
 
 @dataclass
@@ -310,6 +325,10 @@ class Scenario:
     simulator_config: SimulatorConfig = field(
         default_factory=lambda: SimulatorConfig(target_realtime_rate=0.0, publish_every_time_step=False)
     )
+
+    def gaits(self) -> "list[GaitConfig]":
+        """The gaits of the run: the scenario's, then each command segment's, in order."""
+        return [self.gait] + [segment.gait for segment in self.command.segments if segment.gait is not None]
 
 
 # The largest scenario file read, bytes (a scenario is a few hundred; a device or a wrong file is

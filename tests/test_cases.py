@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from pydrake.common.yaml import yaml_dump_typed
 
-from drake_a1.diagrams.cases import RECORD_KEYS, SUITES, _run_case, cases_markdown, run_cases, suite_cases, write_cases
+from drake_a1.config import Scenario
+from drake_a1.diagrams.cases import RECORD_KEYS, SUITES, gait_cases, _run_case, cases_markdown, run_cases, suite_cases, write_cases
 
 
 def test_the_suites_hold_the_cases_the_issue_names():
@@ -28,20 +29,40 @@ def test_the_suites_hold_the_cases_the_issue_names():
     assert none.scenario.disturbance.terms == [] and constant.scenario.disturbance.terms[0].amplitude == 0.0
     with pytest.raises(ValueError, match="suite = 'x'"):
         suite_cases("x")
-    assert set(SUITES) == {"frequency", "noise", "lateral", "none", "turning", "beyond", "payload"}
+    assert set(SUITES) == {"frequency", "noise", "lateral", "none", "turning", "gaits", "beyond", "payload"}
     walking, standing = (case.scenario for case in suite_cases("payload"))
     assert (walking.payload.mass, standing.payload.mass) == (6.0, 11.0)
     assert list(walking.payload.position) == list(standing.payload.position) == [0.05, 0.0, 0.0]
     assert (walking.gait.kind, standing.gait.kind) == ("trot", "stand") and not walking.disturbance.terms
     assert cases_markdown([{"case": "c", "controller": "baseline", "mse_vx_x1000": 1.0, "mse_planar_x1000": 2.0,
                             "mean_com_height": 0.27, "fell": False}],
-                          ("mse_vx_x1000", "mse_planar_x1000", "mean_com_height")).splitlines()[2] == (
+                          "payload").splitlines()[2] == (
         "| c | 1.000 / 2.000 / 0.270 |")
     straight, circle, pushed, torque = (case.scenario for case in suite_cases("turning"))
     assert [(s.vx, s.yaw_rate) for c in (straight, circle, pushed, torque) for s in c.command.segments] == [
         (0.3, 0.0), (0.3, 0.4), (0.3, 0.4), (0.3, 0.0)]
     assert [t.kind for t in pushed.disturbance.terms] == ["force"] and not circle.disturbance.terms
     assert torque.disturbance.terms[0].kind == "torque" and list(torque.disturbance.terms[0].direction) == [0, 0, 1]
+
+
+def test_the_gaits_suite_holds_every_gait_at_its_speed_and_the_switches():
+    every = suite_cases("gaits")
+    # The same cases on every robot, each on its robot's scenario.
+    assert [c.name for c in every] == [f"{robot}: {c.name}" for robot in ("A1", "Go1", "Go2") for c in gait_cases()]
+    assert [c.scenario.robot for c in every] == [robot for robot in ("a1", "go1", "go2") for _ in gait_cases()]
+    assert {c.scenario.mpc.body_height for c in every if c.scenario.robot == "go2"} == {0.30}
+    cases = {case.name: case.scenario for case in gait_cases()}
+    speeds = {name: (s.gait.kind, [(g.vx, g.yaw_rate) for g in s.command.segments]) for name, s in cases.items()}
+    assert speeds["trot 0 / 0.5 / 1.0 m/s"] == ("trot", [(0.0, 0.0), (0.5, 0.0), (1.0, 0.0)])
+    assert speeds["trot 0.5 m/s, 0.5 rad/s"] == ("trot", [(0.5, 0.5)])
+    assert speeds["walk 0.3 m/s"] == ("walk", [(0.3, 0.0)])
+    assert speeds["pace 0.5 m/s"] == ("pace", [(0.5, 0.0)]) and speeds["bound 0.5 m/s"] == ("bound", [(0.5, 0.0)])
+    assert speeds["pronk in place"] == ("pronk", [(0.0, 0.0)]) and speeds["pronk 0.3 m/s"] == ("pronk", [(0.3, 0.0)])
+    assert speeds["flying trot 1.5 m/s"] == ("flying_trot", [(1.5, 0.0)])
+    switching = cases["trot → walk → bound → trot 0.3 m/s"]
+    assert [s.gait.kind if s.gait else None for s in switching.command.segments] == [None, "walk", "bound", "trot"]
+    assert all(s.duration == 20.0 and not s.disturbance.terms for s in cases.values())
+    assert all(s.gait.start_time == Scenario().gait.start_time for s in cases.values())
 
 
 def test_the_beyond_suite_is_its_scenario_files():
@@ -166,3 +187,21 @@ def test_a_turn_is_measured_in_the_heading_frame_as_well_as_a_straight_walk():
         assert not straight["fell"] and not circle["fell"]
         assert circle["mse_planar_x1000"] <= 2.0 * straight["mse_planar_x1000"], controller
     assert not any(r["fell"] for r in records)
+
+
+def test_the_gaits_table_shows_the_yaw_rate_the_height_and_when_a_run_fell(tmp_path):
+    import json
+
+    held = {key: 1.0 for key in RECORD_KEYS[2:]} | {"case": "pronk", "controller": "baseline", "fell": False,
+                                                    "mse_yaw_rate_x1000": 2.5, "mean_com_height": 0.2916,
+                                                    "fell_at": None}
+    fell = held | {"controller": "adaptive", "fell": True, "fell_at": 3.21}
+    table = cases_markdown([held, fell], "gaits")
+    assert "| pronk | 1.000 / 1.000 / 2.500, 0.292 m | fell at 3.2 s |" in table
+    _, data = write_cases([held, fell], tmp_path, "gaits")
+    written = json.loads(data.read_text())
+    assert [r["mean_com_height"] for r in written] == [0.2916, 0.2916] and written[1]["fell_at"] == 3.21
+    with pytest.raises(ValueError, match="--scenario_text sets gait: the suite 'gaits' sets"):
+        run_cases("gaits", controllers=("baseline",), scenario_text="{gait: {kind: stand}}")
+    _, other = write_cases([held], tmp_path / "other")
+    assert "mean_com_height" not in json.loads(other.read_text())[0]  # the other suites' records as they are

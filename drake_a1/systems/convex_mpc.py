@@ -46,6 +46,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
         - contact_horizon
         - command
         - disturbance (optional)
+        - step_durations (optional)
         output_ports:
         - forces
         - force_plan
@@ -57,6 +58,9 @@ class ConvexMpc(WitnessFreeLeafSystem):
     - ``disturbance`` (N × 6): the external wrench [f (N), tau (N·m)] on the CoM in W expected
       during each horizon step. Positive means the force acting on the robot (the paper's
       ``xi`` is its negative). Zeros when the port is not connected.
+    - ``step_durations`` (4 × 2): per leg, the length of its current (or next) swing and of the
+      stance after it, s (`GaitScheduler`): the stance's sets the footholds of touchdowns in the
+      horizon. When not connected, every leg's stance is the constructor's `stance_duration`.
     - ``forces`` (12): ground-reaction forces on the feet in W for the current step, N (the force
       the ground exerts on each foot); zero for swing feet.
     - ``force_plan`` (N × 12): the whole planned force sequence.
@@ -107,6 +111,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
         self._contact_port = self.DeclareVectorInputPort("contact_horizon", n * legs)
         self._command_port = self.DeclareVectorInputPort("command", 3)
         self._disturbance_port = self.DeclareVectorInputPort("disturbance", n * WRENCH_SIZE)
+        self._durations_port = self.DeclareVectorInputPort("step_durations", 2 * legs)
 
         self._forces_index = self.DeclareDiscreteState(3 * legs)
         self._plan_index = self.DeclareDiscreteState(n * 3 * legs)
@@ -134,6 +139,9 @@ class ConvexMpc(WitnessFreeLeafSystem):
 
     def get_disturbance_input_port(self):
         return self._disturbance_port
+
+    def get_step_durations_input_port(self):
+        return self._durations_port
 
     def get_forces_output_port(self):
         return self._forces_port
@@ -169,8 +177,8 @@ class ConvexMpc(WitnessFreeLeafSystem):
 
     # The MPC.
     def build_qp(self, reference: np.ndarray, x: np.ndarray, feet: np.ndarray, contact: np.ndarray,
-                 command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                 command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None,
+                 stance_durations: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The condensed force QP of one tick: ``min ½ uᵀHu + gᵀu`` over the stance forces.
 
         Args:
@@ -179,11 +187,13 @@ class ConvexMpc(WitnessFreeLeafSystem):
             previous_forces (12,): the forces applied since the previous tick, for the force-rate
                 term ``force_rate_weight |u_0,leg − u_prev,leg|²`` over the feet in stance now that
                 pushed then (None: no such term).
+            stance_durations (4,): each leg's next stance, s (None: the constructor's for all).
         Returns:
             H, g, the mask of the N·12 force components that are variables, the updated reference.
         """
         cfg = self._config
-        x, x_ref, lever_arms, contact, reference = self._tick_model(reference, x, feet, contact, command)
+        x, x_ref, lever_arms, contact, reference = self._tick_model(reference, x, feet, contact, command,
+                                                                    stance_durations)
         prediction = condensed_prediction(x_ref[:, 2], lever_arms, wrench, contact, cfg.period, self._body.mass,
                                           self._body.inertia)
         hessian, gradient = condensed_cost(prediction, x_ref[:, 2], contact, cfg.period, x, x_ref,
@@ -196,8 +206,8 @@ class ConvexMpc(WitnessFreeLeafSystem):
         return hessian, gradient, mask, reference
 
     def solve_qp(self, reference: np.ndarray, x: np.ndarray, feet: np.ndarray, contact: np.ndarray,
-                 command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None
-                 ) -> tuple[ForceQpResult, np.ndarray, np.ndarray]:
+                 command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None,
+                 stance_durations: np.ndarray | None = None) -> tuple[ForceQpResult, np.ndarray, np.ndarray]:
         """The QP of `build_qp` solved on its stage-wise structure (`drake_a1.stagewise_qp`), without
         forming H; where that method gives up, `build_qp`'s dense QP by the configured solver.
 
@@ -206,7 +216,7 @@ class ConvexMpc(WitnessFreeLeafSystem):
         """
         cfg = self._config
         x_unwrapped, x_ref, lever_arms, contact_flags, new_reference = self._tick_model(reference, x, feet, contact,
-                                                                                      command)
+                                                                                      command, stance_durations)
         mask = np.repeat(contact_flags.ravel(), 3)
         rows, diagonal, linear = self._force_rate_terms(mask, previous_forces)
         n_var = int(np.count_nonzero(mask))
@@ -218,20 +228,22 @@ class ConvexMpc(WitnessFreeLeafSystem):
                                  self._force_reference, extra_diagonal, extra_linear, self._qp_settings)
         if not result.solved:
             _log.debug("stage-wise QP gave up (%s); solving the dense QP", result.status)
-            return self.solve_dense_qp(reference, x, feet, contact, command, wrench, previous_forces)
+            return self.solve_dense_qp(reference, x, feet, contact, command, wrench, previous_forces,
+                                       stance_durations=stance_durations)
         return result, mask, new_reference
 
     def solve_dense_qp(self, reference: np.ndarray, x: np.ndarray, feet: np.ndarray, contact: np.ndarray,
                        command: np.ndarray, wrench: np.ndarray, previous_forces: np.ndarray | None = None,
-                       warm_start: np.ndarray | None = None) -> tuple[ForceQpResult, np.ndarray, np.ndarray]:
+                       warm_start: np.ndarray | None = None, stance_durations: np.ndarray | None = None
+                       ) -> tuple[ForceQpResult, np.ndarray, np.ndarray]:
         """`solve_qp`'s QP as `build_qp` forms it (dense H), by the configured solver (`warm_start`
         over the N·12 force components, for OSQP)."""
         hessian, gradient, mask, reference = self.build_qp(reference, x, feet, contact, command, wrench,
-                                                           previous_forces)
+                                                           previous_forces, stance_durations)
         warm = None if warm_start is None else np.asarray(warm_start)[mask]
         return self._qp.solve(hessian, gradient, warm_start=warm), mask, reference
 
-    def _tick_model(self, reference, x, feet, contact, command):
+    def _tick_model(self, reference, x, feet, contact, command, stance_durations=None):
         """(x with its yaw unwrapped, the (N, 12) desired states, the (N, 4, 3) lever arms, the
         contact flags as bool, the updated "reference" state) of one tick."""
         cfg = self._config
@@ -242,9 +254,10 @@ class ConvexMpc(WitnessFreeLeafSystem):
             cfg.max_yaw_error)
         contact = np.asarray(contact, dtype=np.bool_)
         if cfg.time_varying_lever_arms:
+            stance = (np.full(len(LEGS), self._stance_duration) if stance_durations is None
+                      else np.ascontiguousarray(stance_durations, dtype=float))
             lever_arms = planned_lever_arms(x, np.asarray(feet, dtype=float), contact, np.asarray(command, dtype=float),
-                                            cfg.period, self._stance_duration, self._raibert_gain, self._anchors,
-                                            self._foot_radius)
+                                            cfg.period, stance, self._raibert_gain, self._anchors, self._foot_radius)
         else:
             lever_arms = np.broadcast_to(feet - x[3:6], (cfg.horizon, len(LEGS), 3)).copy()
         return x, x_ref, lever_arms, contact, _desired_pose(x_des, y_des, yaw_des)
@@ -301,12 +314,14 @@ class ConvexMpc(WitnessFreeLeafSystem):
             else:
                 wrench = np.zeros((n, WRENCH_SIZE))
             previous = np.asarray(context.get_discrete_state(self._forces_index).get_value())
+            stance = (np.asarray(self._durations_port.Eval(context))[1::2]
+                      if self._durations_port.HasValue(context) else None)
             x = self._body_port.Eval(context)
             if self._qp.uses_warm_start():  # OSQP: the dense QP, warm-started from the held plan
                 result, mask, reference = self.solve_dense_qp(reference, x, feet, contact, command, wrench,
-                                                              previous, held())
+                                                              previous, held(), stance)
             else:
-                result, mask, reference = self.solve_qp(reference, x, feet, contact, command, wrench, previous)
+                result, mask, reference = self.solve_qp(reference, x, feet, contact, command, wrench, previous, stance)
             solved = True
             if result.solved:
                 plan = np.zeros(n * 3 * legs)
