@@ -150,29 +150,28 @@ def time_mathematical_program(mpc: ConvexMpc, config: MpcConfig, inputs: list[Mp
 
 # The contact patterns the recorded ticks are replayed with, besides the run's own (the trot): each
 # tick's contact horizon from a schedule of this gait (the run's period and start) at the tick's time.
-CONTACT_PATTERNS = {
-    "stand": GaitConfig(kind="stand"),
-    "walk": GaitConfig(duty=0.75, phase_offsets=[0.0, 0.5, 0.25, 0.75]),
-    "pronk": GaitConfig(duty=0.5, phase_offsets=[0.0, 0.0, 0.0, 0.0]),
-    "flying trot": GaitConfig(duty=0.4, phase_offsets=[0.0, 0.5, 0.5, 0.0]),
-}
+# The named gaits whose contact horizons the recorded trot's ticks are replayed with.
+CONTACT_PATTERNS = ("stand", "walk", "pace", "bound", "pronk", "flying_trot")
 
 
 def pattern_label(name: str, gait: GaitConfig | None) -> str:
-    """What a pattern of `CONTACT_PATTERNS` is ("trot" with None: the recorded run's own)."""
+    """What a pattern is ("trot" with None: the recorded run's own)."""
     if gait is None:
         return f"{name} (the run's own)"
     if gait.kind == "stand":
         return f"{name} (all four feet down)"
-    return f"{name} (duty {gait.duty:g}, offsets {' '.join(f'{o:g}' for o in gait.phase_offsets)})"
+    definition = gait.definition()
+    return (f"{name} ({definition.period:g} s, duty {definition.duty:g}, offsets "
+            f"{' '.join(f'{o:g}' for o in definition.phase_offsets)})")
 
 
 class DenseQpMpc(ConvexMpc):
     """The MPC with its QP formed dense and solved by the configured solver at every tick
     (`ConvexMpc.solve_dense_qp`), the reference the stage-wise path is set against."""
 
-    def solve_qp(self, reference, x, feet, contact, command, wrench, previous_forces=None):
-        return self.solve_dense_qp(reference, x, feet, contact, command, wrench, previous_forces)
+    def solve_qp(self, reference, x, feet, contact, command, wrench, previous_forces=None, stance_durations=None):
+        return self.solve_dense_qp(reference, x, feet, contact, command, wrench, previous_forces,
+                                   stance_durations=stance_durations)
 
 
 def pattern_path(mpc: ConvexMpc, config: MpcConfig, gait: GaitConfig | None):
@@ -195,8 +194,8 @@ def contact_pattern_figures(mpc_of, config: MpcConfig, gait: GaitConfig, inputs:
     """Per contact pattern (the recorded trot and `CONTACT_PATTERNS` on `gait`'s period and start):
     the MPC tick on the stage-wise path and on the dense QP (`DenseQpMpc`), interleaved over the
     same ticks, each with its ratio to the trot's, and the largest difference of their forces."""
-    patterns = {"trot": None, **{name: replace(gait, kind=g.kind, duty=g.duty, phase_offsets=list(g.phase_offsets))
-                                 for name, g in CONTACT_PATTERNS.items()}}
+    patterns = {"trot": None, **{name.replace("_", " "): GaitConfig(kind=name, start_time=gait.start_time)
+                                 for name in CONTACT_PATTERNS}}
     paths = {}
     for name, pattern in patterns.items():
         paths[name] = pattern_path(mpc_of(config), config, pattern)

@@ -3,7 +3,6 @@
 import subprocess
 import sys
 import time
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -15,7 +14,7 @@ from drake_a1.diagrams.mpc_replay import recorded_mpc_inputs, time_mathematical_
 from drake_a1.diagrams.experiments import PAPER_TABLE1, protocol_scenario
 from drake_a1.diagrams.quadruped import build_quadruped_diagram, set_standing_state
 from drake_a1.diagrams.simulation import run_scenario
-from drake_a1.config import Scenario
+from drake_a1.config import GaitConfig, Scenario
 from drake_a1.model import nominal_foot_positions_in_trunk, whole_body_parameters
 from drake_a1.systems.convex_mpc import ConvexMpc
 
@@ -53,18 +52,18 @@ def test_every_contact_pattern_replays_the_same_forces_on_both_paths():
         return kind(config, body, anchors, handles.gait.stance_duration(), scenario.leg_control)
 
     figures = contact_pattern_figures(mpc_of, scenario.mpc, scenario.gait, inputs)
-    assert list(figures) == ["trot", *CONTACT_PATTERNS]
+    assert list(figures) == ["trot", *(name.replace("_", " ") for name in CONTACT_PATTERNS)]
     for pattern in figures.values():
         assert pattern["stagewise"]["count"] == pattern["dense"]["count"] == len(inputs)
         assert pattern["max_force_difference_N"] < 1e-6
     assert figures["trot"]["ratio_to_trot"] == figures["trot"]["dense_ratio_to_trot"] == 1.0
     # The replayed ticks carry each pattern's contact: the stand's forces on all four feet, the
     # flying trot's on none at some ticks.
-    stand_forces = time_paths_forces(pattern_path(mpc_of(scenario.mpc), scenario.mpc, CONTACT_PATTERNS["stand"]),
+    stand_forces = time_paths_forces(pattern_path(mpc_of(scenario.mpc), scenario.mpc, GaitConfig(kind="stand")),
                                      inputs)
     assert np.all(stand_forces.reshape(-1, 4, 3)[:, :, 2] > 1.0)
     flight = time_paths_forces(pattern_path(mpc_of(scenario.mpc, DenseQpMpc), scenario.mpc,
-                                            replace(scenario.gait, duty=0.4)), inputs)
+                                            GaitConfig(kind="flying_trot")), inputs)
     assert np.any(np.all(flight == 0.0, axis=1)) and np.any(flight != 0.0)
 
 
