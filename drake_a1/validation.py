@@ -26,7 +26,7 @@ from drake_a1.estimator_config import (ESTIMATOR_CONFIGS, AdaptiveEstimator, Obs
 from drake_a1.robots import check_robot
 from drake_a1.srb_model import STATE_SIZE
 from drake_a1.tick_random import SEED_LIMIT
-from drake_a1.validation_bounds import check_bounds, check_memory, check_realtime_rate
+from drake_a1.validation_bounds import check_bounds, check_memory, check_realtime_rate, check_stand_is_still
 
 
 def _fail(field: str, value, allowed: str):
@@ -384,6 +384,7 @@ def validate_scenario(scenario: Scenario) -> None:
     check_mpc(scenario.mpc)
     check_leg_control(scenario.leg_control)
     check_clock(scenario)
+    check_stand_is_still(scenario)
     check_residual(scenario.residual)
     check_estimator(scenario)
     check_sensor_noise(scenario.sensor_noise)

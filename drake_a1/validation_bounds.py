@@ -6,7 +6,8 @@ has a `Bound` in `BOUNDS`, so that an absurd value (a speed of 1e308 m/s, a gait
 plant step of 1e-300 s) is a one-line ValueError naming the field before anything is built, not an
 overflow, a hang or a run of noise. The sign rules (> 0, ≥ 0) and the relations between fields (the
 clock, the Nyquist rate, fz_min < fz_max) are in `drake_a1.validation`; a bound given as None here
-is one of those. The memory bounds, which scale with the machine, are here too (`check_memory`).
+is one of those. The memory bounds, which scale with the machine, are here too (`check_memory`), and
+what a stand cannot do (`check_stand_is_still`).
 """
 
 from __future__ import annotations
@@ -270,3 +271,14 @@ def check_memory(scenario: Scenario) -> None:
     if scenario.duration > max_duration():
         raise ValueError(f"duration = {scenario.duration!r}: must be at most {max_duration():.0f} s "
                          f"(the logs would not fit in half the machine's memory)")
+
+
+def check_stand_is_still(scenario: Scenario) -> None:
+    """A stand does not step, so it cannot follow a velocity: a segment in a stand commands 0."""
+    kind = scenario.gait.kind
+    for i, segment in enumerate(scenario.command.segments):
+        kind = kind if segment.gait is None else segment.gait.kind
+        moving = [name for name in ("vx", "vy", "yaw_rate") if getattr(segment, name) != 0.0]
+        if kind == "stand" and moving:
+            raise ValueError(f"command.segments[{i}].{moving[0]} = {getattr(segment, moving[0])!r}: must be 0 in a "
+                             "stand (its feet do not step; a stepping gait moves)")

@@ -46,6 +46,9 @@ CASES = [
     ("{mpc: {preset: omni}}", "mpc.preset"),
     ("{mpc: {force_rate_weight: -1e-5}}", "mpc.force_rate_weight"),
     ("{payload: {mass: -1}}", "payload.mass"),
+    # A stand does not step: it cannot follow a velocity, from the start or from a segment's switch.
+    ("{gait: {kind: stand}, command: {segments: [{vx: 0.3}]}}", r"command.segments\[0\].vx"),
+    ("{command: {segments: [{vx: 0.3}, {gait: {kind: stand}, yaw_rate: 0.2}]}}", r"command.segments\[1\].yaw_rate"),
     ("{payload: {mass: 40}}", "payload.mass"),
     ("{payload: {mass: 4, position: [1, 0, 0]}}", "payload.position"),
     ("{payload: {position: [0, 0]}}", "payload.position"),
@@ -65,6 +68,13 @@ CASES = [
     ("{sensor_noise: {angular_velocity_std: .nan}}", "sensor_noise.angular_velocity_std"),
     ("{sensor_noise: {rpy_std: -1}}", "sensor_noise.rpy_std"),
 ]
+
+
+def test_a_stand_commanded_still_and_a_gait_from_it_commanded_to_move_are_valid():
+    from drake_a1.config import load_scenario
+
+    validate_scenario(load_scenario(scenario_text="{gait: {kind: stand}, command: {segments: [{vx: 0.0}, "
+                                                  "{gait: {kind: trot}, vx: 0.3}, {gait: {kind: stand}}]}}"))
 
 
 def test_defaults_are_valid():
