@@ -90,8 +90,8 @@ def _low_pass_observer(config: ObserverEstimator, scenario: Scenario, station: Q
 
 
 def _adaptive_fit(config: AdaptiveEstimator, scenario: Scenario, station: QuadrupedStation) -> AdaptiveFit:
-    # Told the stride when one gait that steps runs throughout (the stride profile,
-    # `AdaptiveEstimator.stride_profile`); a run that switches gaits has no one stride.
+    # Told the stride when one gait that steps runs throughout (`AdaptiveEstimator.stride_profile`
+    # and `stride_notch`); a run that switches gaits has no one stride.
     gaits = scenario.gaits()
     stride = None if len(gaits) > 1 or gaits[0].kind == "stand" else gaits[0].definition().period
     return AdaptiveFit(config, scenario.mpc.period, scenario.mpc.horizon, stride_period=stride)

@@ -73,8 +73,6 @@ class LegController(WitnessFreeLeafSystem):
         self._config = config
         self._anchors = np.asarray(foot_anchors_B, dtype=float)
         self._foot_radius = model_geometry(robot_of(plant, model_instance)).foot_radius
-        self._swing_duration = swing_duration
-        self._stance_duration = stance_duration
         legs = len(LEGS)
         self._state_port = self.DeclareVectorInputPort("state", plant.num_multibody_states())
         self._windows_port = self.DeclareVectorInputPort("swing_windows", 2 * legs)
