@@ -15,17 +15,27 @@ to W, gravity added back); a stance foot's centre moves as its sphere rolls on t
 large process noise. Its measurements, per leg: the foot relative to the trunk from the encoders
 (``p_WF − p_WB = R_WB p_BF(q)``); for a stance foot, the trunk velocity that moves the foot so
 (``v_WB = w_calf × r n − (w_WB × (p_WF − p_WB) + J q̇)``); and for a stance foot, its height equal
-to its touchdown height, latched from the trunk's estimate and the leg's kinematics when it lands
-(and following it while it still goes down faster than LANDING_SPEED), so that the absolute
-height follows the ground the feet stand on, whatever its shape, not a flat floor at 0.
+to its touchdown height, so that the absolute height follows the ground the feet stand on,
+whatever its shape, not a flat floor at 0. A landing foot's height is measured from the feet that
+were down: the trunk's height at the last sample as their latched heights and their legs'
+``p_WF − p_WB`` then put it (an offset from the trunk's estimate then), plus the landing leg's.
+Over the trust ramp that follows, while the foot settles under its load, its height follows the
+leg on the trunk's estimate moved by that offset. (The trunk's estimate alone is used when no foot
+was down, after a flight.) So the trunk's vertical errors between two touchdowns are not handed on
+from foot to foot: the footholds keep the heights the legs measure between them.
 The measurements' noises are independent, so they are applied one scalar row at a time (the same
 posterior as the batch update, with no matrix inverse).
 
-The attitude is a Mahony filter: the accelerometer's direction is taken as "up" (its proper
-acceleration at rest); the error between it and the estimate's up, ``e = a/|a| × R_WBᵀ e_z``, turns
-the estimate towards it at ``attitude_gain`` and feeds a gyroscope-bias estimate at
-``attitude_integral_gain``. Readings farther than ATTITUDE_GATE g from 1 g (a foot's impact) do not
-correct. Nothing observes the yaw: it follows the gyroscope and drifts with its bias and noise.
+The attitude is a Mahony filter on the accelerometer's reading less the trunk's own acceleration:
+``u = (f_B − R_WBᵀ a_W) / g`` is "up" (the specific force of gravity alone), with f_B the last
+sample's reading and a_W the change of the Kalman filter's velocity over that sample (the
+acceleration the reading stood for). The error between it and the estimate's up,
+``e = u × R_WBᵀ e_z``, turns the estimate towards it at ``attitude_gain`` and feeds a gyroscope-bias
+estimate at ``attitude_integral_gain``. As the filter predicts its velocity from that same reading
+rotated by the attitude, u is the estimate's up less the legs' velocity corrections over g dt: a
+tilt shows as the horizontal velocity the legs keep taking back, and the trunk's own acceleration
+(speeding up, a foot's impact) leaves no tilt behind. Nothing observes the yaw: it follows the
+gyroscope and drifts with its bias and noise.
 """
 
 from __future__ import annotations
@@ -46,10 +56,6 @@ KALMAN_SIZE = 18
 LEG_COUNT = 4
 # A swing foot's process noise, m/√s: it moves at up to a few m/s relative to the ground.
 SWING_FOOT_PROCESS_NOISE = 1.0
-# Accelerometer readings farther than this from 1 g (as a fraction of g) do not correct the attitude.
-ATTITUDE_GATE = 0.3
-# A foot going down faster than this after its touchdown, m/s, has not landed yet.
-LANDING_SPEED = 0.05
 # A time long before the run: a foot in stance from the start has been down "forever".
 LONG_AGO = -1e9
 # Indices into the parameter vector handed to the kernels (`parameters`).
@@ -73,14 +79,16 @@ class StateLayout:
     nq: int
     nv: int
     PARTS = ("quaternion", "gyro_bias", "mean", "covariance", "touchdown", "height", "latched", "was_stance", "last",
-             "plant_state", "body_state", "trunk_state", "foot_positions", "footholds")
+             "plant_state", "body_state", "trunk_state", "foot_positions", "footholds", "landing_offset",
+             "previous_velocity", "previous_reading", "previous_relative")
 
     def sizes(self) -> dict[str, int]:
         legs = LEG_COUNT
         return {"quaternion": 4, "gyro_bias": 3, "mean": KALMAN_SIZE, "covariance": KALMAN_SIZE ** 2,
                 "touchdown": legs, "height": legs, "latched": legs, "was_stance": legs, "last": 1,
                 "plant_state": self.nq + self.nv, "body_state": 12, "trunk_state": 12, "foot_positions": 3 * legs,
-                "footholds": 3 * legs}
+                "footholds": 3 * legs, "landing_offset": legs, "previous_velocity": 3,
+                "previous_reading": 3, "previous_relative": legs}
 
     def slices(self) -> dict[str, slice]:
         slices, start = {}, 0
@@ -99,7 +107,8 @@ class StateLayout:
 
 
 (_QUATERNION, _GYRO_BIAS, _MEAN, _COVARIANCE, _TOUCHDOWN, _HEIGHT, _LATCHED, _WAS_STANCE, _LAST, _PLANT, _BODY, _TRUNK,
- _FEET, _FOOTHOLDS, _NQ, _NV) = range(16)
+ _FEET, _FOOTHOLDS, _OFFSET, _PREVIOUS_VELOCITY, _PREVIOUS_READING,
+ _PREVIOUS_RELATIVE, _NQ, _NV) = range(20)
 
 
 @nested_kernel
@@ -153,17 +162,19 @@ def attitude_sample(vector, new, acceleration_B, angular_velocity_B, joint_posit
     for i in range(3):
         omega_B[i] = angular_velocity_B[i] - vector[b0 + i]
     rate = omega_B.copy()
-    ax, ay, az = acceleration_B[0], acceleration_B[1], acceleration_B[2]
-    norm = math.sqrt(ax * ax + ay * ay + az * az)
-    if abs(norm - g) < ATTITUDE_GATE * g:
-        ux, uy, uz = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)  # R_WBᵀ e_z
-        ex = (ay * uz - az * uy) / norm
-        ey = (az * ux - ax * uz) / norm
-        ez = (ax * uy - ay * ux) / norm
-        error = (ex, ey, ez)
-        for i in range(3):
-            rate[i] += params[_ATTITUDE_GAIN] * error[i]
-            new[b0 + i] = vector[b0 + i] - params[_INTEGRAL_GAIN] * error[i] * dt
+    # The last reading less the trunk's acceleration then (R_WBᵀ a_W, a_W from the Kalman filter's velocity).
+    m0, v0, f0 = layout[_MEAN], layout[_PREVIOUS_VELOCITY], layout[_PREVIOUS_READING]
+    a0, a1, a2 = ((vector[m0 + 3] - vector[v0]) / dt, (vector[m0 + 4] - vector[v0 + 1]) / dt,
+                  (vector[m0 + 5] - vector[v0 + 2]) / dt)
+    ax = vector[f0] - ((1 - 2 * (y * y + z * z)) * a0 + 2 * (x * y + w * z) * a1 + 2 * (x * z - w * y) * a2)
+    ay = vector[f0 + 1] - (2 * (x * y - w * z) * a0 + (1 - 2 * (x * x + z * z)) * a1 + 2 * (y * z + w * x) * a2)
+    az = vector[f0 + 2] - (2 * (x * z + w * y) * a0 + 2 * (y * z - w * x) * a1 + (1 - 2 * (x * x + y * y)) * a2)
+    ux, uy, uz = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)  # R_WBᵀ e_z
+    error = ((ay * uz - az * uy) / g, (az * ux - ax * uz) / g, (ax * uy - ay * ux) / g)
+    for i in range(3):
+        rate[i] += params[_ATTITUDE_GAIN] * error[i]
+        new[b0 + i] = vector[b0 + i] - params[_INTEGRAL_GAIN] * error[i] * dt
+        new[f0 + i] = acceleration_B[i]
     angle = math.sqrt(rate[0] * rate[0] + rate[1] * rate[1] + rate[2] * rate[2]) * dt
     if angle > 0.0:
         s = math.sin(0.5 * angle) * dt / angle
@@ -174,7 +185,6 @@ def attitude_sample(vector, new, acceleration_B, angular_velocity_B, joint_posit
         w, x, y, z = w / n, x / n, y / n, z / n
     new[q0], new[q0 + 1], new[q0 + 2], new[q0 + 3] = w, x, y, z
     # The legs' kinematics at the new attitude and the prior trunk position and velocity.
-    m0 = layout[_MEAN]
     plant[0], plant[1], plant[2], plant[3] = w, x, y, z
     for i in range(3):
         plant[4 + i] = vector[m0 + i]
@@ -232,6 +242,7 @@ def legs_sample(vector, new, now, acceleration_B, contact, horizon, params, layo
         rolling[leg, 2] = radius * (w_calf[0] * normal[1] - w_calf[1] * normal[0])
         for i in range(3):
             relative[leg, i] = feet[leg, i] - vector[m0 + i]
+        new[layout[_PREVIOUS_RELATIVE] + leg] = relative[leg, 2]
         r = relative[leg]
         for i in range(3):
             foot_rate = 0.0
@@ -263,20 +274,26 @@ def legs_sample(vector, new, now, acceleration_B, contact, horizon, params, layo
                 break
         since = now - new[layout[_TOUCHDOWN] + leg]
         trust[leg] = 1.0 if ramp <= 0.0 else min(1.0, max(0.0, min(since, until) / ramp))
-        if new[layout[_LATCHED] + leg] < 0.5:  # touchdown: the foothold from the leg's kinematics
-            for i in range(3):
+        if new[layout[_LATCHED] + leg] < 0.5:  # touchdown: the foothold from the legs' kinematics
+            # The trunk's height at the last sample as the feet down then put it (their latched
+            # heights less their legs' p_WF − p_WB then), against the estimate's then.
+            trunk_height, down = 0.0, 0
+            for other in range(legs):
+                if other != leg and vector[layout[_LATCHED] + other] > 0.5:
+                    trunk_height += vector[layout[_HEIGHT] + other] - vector[layout[_PREVIOUS_RELATIVE] + other]
+                    down += 1
+            new[layout[_OFFSET] + leg] = trunk_height / down - vector[m0 + 2] if down > 0 else 0.0
+            for i in range(2):
                 new[layout[_FOOTHOLDS] + 3 * leg + i] = vector[m0 + i] + relative[leg, i]
-            new[layout[_HEIGHT] + leg] = vector[m0 + 2] + relative[leg, 2]
+        if new[layout[_LATCHED] + leg] < 0.5 or since < ramp:
+            # Landing and settling: the foot's height follows the leg, on the trunk's height at the
+            # last sample moved by the offset found at the touchdown.
+            height = vector[m0 + 2] + new[layout[_OFFSET] + leg] + relative[leg, 2]
+            new[layout[_HEIGHT] + leg] = height
+            new[layout[_FOOTHOLDS] + 3 * leg + 2] = height
             new[layout[_LATCHED] + leg] = 1.0
         else:  # the centre of a rolling sphere rises or sinks on a slope
             new[layout[_HEIGHT] + leg] += dt * rolling[leg, 2]
-            # A foot landing late is still going down (its velocity, with the trunk's prior): it
-            # stands where it stops.
-            sinking = vector[m0 + 5] - stance_velocities[leg, 2] < -LANDING_SPEED
-            if since < ramp and sinking:
-                height = vector[m0 + 2] + relative[leg, 2]
-                new[layout[_HEIGHT] + leg] = height
-                new[layout[_FOOTHOLDS] + 3 * leg + 2] = height
 
 
 @nested_kernel
@@ -301,13 +318,15 @@ def correct_sample(new, now, relative, stance_velocities, trust, acceleration_W,
     """The second half of a sample: the Kalman filter's prediction and correction on `new`'s mean
     and covariance (`height_targets`, (4,), where each latched stance foot's height is measured),
     then the estimated plant state's trunk position and velocity."""
-    nq, nv = layout[_NQ], layout[_NV]
+    nq = layout[_NQ]
     dt = params[_DT]
     m0, c0 = layout[_MEAN], layout[_COVARIANCE]
     n = KALMAN_SIZE
     x = new[m0:m0 + n].copy()
     P = new[c0:c0 + n * n].copy().reshape(n, n)
     legs = trust.shape[0]
+    for i in range(3):  # the velocity before this sample's step (the attitude filter's a_W)
+        new[layout[_PREVIOUS_VELOCITY] + i] = x[3 + i]
     # Predict: x = A x + B a, P = A P Aᵀ + Q with A = [[I, dt I], [0, I]] on (p, v), the feet still.
     for i in range(3):
         x[i] += dt * x[3 + i] + 0.5 * dt * dt * acceleration_W[i]

@@ -1,6 +1,7 @@
 """What docs/method.md ("Sensing") reads in the generated reports of the controllers on the state
 estimate: `drake-a1 table1 --state-estimator kalman --report docs/results` (table1_kalman.md) beside
-the ground-truth Table 1 (table1.md), and `drake-a1 cases sensing --report docs/results`."""
+the ground-truth Table 1 (table1.md), `drake-a1 cases sensing --report docs/results` and
+`drake-a1 estimate --report docs/results` (sensing_estimate.json)."""
 
 from __future__ import annotations
 
@@ -75,3 +76,16 @@ def test_on_the_estimate_the_adaptive_estimators_planar_error_is_within_twice_th
     planar = {(r["case"], r["controller"]): r["mse_planar_x1000"] for r in records}
     for case in {r["case"] for r in records if "kalman" in r["case"]}:
         assert planar[(case, "adaptive")] <= 2.0 * planar[(case, "oracle")], case
+
+
+def test_on_the_30_s_protocol_every_controllers_estimate_is_within_the_bounds():
+    # `drake-a1 estimate --report docs/results`: the protocol pushed and undisturbed, every controller.
+    records = json.loads((RESULTS / "sensing_estimate.json").read_text())["records"]
+    assert {(r["case"], r["controller"]) for r in records} == {
+        (case, controller) for case in {r["case"] for r in records} for controller in CONTROLLERS}
+    assert len(records) == 2 * len(CONTROLLERS)
+    for record in records:
+        assert not record["fell"], record
+        assert record["horizontal_velocity"] <= 0.03, record
+        assert record["height"] <= 0.01, record
+        assert record["roll_deg"] <= 0.5 and record["pitch_deg"] <= 0.5, record

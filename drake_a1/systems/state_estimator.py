@@ -64,8 +64,8 @@ class StateEstimator(WitnessFreeLeafSystem):
     the nominal standing pose (`drake_a1.model.nominal_positions`), and so does the estimate.
 
     A stance foot's height is measured at `ground_heights` of its latched height: the foot's height
-    at its touchdown, from the trunk's estimated height and the leg's kinematics then (the ground it
-    landed on), its noise scaled by the trust. A subclass may override it.
+    at its touchdown (the ground it landed on), from the feet down then and the legs' kinematics
+    (`drake_a1.state_estimation`), its noise scaled by the trust. A subclass may override it.
     """
 
     def __init__(self, config: KalmanConfig, plant: MultibodyPlant, model_instance: ModelInstanceIndex,
@@ -156,6 +156,7 @@ class StateEstimator(WitnessFreeLeafSystem):
         mean[3:6] = plant_state[self._nq + 3:self._nq + 6]
         mean[FEET_START:] = feet
         vector[s["mean"]] = mean
+        vector[s["previous_velocity"]] = mean[3:6]
         vector[s["covariance"]] = np.diag(np.r_[np.full(3, 1e-6), np.full(3, 1e-4),
                                                 np.full(KALMAN_SIZE - 6, 1e-6)]).ravel()
         vector[s["touchdown"]] = LONG_AGO
@@ -166,6 +167,7 @@ class StateEstimator(WitnessFreeLeafSystem):
         vector[s["plant_state"]] = plant_state
         vector[s["body_state"]], vector[s["trunk_state"]], vector[s["foot_positions"]] = body, trunk, feet
         vector[s["footholds"]] = feet
+        vector[s["previous_relative"]] = feet.reshape(-1, 3)[:, 2] - plant_state[6]
         return vector
 
     def ground_heights(self, latched_heights: np.ndarray) -> np.ndarray:
