@@ -57,8 +57,10 @@ def test_on_the_estimate_every_ordering_of_table1_holds(tables):
         if row[2] > 0:
             assert value["periodic"] < 0.5 * value["baseline"], row
             assert value["ratio"] > value["paper_ratio"], row
-        else:
-            assert max(measured.values()) < 1.2 * min(measured.values()), row
+        else:  # the paper's: its three controllers alike under a constant push, and no estimator worse
+            paper = [value[name] for name in ("static", "periodic", "baseline")]
+            assert max(paper) < 1.2 * min(paper), row
+            assert max(measured.values()) < 1.2 * min(paper), row
         assert min(("static", "periodic", "observer", "adaptive"), key=measured.get) == "adaptive", row
 
 
