@@ -149,8 +149,15 @@ def _refine_frequency(tau: np.ndarray, y: np.ndarray, low: float, high: float, x
 
 
 def _median_interval(times: np.ndarray) -> float:
-    """The median spacing of the sample times (robust to a gap left by a dropped sample)."""
-    return float(np.median(np.diff(times)))
+    """The median spacing of the sample times (robust to a gap left by a dropped sample): `np.median`'s
+    value (the middle spacing, or the mean of the two middle ones), without its checks, for finite
+    times (as `_finite_fits` has them)."""
+    spacings = np.diff(times)
+    middle = len(spacings) // 2
+    if len(spacings) % 2:
+        return float(np.partition(spacings, middle)[middle])
+    ordered = np.partition(spacings, (middle - 1, middle))
+    return float((ordered[middle - 1] + ordered[middle]) / 2)
 
 
 @njit(cache=True)
