@@ -118,6 +118,12 @@ class GaitScheduler(WitnessFreeLeafSystem):
         table = np.arange(last.start + 3 * last.period + horizon + 1)
         self._contact = self.contact_at(table)
         self._swing_start, self._swing_end, self._next_liftoff = _swing_runs(self._contact)
+        # Per tick of the table: each leg's swing [start, end] in ticks and whether it swings (for
+        # `swing_windows_at`), and its ``step_durations`` (`_step_durations_table`): the latch at
+        # every MPC tick is then a look-up.
+        self._swing_runs = np.stack([self._swing_start, self._swing_end], axis=-1)
+        self._swinging = ~self._contact[:, :, None]
+        self._step_durations = self._step_durations_table()
         n = len(LEGS)
         time_only = {self.time_ticket()}
         self._contact_port = self.DeclareVectorOutputPort(
@@ -196,25 +202,25 @@ class GaitScheduler(WitnessFreeLeafSystem):
     def swing_windows_at(self, n: int) -> np.ndarray:
         """(8,) the ``swing_windows`` of MPC tick n (see the class): per leg [start, end], s."""
         k, shift = self._fold(n)
-        windows = np.full((len(LEGS), 2), np.inf)
-        swing = ~self._contact[k]
-        windows[swing, 0] = (self._swing_start[k, swing] + shift) * self._mpc_period
-        windows[swing, 1] = (self._swing_end[k, swing] + shift) * self._mpc_period
-        return windows.ravel()
+        return np.where(self._swinging[k], (self._swing_runs[k] + shift) * self._mpc_period, np.inf).ravel()
 
     def step_durations_at(self, n: int) -> np.ndarray:
         """(8,) the ``step_durations`` of MPC tick n (see the class): per leg [swing, stance], s."""
-        k, _ = self._fold(n)
-        durations = np.empty((len(LEGS), 2))
-        for leg in range(len(LEGS)):
-            liftoff = self._swing_start[k, leg] if not self._contact[k, leg] else self._next_liftoff[k, leg]
-            if liftoff < 0:  # no swing ahead
-                durations[leg] = self._swing_ticks, 0
-                continue
-            touchdown = self._swing_end[liftoff, leg]
-            epoch = self._epochs[max(int(np.searchsorted(self._epoch_starts, touchdown, side="right")) - 1, 0)]
-            durations[leg] = touchdown - liftoff, 0 if epoch.standing else epoch.stance
-        return durations.ravel() * self._mpc_period
+        return self._step_durations[self._fold(n)[0]].copy()
+
+    def _step_durations_table(self) -> np.ndarray:
+        """(table ticks, 8) the ``step_durations`` of each tick of the table: per leg, the swing under
+        way or the next one, from its liftoff to its touchdown, and the stance of the gait it lands
+        in (0 in a stand); a leg with no swing ahead has the first stepping gait's swing and 0."""
+        legs = np.arange(len(LEGS))
+        liftoff = np.where(self._contact, self._next_liftoff, self._swing_start)
+        ahead = liftoff >= 0
+        touchdown = self._swing_end[np.maximum(liftoff, 0), legs]
+        landing = np.maximum(np.searchsorted(self._epoch_starts, touchdown, side="right") - 1, 0)
+        stances = np.array([0 if epoch.standing else epoch.stance for epoch in self._epochs])[landing]
+        durations = np.stack([np.where(ahead, touchdown - liftoff, self._swing_ticks), np.where(ahead, stances, 0)],
+                             axis=-1)
+        return durations.reshape(len(durations), 2 * len(LEGS)) * self._mpc_period
 
     def _latch_windows(self, context, discrete_state):
         n, _ = self.tick(context.get_time())

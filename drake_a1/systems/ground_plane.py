@@ -101,11 +101,13 @@ class GroundPlaneEstimator(WitnessFreeLeafSystem):
         if not len(footholds):
             return
         tolerance = self._config.tolerance
-        if np.max(np.abs(plane_residuals(plane, footholds, self._foot_radius))) > tolerance:
+        farthest = np.max(np.abs(plane_residuals(plane, footholds, self._foot_radius)))
+        if farthest > tolerance:
             plane[:] = fit_plane(footholds, self._foot_radius, plane)
             refits = discrete_state.get_mutable_value(self._refits_index)
             refits[0] += 1.0
-        stray = np.max(np.abs(plane_residuals(plane, footholds, self._foot_radius))) - tolerance
+            farthest = np.max(np.abs(plane_residuals(plane, footholds, self._foot_radius)))
+        stray = farthest - tolerance
         discrete_state.get_mutable_value(self._roughness_index)[0] = min(max(stray, 0.0), MAX_ROUGHNESS)
 
     def footholds(self, stored: np.ndarray, recorded: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
