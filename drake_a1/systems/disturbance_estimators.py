@@ -240,20 +240,27 @@ def wrench_at(parameters: np.ndarray, times: np.ndarray) -> np.ndarray:
     """(len(times), 6) the fitted ``offset + amplitude sin(2 pi f t + phase)`` of each axis at `times`.
 
     An axis of frequency 0 and phase +0 (one that keeps no sinusoid: most of them) has the sine's
-    argument +0 at every finite time, so its value is ``offset + amplitude · 0`` exactly: it is
-    computed so, without its sines, which are most of the cost on a window of samples.
+    argument +0 at every finite time, so its value is ``offset + amplitude · 0`` exactly: on a
+    window of samples, where the sines are most of the cost, it is computed so, without them.
     """
     offset, amplitude, frequency, phase = np.asarray(parameters).reshape(WRENCH_SIZE, PARAMETERS_PER_AXIS).T
-    t = np.asarray(times, dtype=float)[:, None]
-    moving = (frequency != 0.0) | (phase != 0.0) | np.signbit(phase)
+    t = np.asarray(times, dtype=float)
     with np.errstate(invalid="ignore", over="ignore"):
+        if len(t) < _SINES_WORTH_SKIPPING:
+            return offset + amplitude * np.sin(2 * np.pi * (t[:, None] * frequency) + phase)
+        moving = (frequency != 0.0) | (phase != 0.0) | np.signbit(phase)
         if moving.all() or not np.isfinite(t).all():
-            return offset + amplitude * np.sin(2 * np.pi * (t * frequency) + phase)
-        wrench = np.repeat((offset + amplitude * 0.0)[None], len(t), axis=0)
-        if moving.any():
-            axes = np.flatnonzero(moving)
-            wrench[:, axes] = offset[axes] + amplitude[axes] * np.sin(2 * np.pi * (t * frequency[axes]) + phase[axes])
+            return offset + amplitude * np.sin(2 * np.pi * (t[:, None] * frequency) + phase)
+        wrench = np.empty((len(t), WRENCH_SIZE))
+        wrench[:] = offset + amplitude * 0.0
+        for axis in np.flatnonzero(moving):
+            wrench[:, axis] = offset[axis] + amplitude[axis] * np.sin(2 * np.pi * (t * frequency[axis]) + phase[axis])
         return wrench
+
+
+# From this many times on, `wrench_at` skips the sines of the axes that keep no sinusoid (below, the
+# checks cost more than those sines).
+_SINES_WORTH_SKIPPING = 64
 
 
 def estimates_at_ticks(parameters: np.ndarray, times: np.ndarray, second_term: np.ndarray | None = None
