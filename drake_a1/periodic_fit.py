@@ -329,8 +329,8 @@ def fit_sinusoids(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: f
     if samples.ndim != 2 or samples.shape[0] != times.shape[0]:
         raise ValueError(f"samples {samples.shape} must be (n, k) for {times.shape[0]} times")
     columns = np.ascontiguousarray(samples.T)
-    thresholds = np.broadcast_to(np.asarray(min_f_statistic, dtype=float), (columns.shape[0],))
-    blocks = np.broadcast_to(np.asarray(significance_block, dtype=np.int64), (columns.shape[0],))
+    thresholds = _per_column(np.asarray(min_f_statistic, dtype=float), columns.shape[0])
+    blocks = _per_column(np.asarray(significance_block, dtype=np.int64), columns.shape[0])
     finite_times = np.isfinite(times)
     if finite_times.all() and np.isfinite(columns).all():
         return _finite_fits(times, columns, f_min, f_max, thresholds, zero_padding, blocks)
@@ -340,6 +340,11 @@ def fit_sinusoids(times: np.ndarray, samples: np.ndarray, f_min: float, f_max: f
         fits += _finite_fits(times[finite], column[finite].reshape(1, -1), f_min, f_max, threshold[None],
                              zero_padding, block[None])
     return fits
+
+
+def _per_column(values: np.ndarray, columns: int) -> np.ndarray:
+    """`values` broadcast to one per column (as they are, when they already are one per column)."""
+    return values if values.shape == (columns,) else np.broadcast_to(values, (columns,))
 
 
 def _finite_fits(times: np.ndarray, columns: np.ndarray, f_min: float, f_max: float, thresholds: np.ndarray,

@@ -12,6 +12,7 @@ The affine term ``d_k`` (gravity, the known wrench) and ``A_k = I + dt A_c`` are
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -95,8 +96,7 @@ def solve_stagewise(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.ndarray
     contact = np.ascontiguousarray(contact, dtype=np.bool_)
     wrench = np.ascontiguousarray(wrench, dtype=f64)
     C, d, Rz_all, width = stage_model(np.ascontiguousarray(yaws, dtype=f64), np.ascontiguousarray(lever_arms, dtype=f64),
-                                      wrench, contact, float(dt), float(mass),
-                                      np.linalg.inv(np.asarray(inertia_B, dtype=f64)))
+                                      wrench, contact, float(dt), float(mass), _inverse(inertia_B))
     linear = np.array(extra_linear, dtype=f64)
     if force_reference != "zero":  # − 2 force_weight u_ref: each stance foot's share of −(m g + f)
         held = -(mass * GRAVITY + wrench[:, :3])
@@ -107,7 +107,30 @@ def solve_stagewise(yaws: np.ndarray, lever_arms: np.ndarray, wrench: np.ndarray
     u, status, iterations = _stagewise_solve(
         C, d, Rz_all, width, float(dt), np.ascontiguousarray(x0, dtype=f64), np.ascontiguousarray(x_ref, dtype=f64),
         np.ascontiguousarray(state_weights, dtype=f64), float(force_weight),
-        np.ascontiguousarray(extra_diagonal, dtype=f64), linear, pyramid_rows(settings, normal),
+        np.ascontiguousarray(extra_diagonal, dtype=f64), linear, _pyramid_rows(settings, normal),
         float(settings.tolerance), int(settings.max_iterations))
     solved = status >= 0 and bool(np.all(np.isfinite(u)))
     return ForceQpResult(u, solved, f"stage-wise: {STATUS[status]}", int(iterations))
+
+
+# The MPC's inertia and constraints are the same at nearly every tick (the ground's normal changes
+# only where the ground-plane estimate refits): each is computed once per value, keyed by its bytes.
+def _inverse(matrix: np.ndarray) -> np.ndarray:
+    """`np.linalg.inv` of the (3, 3) `matrix`, computed once per value."""
+    return _cached_inverse(np.asarray(matrix, dtype=np.float64).tobytes()).copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _cached_inverse(key: bytes) -> np.ndarray:
+    return np.linalg.inv(np.frombuffer(key).reshape(3, 3))
+
+
+def _pyramid_rows(settings: ForceQpSettings, normal: np.ndarray | None) -> np.ndarray:
+    """`drake_a1.force_qp.pyramid_rows`, computed once per settings and normal."""
+    key = None if normal is None else np.asarray(normal, dtype=np.float64).tobytes()
+    return _cached_pyramid_rows(settings, key).copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _cached_pyramid_rows(settings: ForceQpSettings, key: bytes | None) -> np.ndarray:
+    return pyramid_rows(settings, None if key is None else np.frombuffer(key))
