@@ -275,8 +275,17 @@ def body_states(state, *chains) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     Returns body (12): [rpy, p_WCom, w_WB, v_WCom]; trunk (12): [rpy, p_WB, w_WB, v_WB]; the foot
     positions (12), foot after foot. `chains` are `LegChains.arrays()`.
     """
-    body, trunk, feet = body_states_batch(np.asarray(state, dtype=float).reshape(-1, 1), *chains)
-    return body[:, 0], trunk[:, 0], feet[:, 0]
+    state = np.array(state, dtype=float)  # writable, as `body_states_batch` hands the kernel its columns
+    legs, joints = chains[-3].shape  # `LegChains.position_indices`
+    R_WB, feet = np.empty((3, 3)), np.empty((legs, 3))
+    jacobians, gravity_torques = np.empty((legs, 3, joints)), np.empty((legs, joints))  # scratch
+    com, com_velocity = np.empty(3), np.empty(3)
+    leg_kinematics_into(R_WB, feet, jacobians, gravity_torques, com, com_velocity, state, *chains)
+    rpy = roll_pitch_yaw(R_WB)
+    w_WB = state[chains[-1]:chains[-1] + 3]  # from `LegChains.trunk_velocity_start`
+    v_WB = state[chains[-1] + 3:chains[-1] + 6]
+    return (np.concatenate([rpy, com, w_WB, com_velocity]), np.concatenate([rpy, state[4:7], w_WB, v_WB]),
+            feet.ravel())
 
 
 def body_states_batch(states: np.ndarray, *chains) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
