@@ -13,7 +13,7 @@ from typing import Callable
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from drake_a1._compile_notice import compile_seconds
 from drake_a1._kernels import compile_kernels
@@ -28,8 +28,8 @@ from drake_a1.diagrams.quadruped import QuadrupedHandles, build_quadruped_diagra
 
 _log = logging.getLogger(__name__)
 # numba's compiled linear algebra (Cholesky, lstsq, inverses) calls scipy's LAPACK, which would be
-# loaded at the first call of such a kernel: inside the first run's `threadpool_limits`, which
-# limits only the libraries already loaded, so that the first second of the first run in a process
+# loaded at the first call of such a kernel: inside the first run's limit on BLAS threads, which
+# covers only the libraries already loaded, so that the first second of the first run in a process
 # ran with several BLAS threads and other rounding than every later run. Loaded here, up front.
 importlib.import_module("scipy.linalg.cython_lapack")
 
@@ -191,13 +191,15 @@ def _advance(simulator: Simulator, scenario: Scenario, handles: QuadrupedHandles
     outside = 0.0  # wall time spent in between_seconds
     diverged = None
     layout = ground_layout(scenario)
+    # The controllers' matrices are small: BLAS threads only add overhead and, with parallel runs,
+    # oversubscribe the cores. The libraries are found once (a search of the loaded libraries, ~2 ms)
+    # and limited for each simulated second.
+    blas = ThreadpoolController()
     t, chunk = 0.0, min(1.0, scenario.duration)
     while t < scenario.duration - 1e-9:
         t = min(scenario.duration, t + chunk)
         try:
-            # The controllers' matrices are small: BLAS threads only add overhead and, with parallel
-            # runs, oversubscribe the cores.
-            with threadpool_limits(limits=1, user_api="blas"):
+            with blas.limit(limits=1, user_api="blas"):
                 simulator.AdvanceTo(t)
         except RuntimeError as error:  # Drake's solver gave up (a NaN Hessian, say): a result, not a crash
             diverged = (float(context.get_time()), " ".join(str(error).split())[:300])
