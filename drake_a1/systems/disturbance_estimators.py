@@ -236,6 +236,11 @@ def predicted_wrench(parameters: np.ndarray, time: float, horizon: int, dt: floa
     return np.where(np.isfinite(wrench), wrench, 0.0).ravel()
 
 
+# From this many times on, `wrench_at` skips the sines of the axes that keep no sinusoid (below, the
+# checks cost more than those sines).
+_SINES_WORTH_SKIPPING = 64
+
+
 def wrench_at(parameters: np.ndarray, times: np.ndarray) -> np.ndarray:
     """(len(times), 6) the fitted ``offset + amplitude sin(2 pi f t + phase)`` of each axis at `times`.
 
@@ -256,11 +261,6 @@ def wrench_at(parameters: np.ndarray, times: np.ndarray) -> np.ndarray:
         for axis in np.flatnonzero(moving):
             wrench[:, axis] = offset[axis] + amplitude[axis] * np.sin(2 * np.pi * (t * frequency[axis]) + phase[axis])
         return wrench
-
-
-# From this many times on, `wrench_at` skips the sines of the axes that keep no sinusoid (below, the
-# checks cost more than those sines).
-_SINES_WORTH_SKIPPING = 64
 
 
 def estimates_at_ticks(parameters: np.ndarray, times: np.ndarray, second_term: np.ndarray | None = None
