@@ -33,6 +33,7 @@ from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 from drake_a1.config import MpcConfig, Scenario
 from drake_a1.estimator_config import (AdaptiveEstimator, ObserverEstimator, PeriodicEstimator, StaticEstimator,
                                        estimator_config)
+from drake_a1.leg_dynamics import LegDynamics
 from drake_a1.model import nominal_positions
 from drake_a1.systems.adaptive_fit import AdaptiveFit
 from drake_a1.systems.convex_mpc import ConvexMpc
@@ -74,7 +75,9 @@ def leg_controller(scenario: Scenario, station: QuadrupedStation) -> LegControll
 def disturbance_regressor(scenario: Scenario, station: QuadrupedStation) -> DisturbanceRegressor:
     """The default regressor: the residual of the MPC's model (paper eq. 10), its ``sample`` read by
     the estimator and its ``residual`` logged."""
-    return DisturbanceRegressor(scenario.residual, station.body, scenario.mpc.period)
+    legs = (LegDynamics(station.plant, station.model_instance) if scenario.residual.ground_forces == "legs"
+            else None)
+    return DisturbanceRegressor(scenario.residual, station.body, scenario.mpc.period, legs)
 
 
 def _window_mean(config: StaticEstimator, scenario: Scenario, station: QuadrupedStation) -> WindowMean:

@@ -66,6 +66,7 @@ SIGNALS = {
     "disturbance": "the wrench expected over the N MPC steps (the estimator; the source's wrench_horizon "
                    "for the oracle)",
     "actuation": "joint torques, into the plant (the leg controller)",
+    "actuation_impulse": "running integral of the joint torques as applied (the leg controller)",
     "applied_generalized_force": "the disturbance as generalized forces, into the plant (the source)",
     "applied_spatial_force": "the disturbance as spatial forces, into the plant (the source)",
 }

@@ -21,6 +21,11 @@ class ResidualConfig:
     # directly (w and v), as the paper's Q_d.
     weights: list[float] = field(
         default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+    # The ground forces of the model: "commanded", the MPC's (the paper's: the residual holds what
+    # the legs realise differently from the plan), or "legs", the mean forces the feet exerted, from
+    # the legs' joint-space dynamics and the torques applied (the residual is the wrench from
+    # outside the robot; `drake_a1.leg_dynamics`).
+    ground_forces: str = "commanded"
 
 
 @dataclass
@@ -124,6 +129,9 @@ class AdaptiveEstimator:
 
 EstimatorConfig = Union[StaticEstimator, PeriodicEstimator, ObserverEstimator, AdaptiveEstimator]
 # The controllers that have an estimator, and the type of its config. (baseline and oracle have none.)
+# Where the regressor's ground forces come from (`ResidualConfig.ground_forces`).
+GROUND_FORCES = ("commanded", "legs")
+
 ESTIMATOR_CONFIGS = {"static": StaticEstimator, "periodic": PeriodicEstimator, "observer": ObserverEstimator,
                      "adaptive": AdaptiveEstimator}
 # The controllers whose estimator fits sinusoids (`drake_a1.periodic_fit`).

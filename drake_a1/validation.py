@@ -21,7 +21,7 @@ from drake_a1.clock import whole_ticks
 from drake_a1.config import (CONTROLLERS, FORCE_REFERENCES, GAIT_KINDS, SOLVERS, TERM_KINDS, WEIGHT_PRESETS, CommandConfig,
                              CommandSegment, DisturbanceConfig, ForceTerm, GaitConfig, LegControlConfig, MpcConfig,
                              PayloadConfig, Scenario, SensorNoiseConfig)
-from drake_a1.estimator_config import (ESTIMATOR_CONFIGS, AdaptiveEstimator, ObserverEstimator, PeriodicEstimator,
+from drake_a1.estimator_config import (ESTIMATOR_CONFIGS, GROUND_FORCES, AdaptiveEstimator, ObserverEstimator, PeriodicEstimator,
                                        ResidualConfig, StaticEstimator, controller_of, estimator_config)
 from drake_a1.robots import check_robot
 from drake_a1.srb_model import STATE_SIZE
@@ -169,6 +169,8 @@ def check_residual(residual: ResidualConfig, field: str = "residual") -> None:
     _vector(f"{field}.weights", residual.weights, STATE_SIZE, _non_negative)
     if not any(w > 0 for w in residual.weights):
         _fail(f"{field}.weights", list(residual.weights), "needs at least one weight > 0")
+    if residual.ground_forces not in GROUND_FORCES:
+        _fail(f"{field}.ground_forces", residual.ground_forces, f"must be one of {', '.join(GROUND_FORCES)}")
     check_bounds(residual, field)
 
 

@@ -6,9 +6,11 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from pydrake.systems.framework import BasicVector
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, ValueProducer
 
 from drake_a1.estimator_config import ResidualConfig
+from drake_a1.leg_dynamics import LegDynamics
 from drake_a1.model import LEGS, RigidBodyParameters
 from drake_a1.srb_model import STATE_SIZE, WRENCH_SIZE, residual_wrench
 from drake_a1.validation import check_residual
@@ -25,6 +27,8 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         - body_state
         - foot_positions
         - forces
+        - state (with ground_forces legs)
+        - actuation_impulse (with ground_forces legs)
         output_ports:
         - residual
         - sample
@@ -38,8 +42,16 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     ``weights`` of `ResidualConfig`; with the default (the w and v rows) the force part is exactly
     ``m (v_k − v_{k−1}) / dt − m g − sum u``.
 
+    With ``ground_forces: legs`` (`ResidualConfig`) ``u_{k−1}`` is instead the mean of the forces
+    the feet exerted over the interval, from the legs' joint-space dynamics between the two ticks'
+    plant states (``state``) and the torques applied in between (the difference of the leg
+    controller's ``actuation_impulse``), `drake_a1.leg_dynamics.LegDynamics`: the residual is then
+    the wrench from outside the robot, without what the legs realise differently from the MPC's
+    plan. The constructor then needs ``leg_dynamics``.
+
     The discrete state holds the previous tick's body state and feet and whether they were finite,
-    and the latest finite sample; the update at each tick (and a forced update) stores them.
+    and the latest finite sample (with ground forces from the legs, also the previous tick's
+    dynamics and torque integral); the update at each tick (and a forced update) stores them.
 
     Outputs:
 
@@ -48,12 +60,18 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
       there is no previous tick or the sample is not finite.
     - ``residual`` (6): the latest finite sample (state; zero before the first).
 
-    Constructor: ``config``, the body whose model the residual is of, ``mpc_period`` (s).
+    Constructor: ``config``, the body whose model the residual is of, ``mpc_period`` (s), and with
+    ``ground_forces: legs`` the robot's `LegDynamics`.
     """
 
-    def __init__(self, config: ResidualConfig, body: RigidBodyParameters, mpc_period: float):
+    def __init__(self, config: ResidualConfig, body: RigidBodyParameters, mpc_period: float,
+                 leg_dynamics: LegDynamics | None = None):
         super().__init__()
         check_residual(config)
+        if (config.ground_forces == "legs") != (leg_dynamics is not None):
+            raise ValueError(f"residual.ground_forces = {config.ground_forces!r}: the regressor needs leg_dynamics "
+                             "exactly when the ground forces come from the legs")
+        self._legs = leg_dynamics
         self._body = body
         self._dt = mpc_period
         self._weights = np.asarray(config.weights, dtype=float)
@@ -69,11 +87,23 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         self._previous_feet_index = self.DeclareDiscreteState(3 * legs)
         self._previous_valid_index = self.DeclareDiscreteState(1)
         self._residual_index = self.DeclareDiscreteState(WRENCH_SIZE)
+        previous = {self.discrete_state_ticket(index) for index in
+                    (self._previous_state_index, self._previous_feet_index, self._previous_valid_index)}
+        if leg_dynamics is not None:
+            self._state_port = self.DeclareVectorInputPort("state", leg_dynamics.state_size)
+            self._impulse_port = self.DeclareVectorInputPort("actuation_impulse", leg_dynamics.actuators)
+            self._previous_dynamics_index = self.DeclareDiscreteState(leg_dynamics.snapshot_size)
+            self._previous_impulse_index = self.DeclareDiscreteState(leg_dynamics.actuators)
+            previous |= {self.discrete_state_ticket(self._previous_dynamics_index),
+                         self.discrete_state_ticket(self._previous_impulse_index)}
+            # The dynamics at the current state, once per state for the sample and the update.
+            self._dynamics = self.DeclareCacheEntry(
+                "leg dynamics", ValueProducer(allocate=AbstractValue.Make(np.zeros(leg_dynamics.snapshot_size)).Clone,
+                                              calc=self._calc_dynamics),
+                prerequisites_of_calc={self._state_port.ticket()})
         self.DeclarePeriodicDiscreteUpdateEvent(mpc_period, 0.0, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         self._residual_port = self.DeclareStateOutputPort("residual", self._residual_index)
-        previous = {self.discrete_state_ticket(index) for index in
-                    (self._previous_state_index, self._previous_feet_index, self._previous_valid_index)}
         self._sample_port = self.DeclareVectorOutputPort(
             "sample", WRENCH_SIZE, self._calc_sample, prerequisites_of_calc=previous | {self.all_input_ports_ticket()})
 
@@ -105,12 +135,24 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
                                np.ascontiguousarray(forces, dtype=float), np.ascontiguousarray(x_now, dtype=float),
                                self._dt, body.mass, self._inertia, self._weights)
 
+    def _calc_dynamics(self, context, value: AbstractValue):
+        value.set_value(self._legs.snapshot(np.asarray(self._state_port.Eval(context))))
+
+    def _interval_forces(self, context) -> np.ndarray:
+        """The ground forces of the interval that ends now: the MPC's, or those the legs exerted."""
+        if self._legs is None:
+            return np.asarray(self._forces_port.Eval(context))
+        state = context.get_discrete_state()
+        impulse = np.asarray(self._impulse_port.Eval(context)) - state.get_value(self._previous_impulse_index)
+        return self._legs.ground_forces(state.get_value(self._previous_dynamics_index),
+                                        self._dynamics.Eval(context), impulse, self._dt)
+
     def _calc_sample(self, context, output: BasicVector):
         state = context.get_discrete_state()
         if state.get_value(self._previous_valid_index)[0] > 0.5:
             sample = self.residual_estimate(np.array(state.get_value(self._previous_state_index)),
                                             np.array(state.get_value(self._previous_feet_index)).reshape(-1, 3),
-                                            np.asarray(self._forces_port.Eval(context)),
+                                            self._interval_forces(context),
                                             np.asarray(self._body_port.Eval(context)))
             if np.all(np.isfinite(sample)):
                 output.SetFromVector(sample)
@@ -129,5 +171,11 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
         valid = 1.0 if np.all(np.isfinite(x)) and np.all(np.isfinite(feet)) else 0.0
         discrete_state.get_mutable_vector(self._previous_state_index).SetFromVector(x)
         discrete_state.get_mutable_vector(self._previous_feet_index).SetFromVector(feet)
+        if self._legs is not None:
+            dynamics = self._dynamics.Eval(context)
+            valid = valid if np.all(np.isfinite(dynamics)) else 0.0
+            discrete_state.get_mutable_vector(self._previous_dynamics_index).SetFromVector(dynamics)
+            discrete_state.get_mutable_vector(self._previous_impulse_index).SetFromVector(
+                self._impulse_port.Eval(context))
         discrete_state.get_mutable_vector(self._previous_valid_index).SetAtIndex(0, valid)
         self._update_times.append(time.perf_counter() - start)
