@@ -43,7 +43,7 @@ from drake_a1.systems.force_arrow import ForceArrow
 from drake_a1.systems.leg_controller import LegController
 from drake_a1.validation import validate_scenario
 from drake_a1.diagrams.station import (DisturbanceSourceFactory, QuadrupedStation, add_block, add_quadruped_station,
-                              connect_inputs, connect_plant_inputs, output_names, periodic_force_source)
+                              connect_inputs, connect_plant_inputs, input_names, output_names, periodic_force_source)
 
 BlockFactory = Callable[[Scenario, QuadrupedStation], System]
 
@@ -248,6 +248,10 @@ def add_controllers(builder: DiagramBuilder, scenario: Scenario, station: Quadru
         if "wrench_horizon" not in signals:
             raise ValueError("controller = 'oracle' needs a disturbance source with a 'wrench_horizon' output")
         signals["disturbance"] = signals["wrench_horizon"]
+    regressor = blocks.get("regressor")
+    if regressor is not None and "actuation_impulse" in input_names(regressor) and "actuation_impulse" not in signals:
+        raise ValueError("residual.ground_forces = 'legs' needs the torques' integral: the leg controller block has "
+                         "no output port named 'actuation_impulse'")
     for block in blocks.values():
         if block is not None:
             connect_inputs(builder, block, signals)

@@ -21,10 +21,9 @@ class ResidualConfig:
     # directly (w and v), as the paper's Q_d.
     weights: list[float] = field(
         default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
-    # The ground forces of the model: "commanded", the MPC's (the paper's: the residual holds what
-    # the legs realise differently from the plan), or "legs", the mean forces the feet exerted, from
-    # the legs' joint-space dynamics and the torques applied (the residual is the wrench from
-    # outside the robot; `drake_a1.leg_dynamics`).
+    # The model's ground forces: "commanded", the MPC's (the paper's), or "legs", those the feet
+    # exerted, from the legs' dynamics and the torques applied (`drake_a1.leg_dynamics`; see
+    # docs/method.md, "The residual").
     ground_forces: str = "commanded"
 
 
