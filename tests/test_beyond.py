@@ -48,16 +48,18 @@ def test_adaptive_beats_the_observer_on_two_frequencies_and_a_chirp(case):
 # roll-rate error, the floor under both controllers (every approximation measured at 2 ms misses
 # the bar, 0.51 – 0.54; lagged at 1 ms: 66.5 against 144.3, 0.46).
 # At the default the runs must not fall, and the ratio is reported as an expected failure while it
-# is over the bar (the test passes once it is met).
+# is over the bar (the test passes once it is met). On the residual of the legs' forces
+# (`residual.ground_forces: legs`) the bar holds at the default plant settings.
 _ROLL_SETTINGS = [
     pytest.param({"discrete_contact_approximation": "lagged", "time_step": 0.001, "sap_near_rigid_threshold": 1.0},
-                 id="lagged-1ms"),
-    pytest.param({}, id="default"),
+                 "commanded", id="lagged-1ms"),
+    pytest.param({}, "commanded", id="default"),
+    pytest.param({}, "legs", id="default-legs-forces"),
 ]
 
 
-@pytest.mark.parametrize("plant_settings", _ROLL_SETTINGS)
-def test_adaptive_halves_the_roll_rate_error_of_a_roll_torque(plant_settings):
+@pytest.mark.parametrize("plant_settings, ground_forces", _ROLL_SETTINGS)
+def test_adaptive_halves_the_roll_rate_error_of_a_roll_torque(plant_settings, ground_forces):
     # The bar: ≤ 0.5 x the baseline's roll-rate error on roll_torque (2 N·m at 0.4 Hz
     # about x). At lagged 1 ms, with the torques' sinusoid held to the forces' F threshold (25) it
     # measures 91.0 against the baseline's 144.3 (0.63 x); with the torques' own threshold (15), 66.5.
@@ -65,12 +67,13 @@ def test_adaptive_halves_the_roll_rate_error_of_a_roll_torque(plant_settings):
     for controller in ("adaptive", "baseline"):
         scenario = beyond_scenario("roll_torque")
         scenario.controller = controller
+        scenario.residual.ground_forces = ground_forces
         for name, value in plant_settings.items():
             setattr(scenario.plant_config, name, value)
         runs[controller] = run_scenario(scenario, progress_interval=0).summary
         assert not runs[controller].fell
     adaptive, baseline = runs["adaptive"].mse_roll_rate_x1000, runs["baseline"].mse_roll_rate_x1000
     print(f"\nroll_torque roll rate: adaptive {adaptive:.1f}, baseline {baseline:.1f}")
-    if not plant_settings and adaptive > 0.5 * baseline:
+    if not plant_settings and ground_forces == "commanded" and adaptive > 0.5 * baseline:
         pytest.xfail(f"at the default plant settings the ratio is {adaptive / baseline:.3f}, over the bar of 0.5")
     assert adaptive <= 0.5 * baseline
