@@ -356,11 +356,15 @@ def format_benchmark(figures: dict) -> str:
                       for name, c in figures["plant_replay_costs"].items())
     lines.append(f"| a simulated second of the plant replaying those torques (median of 3) | | | {costs} |")
     beside = figures["beside_reference"]
+    replays = figures["plant_replay_costs"]
+    # The plants alone on the same torques bound what the loop can gain: the controllers cost the same on both.
+    ceiling = replays["Drake's default"]["per_simulated_second_s"] / replays["default"]["per_simulated_second_s"]
     lines.append(f"| real-time factor, closed loop on {_settings(figures['plant_settings'])} beside "
                  f"{_settings(beside['settings'])} (Drake's default), second by second "
                  f"| {beside['realtime_factor']:.2f} against {beside['reference_realtime_factor']:.2f} | | "
                  f"**{beside['speedup']:.2f} ×**; 1000 × MSE vx {beside['mse_vx_x1000']:.3f} against "
-                 f"{beside['reference_mse_vx_x1000']:.3f} |")
+                 f"{beside['reference_mse_vx_x1000']:.3f}; the plants alone on the loop's torques "
+                 f"{ceiling:.2f} ×, the most the loop can gain while its controllers cost the same on both |")
     source = figures["force_source"]
     lines.append(f"| real-time factor, closed loop with the force source's compiled path beside its LeafSystem "
                  f"alone, second by second | {source['realtime_factor']:.2f} against "
