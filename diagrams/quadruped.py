@@ -67,9 +67,11 @@ def convex_mpc(scenario: Scenario, station: QuadrupedStation) -> ConvexMpc:
 
 
 def leg_controller(scenario: Scenario, station: QuadrupedStation) -> LegController:
-    """The default leg controller: stance torques from the forces, Bézier swings to Raibert footholds."""
+    """The default leg controller: stance torques from the forces, Bézier swings to Raibert footholds
+    (and the torques' integral where the regressor reads the legs' forces)."""
     return LegController(scenario.leg_control, station.plant, station.model_instance, station.foot_anchors_B,
-                         station.gait.swing_duration(), station.gait.stance_duration())
+                         station.gait.swing_duration(), station.gait.stance_duration(),
+                         integrate_torques=scenario.residual.ground_forces == "legs")
 
 
 def disturbance_regressor(scenario: Scenario, station: QuadrupedStation) -> DisturbanceRegressor:

@@ -12,6 +12,10 @@ from dataclasses import dataclass, field
 from typing import Optional, Union
 
 
+# Where the regressor's ground forces come from (`ResidualConfig.ground_forces`).
+GROUND_FORCES = ("commanded", "legs")
+
+
 @dataclass
 class ResidualConfig:
     """The residual of the MPC's model, w* (paper eq. 10; `DisturbanceRegressor`)."""
@@ -128,9 +132,6 @@ class AdaptiveEstimator:
 
 EstimatorConfig = Union[StaticEstimator, PeriodicEstimator, ObserverEstimator, AdaptiveEstimator]
 # The controllers that have an estimator, and the type of its config. (baseline and oracle have none.)
-# Where the regressor's ground forces come from (`ResidualConfig.ground_forces`).
-GROUND_FORCES = ("commanded", "legs")
-
 ESTIMATOR_CONFIGS = {"static": StaticEstimator, "periodic": PeriodicEstimator, "observer": ObserverEstimator,
                      "adaptive": AdaptiveEstimator}
 # The controllers whose estimator fits sinusoids (`drake_a1.periodic_fit`).

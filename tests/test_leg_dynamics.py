@@ -18,6 +18,19 @@ from drake_a1.model import LEGS
 from drake_a1.systems.disturbance_regressor import DisturbanceRegressor
 
 
+def _foot_forces(plant, contact: ContactResults) -> np.ndarray:
+    """(4, 3) the contact forces on each foot in W, from the plant's contact results."""
+    forces = np.zeros((len(LEGS), 3))
+    for i in range(contact.num_point_pair_contacts()):
+        info = contact.point_pair_contact_info(i)
+        for body, sign in ((info.bodyB_index(), 1.0), (info.bodyA_index(), -1.0)):
+            name = plant.get_body(body).name()
+            for leg, prefix in enumerate(LEGS):
+                if name.startswith(prefix):
+                    forces[leg] += sign * info.contact_force()
+    return forces
+
+
 @pytest.mark.parametrize("robot", ["a1", "go2"])
 def test_standing_the_legs_forces_are_the_contact_forces(robot):
     # The closed loop standing: over an MPC period, the forces from the legs' rows of the dynamics
@@ -25,6 +38,7 @@ def test_standing_the_legs_forces_are_the_contact_forces(robot):
     scenario = robot_scenario(robot)
     scenario.gait = GaitConfig(kind="stand")
     scenario.command.segments = [CommandSegment(duration=3.0)]
+    scenario.residual.ground_forces = "legs"  # the leg controller keeps the torques' integral
     diagram, handles = build_quadruped_diagram(scenario)
     simulator = Simulator(diagram)
     root = simulator.get_mutable_context()
@@ -41,15 +55,7 @@ def test_standing_the_legs_forces_are_the_contact_forces(robot):
     after = legs.snapshot(plant.GetPositionsAndVelocities(context, instance))
     torque_impulse = np.array(impulse.Eval(handles.leg_controller.GetMyContextFromRoot(root))) - impulse_before
     forces = legs.ground_forces(before, after, torque_impulse, dt).reshape(len(LEGS), 3)
-    contact = plant.get_contact_results_output_port().Eval(context)
-    measured = np.zeros((len(LEGS), 3))
-    for i in range(contact.num_point_pair_contacts()):
-        info = contact.point_pair_contact_info(i)
-        for body, sign in ((info.bodyB_index(), 1.0), (info.bodyA_index(), -1.0)):
-            name = plant.get_body(body).name()
-            for leg, prefix in enumerate(LEGS):
-                if name.startswith(prefix):
-                    measured[leg] += sign * info.contact_force()
+    measured = _foot_forces(plant, plant.get_contact_results_output_port().Eval(context))
     weight = plant.CalcTotalMass(context) * 9.81
     print(f"\nfrom the legs {forces.round(2).tolist()}\ncontact {measured.round(2).tolist()}")
     np.testing.assert_allclose(forces.sum(axis=0), [0.0, 0.0, weight], atol=0.01 * weight)
@@ -66,22 +72,14 @@ class _FootContactForces(LeafSystem):
         self.DeclareVectorOutputPort("forces", 3 * len(LEGS), self._calc)
 
     def _calc(self, context, output):
-        contact = self._contact.Eval(context)
-        forces = np.zeros((len(LEGS), 3))
-        for i in range(contact.num_point_pair_contacts()):
-            info = contact.point_pair_contact_info(i)
-            for body, sign in ((info.bodyB_index(), 1.0), (info.bodyA_index(), -1.0)):
-                name = self._plant.get_body(body).name()
-                for leg, prefix in enumerate(LEGS):
-                    if name.startswith(prefix):
-                        forces[leg] += sign * info.contact_force()
-        output.SetFromVector(forces.ravel())
+        output.SetFromVector(_foot_forces(self._plant, self._contact.Eval(context)).ravel())
 
 
 def test_trotting_the_legs_forces_are_the_contact_forces_of_each_interval():
     # Over every MPC interval of a trot at 0.5 m/s (touch-downs and lift-offs among them), the
     # legs' mean forces against the mean of the plant's contact forces over the interval's steps.
     scenario = gait_scenario(GAIT_CASES[1], robot_scenario("a1"))
+    scenario.residual.ground_forces = "legs"  # the leg controller keeps the torques' integral
     step, dt = scenario.plant_config.time_step, scenario.mpc.period
     loggers = {}
 
@@ -195,3 +193,15 @@ def test_the_legs_forces_without_the_torques_integral_is_a_clear_error():
     scenario.residual.ground_forces = "legs"
     with pytest.raises(ValueError, match="actuation_impulse"):
         build_quadruped_diagram(scenario, leg_controller=lambda s, station: WithoutImpulse(leg_controller(s, station)))
+
+
+def test_the_leg_controller_keeps_the_torques_integral_only_when_it_is_read():
+    # On the MPC's forces nothing reads the integral: the 500 Hz tick does not keep it.
+    from drake_a1.diagrams import build_quadruped_diagram
+
+    _, handles = build_quadruped_diagram(Scenario(controller="adaptive"))
+    outputs = [handles.leg_controller.get_output_port(i).get_name()
+               for i in range(handles.leg_controller.num_output_ports())]
+    assert outputs == ["actuation"]
+    with pytest.raises(ValueError, match="integrate_torques"):
+        handles.leg_controller.get_actuation_impulse_output_port()

@@ -34,7 +34,7 @@ class LegController(WitnessFreeLeafSystem):
         - ground_roughness (optional)
         output_ports:
         - actuation
-        - actuation_impulse
+        - actuation_impulse (with integrate_torques)
 
     - ``state``: the plant's state [q, v].
     - ``swing_windows`` (4 × 2): per leg, when its current swing began and ends, s, or ``inf`` in
@@ -51,8 +51,9 @@ class LegController(WitnessFreeLeafSystem):
       the swing's apex rises by it above ``swing_height``, to clear the cells of rough ground and
       the edge of a step. When not connected, 0.
     - ``actuation`` (12): joint torques in the plant's actuator order, N·m, held between ticks.
-    - ``actuation_impulse`` (12): the integral of those torques since the start, N·m·s, in the same
-      order: each tick first adds the torques it replaces, held for one period. With the plant
+    - ``actuation_impulse`` (12), declared only with ``integrate_torques``: the integral of those
+      torques since the start, N·m·s, in the same order: each tick first adds the torques it
+      replaces, held for one period. With the plant
       stepping once a period between ticks (the default), it is at every plant step the integral of
       the torques the plant has applied up to that step (what `DisturbanceRegressor` reads with
       ``ground_forces: legs``).
@@ -80,7 +81,8 @@ class LegController(WitnessFreeLeafSystem):
     """
 
     def __init__(self, config: LegControlConfig, plant: MultibodyPlant, model_instance: ModelInstanceIndex,
-                 foot_anchors_B: np.ndarray, swing_duration: float, stance_duration: float):
+                 foot_anchors_B: np.ndarray, swing_duration: float, stance_duration: float,
+                 integrate_torques: bool = False):
         super().__init__()
         check_leg_control(config)
         self._config = config
@@ -108,11 +110,13 @@ class LegController(WitnessFreeLeafSystem):
         # Per leg: where its swing started (W, m; legs × 3) and whether it was swinging (1.0) last tick.
         self._liftoff_index = self.DeclareDiscreteState(3 * legs)
         self._was_swinging_index = self.DeclareDiscreteState(legs)
-        self._impulse_index = self.DeclareDiscreteState(plant.num_actuators())
+        # The torques' integral, kept only when it is read (it is one more step at 500 Hz).
+        self._impulse_index = self.DeclareDiscreteState(plant.num_actuators()) if integrate_torques else None
         self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.5 * config.period, self._update)
         self.DeclareForcedDiscreteUpdateEvent(self._update)
         self._actuation_port = self.DeclareStateOutputPort("actuation", self._actuation_index)
-        self._impulse_port = self.DeclareStateOutputPort("actuation_impulse", self._impulse_index)
+        if integrate_torques:
+            self._impulse_port = self.DeclareStateOutputPort("actuation_impulse", self._impulse_index)
         self._update_times: list[float] = []
         # Buffers of the compiled calls' results (scratch, rewritten at every tick; not state).
         self._kinematics = (np.empty((3, 3)), np.empty((legs, 3)), np.empty((legs, 3, 3)), np.empty((legs, 3)),
@@ -146,6 +150,8 @@ class LegController(WitnessFreeLeafSystem):
         return self._actuation_port
 
     def get_actuation_impulse_output_port(self):
+        if self._impulse_index is None:
+            raise ValueError("this LegController keeps no torque integral: construct it with integrate_torques=True")
         return self._impulse_port
 
     def update_times(self) -> np.ndarray:
@@ -174,8 +180,9 @@ class LegController(WitnessFreeLeafSystem):
                       self._stance_durations, cfg.raibert_gain, self._anchors, self._foot_radius, apex,
                       plane, self._p_des, self._v_des)
         actuation = discrete_state.get_mutable_value(self._actuation_index)
-        impulse = discrete_state.get_mutable_value(self._impulse_index)
-        impulse += cfg.period * actuation  # the torques held since the last tick, before they are replaced
+        if self._impulse_index is not None:  # the torques held since the last tick, before they are replaced
+            impulse = discrete_state.get_mutable_value(self._impulse_index)
+            impulse += cfg.period * actuation
         leg_torques(state, R_WB, feet, jacobians, gravity, self._joint_rates, self._swinging, self._p_des,
                     self._v_des, self._forces_port.Eval(context), command, self._gains, self._actuation_indices,
                     self._effort_limits, plane, actuation)
