@@ -25,10 +25,10 @@ class ResidualConfig:
     # directly (w and v), as the paper's Q_d.
     weights: list[float] = field(
         default_factory=lambda: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
-    # The model's ground forces: "commanded", the MPC's (the paper's), or "legs", those the feet
-    # exerted, from the legs' dynamics and the torques applied (`drake_a1.leg_dynamics`; see
-    # docs/method.md, "The residual").
-    ground_forces: str = "commanded"
+    # The model's ground forces: "legs", those the feet exerted, from the legs' dynamics and the
+    # torques applied (`drake_a1.leg_dynamics`), or "commanded", the MPC's (the paper's eq. 10);
+    # see docs/method.md, "The residual".
+    ground_forces: str = "legs"
 
 
 @dataclass
@@ -109,8 +109,8 @@ class AdaptiveEstimator:
     stride_profile: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     # Feed the MPC the filter's term averaged over the last gait cycle (a notch at the stride
     # frequency and each of its harmonics, where the term holds the gait's own mismatch; needs the
-    # gait's stride: none standing). Off: the fed-back sway helps vx and costs vy (docs/method.md).
-    stride_notch: bool = False
+    # gait's stride: none standing, none across a gait switch). docs/method.md: what it trades.
+    stride_notch: bool = True
     # Test a sinusoid's significance on the window's means over blocks of a third of the shortest
     # period searched (in band), not on the samples, whose variance holds the noise far above it.
     in_band_significance: bool = True

@@ -43,18 +43,17 @@ def test_adaptive_beats_the_observer_on_two_frequencies_and_a_chirp(case):
         assert errors["both"] < 0.5 * errors["first"]
 
 
-# The roll-torque bar at Drake's default plant settings (lagged, 1 ms), on which it was set, and at
-# the package's default (SAP, 2 ms), where it is not met: the 2 ms step raises the trot's own
-# roll-rate error, the floor under both controllers (every approximation measured at 2 ms misses
-# the bar, 0.51 – 0.54; lagged at 1 ms: 66.5 against 144.3, 0.46).
-# At the default the runs must not fall, and the ratio is reported as an expected failure while it
-# is over the bar (the test passes once it is met). On the residual of the legs' forces
-# (`residual.ground_forces: legs`) the bar holds at the default plant settings.
+# The roll-torque bar at the package's defaults (SAP, 2 ms; the residual on the legs' forces), and
+# on the residual of the MPC's forces (the paper's) at Drake's default plant settings (lagged,
+# 1 ms), on which it was set, and at the package's, where it is not met: the 2 ms step raises the
+# trot's own roll-rate error, the floor under both controllers (every approximation measured at
+# 2 ms misses the bar there, 0.51 – 0.54). The runs must not fall; in that one case the ratio is
+# reported as an expected failure while it is over the bar (the test passes once it is met).
 _ROLL_SETTINGS = [
+    pytest.param({}, "legs", id="default"),
     pytest.param({"discrete_contact_approximation": "lagged", "time_step": 0.001, "sap_near_rigid_threshold": 1.0},
-                 "commanded", id="lagged-1ms"),
-    pytest.param({}, "commanded", id="default"),
-    pytest.param({}, "legs", id="default-legs-forces"),
+                 "commanded", id="lagged-1ms-commanded-forces"),
+    pytest.param({}, "commanded", id="default-plant-commanded-forces"),
 ]
 
 

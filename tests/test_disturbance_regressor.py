@@ -9,7 +9,7 @@ from srb_drive import DT, drive, wrench_at
 
 
 def test_ports_and_feedthrough(body):
-    regressor = DisturbanceRegressor(ResidualConfig(), body, DT)
+    regressor = DisturbanceRegressor(ResidualConfig(ground_forces="commanded"), body, DT)
     assert [regressor.get_input_port(i).get_name() for i in range(3)] == ["body_state", "foot_positions", "forces"]
     assert [regressor.get_output_port(i).get_name() for i in range(2)] == ["residual", "sample"]
     sample, residual = regressor.get_sample_output_port(), regressor.get_residual_output_port()
@@ -28,7 +28,7 @@ def test_residual_recovers_the_wrench_in_newtons(body):
 
 
 def test_the_sample_is_the_residual_the_update_stores(body):
-    regressor = DisturbanceRegressor(ResidualConfig(), body, DT)
+    regressor = DisturbanceRegressor(ResidualConfig(ground_forces="commanded"), body, DT)
     context, residuals = drive(None, body, 1.0, regressor=regressor)
     # Before any tick: no previous state, no sample.
     assert np.all(np.isnan(regressor.get_sample_output_port().Eval(regressor.CreateDefaultContext())))
@@ -44,7 +44,7 @@ def test_the_sample_is_the_residual_the_update_stores(body):
 
 
 def test_non_finite_samples_are_nan_and_not_stored(body):
-    regressor = DisturbanceRegressor(ResidualConfig(), body, DT)
+    regressor = DisturbanceRegressor(ResidualConfig(ground_forces="commanded"), body, DT)
     context, residuals = drive(None, body, 1.0, regressor=regressor)
     context.SetTime(1.1)
     regressor.get_forces_input_port().FixValue(context, np.full(12, np.nan))
@@ -60,4 +60,4 @@ def test_non_finite_samples_are_nan_and_not_stored(body):
                                             ([-1.0] + [1.0] * 11, r"residual.weights\[0\]")])
 def test_bad_config_is_rejected(body, weights, match):
     with pytest.raises(ValueError, match=match):
-        DisturbanceRegressor(ResidualConfig(weights=weights), body, DT)
+        DisturbanceRegressor(ResidualConfig(weights=weights, ground_forces="commanded"), body, DT)

@@ -124,7 +124,7 @@ def test_the_regressor_needs_the_dynamics_exactly_with_the_legs_forces(body, a1)
     with pytest.raises(ValueError, match="leg_dynamics"):
         DisturbanceRegressor(ResidualConfig(ground_forces="legs"), body, 0.026)
     with pytest.raises(ValueError, match="leg_dynamics"):
-        DisturbanceRegressor(ResidualConfig(), body, 0.026, LegDynamics(plant, instance))
+        DisturbanceRegressor(ResidualConfig(ground_forces="commanded"), body, 0.026, LegDynamics(plant, instance))
     with pytest.raises(ValueError, match="ground_forces"):
         DisturbanceRegressor(ResidualConfig(ground_forces="measured"), body, 0.026)
     regressor = DisturbanceRegressor(ResidualConfig(ground_forces="legs"), body, 0.026, LegDynamics(plant, instance))
@@ -158,16 +158,16 @@ def test_with_the_legs_forces_the_residual_is_the_push_alone():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case", [2, 4], ids=["walk", "bound"])
-def test_with_the_legs_forces_the_adaptive_estimator_does_no_harm_undisturbed(case):
-    # The undisturbed bar of the gaits: the adaptive estimator within 1.02 × the baseline's error
-    # on vx and on the planar error (the MPC's forces give 1.04 / 0.84 × on the walk, 1.13 × on
-    # the bound).
+@pytest.mark.parametrize("case", [1, 2, 4, 5], ids=["trot-turning", "walk", "bound", "pronk-in-place"])
+def test_undisturbed_the_adaptive_estimator_does_no_harm(case):
+    # The undisturbed bar of the gaits at the defaults (the legs' forces, the stride notch): the
+    # adaptive estimator within 1.02 × the baseline's error on vx and on the planar error (on the
+    # MPC's forces the walk is 1.04 / 0.84 ×, the bound 1.13 ×; on the legs' forces without the
+    # notch the turning trot's planar error is 1.011 ×, the pronk in place 1.019 ×).
     figures = {}
     for controller in ("baseline", "adaptive"):
         scenario = gait_scenario(GAIT_CASES[case], robot_scenario("a1"))
         scenario.controller = controller
-        scenario.residual.ground_forces = "legs"
         figures[controller] = run_scenario(scenario, progress_interval=0).summary
         assert not figures[controller].fell
     adaptive, baseline = figures["adaptive"], figures["baseline"]
@@ -189,8 +189,7 @@ def test_the_legs_forces_without_the_torques_integral_is_a_clear_error():
             self.DeclareVectorOutputPort("actuation", inner.get_actuation_output_port().size(),
                                          lambda context, output: output.SetFromVector(np.zeros(output.size())))
 
-    scenario = Scenario(controller="adaptive")
-    scenario.residual.ground_forces = "legs"
+    scenario = Scenario(controller="adaptive")  # on the legs' forces, the default
     with pytest.raises(ValueError, match="actuation_impulse"):
         build_quadruped_diagram(scenario, leg_controller=lambda s, station: WithoutImpulse(leg_controller(s, station)))
 
@@ -199,7 +198,9 @@ def test_the_leg_controller_keeps_the_torques_integral_only_when_it_is_read():
     # On the MPC's forces nothing reads the integral: the 500 Hz tick does not keep it.
     from drake_a1.diagrams import build_quadruped_diagram
 
-    _, handles = build_quadruped_diagram(Scenario(controller="adaptive"))
+    scenario = Scenario(controller="adaptive")
+    scenario.residual.ground_forces = "commanded"
+    _, handles = build_quadruped_diagram(scenario)
     outputs = [handles.leg_controller.get_output_port(i).get_name()
                for i in range(handles.leg_controller.num_output_ports())]
     assert outputs == ["actuation"]

@@ -36,18 +36,20 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     The sample of the interval that ends at an MPC tick (period ``mpc_period``) is the residual
     estimate ``w*`` (N, N·m, W) of paper eq. 10: the weighted least squares
     ``min ||x_k − A x_{k−1} − B u_{k−1} − G − Q_d w||²_S`` with A, B of the MPC's discrete model at
-    the previous tick's state and lever arms, and ``u_{k−1}`` the forces the MPC commanded for the
-    interval (read from its ``forces`` output, which holds them until its update at this same
-    tick). ``w`` is the wrench acting on the robot; the paper's ``xi`` is ``−w``. S is the diagonal
+    the previous tick's state and lever arms, and ``u_{k−1}`` the ground forces of the interval.
+    ``w`` is the wrench acting on the robot; the paper's ``xi`` is ``−w``. S is the diagonal
     ``weights`` of `ResidualConfig`; with the default (the w and v rows) the force part is exactly
-    ``m (v_k − v_{k−1}) / dt − m g − sum u``.
+    ``m (v_k − v_{k−1}) / dt − m g − sum u`` of the whole-robot CoM.
 
-    With ``ground_forces: legs`` (`ResidualConfig`) ``u_{k−1}`` is instead the mean of the forces
-    the feet exerted over the interval, from the legs' joint-space dynamics between the two ticks'
-    plant states (``state``) and the torques applied in between (the difference of the leg
-    controller's ``actuation_impulse``), `drake_a1.leg_dynamics.LegDynamics`: the residual is then
-    the wrench from outside the robot, without what the legs realise differently from the MPC's
-    plan. The constructor then needs ``leg_dynamics``.
+    The ground forces (``ground_forces`` of `ResidualConfig`):
+
+    - ``legs`` (the default): the mean of the forces the feet exerted over the interval, from the
+      legs' joint-space dynamics between the two ticks' plant states (``state``) and the torques
+      applied in between (the difference of the leg controller's ``actuation_impulse``),
+      `drake_a1.leg_dynamics.LegDynamics`, which the constructor then needs. The residual is the
+      wrench from outside the robot, without what the legs realise differently from the MPC's plan.
+    - ``commanded`` (the paper's): the forces the MPC commanded for the interval, read from its
+      ``forces`` output, which holds them until its update at this same tick.
 
     The discrete state holds the previous tick's body state and feet and whether they were finite,
     and the latest finite sample (with ground forces from the legs, also the previous tick's
@@ -61,7 +63,7 @@ class DisturbanceRegressor(WitnessFreeLeafSystem):
     - ``residual`` (6): the latest finite sample (state; zero before the first).
 
     Constructor: ``config``, the body whose model the residual is of, ``mpc_period`` (s), and with
-    ``ground_forces: legs`` the robot's `LegDynamics`.
+    ``ground_forces: legs`` the robot's `LegDynamics` (None with ``commanded``).
     """
 
     def __init__(self, config: ResidualConfig, body: RigidBodyParameters, mpc_period: float,
