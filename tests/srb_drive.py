@@ -20,11 +20,11 @@ def wrench_at(t):
 
 def drive(estimator, body, duration, wrench=wrench_at, force_noise=0.0, trace=None, regressor=None):
     """Steps a `DisturbanceRegressor` (`regressor`, default: one on the forces it is told,
-    ``ground_forces="commanded"``) and `estimator` (None: the regressor alone) through `duration` s of SRB motion driven by known
-    forces and `wrench(t)`; the forces the regressor is told carry Gaussian noise of `force_noise` N
-    (a noisy residual). Appends each tick's estimator parameters (6, 4) to `trace` if given.
-    Returns the estimator's context (the regressor's without one) and the regressor's ``residual``
-    after each tick."""
+    ``ground_forces="commanded"``) and `estimator` (None: the regressor alone) through `duration`
+    s of SRB motion driven by known forces and `wrench(t)`; the forces the regressor is told carry
+    Gaussian noise of `force_noise` N (a noisy residual). Appends each tick's estimator parameters
+    (6, 4) to `trace` if given. Returns the estimator's context (the regressor's without one) and
+    the regressor's ``residual`` after each tick."""
     regressor = regressor or DisturbanceRegressor(ResidualConfig(ground_forces="commanded"), body, DT)
     regressor_context = regressor.CreateDefaultContext()
     regressor_state = regressor.AllocateDiscreteVariables()

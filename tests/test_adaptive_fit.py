@@ -284,7 +284,8 @@ def test_the_stride_profile_keeps_the_filter_off_the_stride_locked_sway(body):
     # swings with the sway when it is fed all of it; with the stride profile learned (gain 0.2 a
     # stride, ~2.3 s) it holds still, and the push that is not locked to the stride still reaches
     # it within 0.5 s.
-    config = AdaptiveEstimator(change_ratio=0.0, min_f_statistic=1e12, stride_profile=[0.0, 0.2, 0.0])
+    config = AdaptiveEstimator(change_ratio=0.0, min_f_statistic=1e12, stride_profile=[0.0, 0.2, 0.0],
+                               stride_notch=False)
     spread, after = {}, {}
     for name, stride in (("profile", STRIDE_TICKS * DT), ("none", None)):
         estimator = AdaptiveFit(config, DT, H, stride_period=stride)
@@ -302,8 +303,8 @@ def test_the_stride_profile_keeps_the_filter_off_the_stride_locked_sway(body):
     assert after["none"] > 5.0
     # Without the stride the config's gains do nothing.
     plain = AdaptiveFit(config, DT, H)
-    default = AdaptiveFit(AdaptiveEstimator(change_ratio=0.0, stride_profile=[0.0, 0.0, 0.0]), DT, H,
-                          stride_period=STRIDE_TICKS * DT)
+    default = AdaptiveFit(AdaptiveEstimator(change_ratio=0.0, stride_profile=[0.0, 0.0, 0.0], stride_notch=False),
+                          DT, H, stride_period=STRIDE_TICKS * DT)
     ends = [drive(r, body, 3.0, wrench=stride_locked, force_noise=1.0)[0] for r in (plain, default)]
     np.testing.assert_array_equal(plain.get_parameters_output_port().Eval(ends[0]),
                                   default.get_parameters_output_port().Eval(ends[1]))

@@ -130,12 +130,15 @@ def test_the_stride_profile_takes_the_sway_off_the_undisturbed_lateral_error():
     # trot's stride-locked sideways sway, so undisturbed the lateral error is lower (measured on
     # `lagged` at 1 ms: vy 0.422 against 0.553); its price, vx 0.574 against 0.554, is why it is
     # an option.
+    # On the residual of the MPC's forces, without the stride notch: there the filter's input
+    # holds the sway.
     case = next(c for c in suite_cases("none") if c.name == "no disturbance")
     scenario = case.scenario
     scenario.controller = "adaptive"
+    scenario.residual.ground_forces = "commanded"
     figures = {}
     for name, gains in (("default", [0.0, 0.0, 0.0]), ("profile", [0.0, 0.1, 0.0])):
-        scenario.estimator = AdaptiveEstimator(stride_profile=gains)
+        scenario.estimator = AdaptiveEstimator(stride_profile=gains, stride_notch=False)
         summary = run_scenario(scenario, progress_interval=0).summary
         assert not summary.fell, name
         figures[name] = (summary.mse_vy_x1000, summary.mse_planar_x1000, summary.mse_vx_x1000)
