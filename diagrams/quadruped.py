@@ -252,8 +252,9 @@ def add_controllers(builder: DiagramBuilder, scenario: Scenario, station: Quadru
         signals["disturbance"] = signals["wrench_horizon"]
     regressor = blocks.get("regressor")
     if regressor is not None and "actuation_impulse" in input_names(regressor) and "actuation_impulse" not in signals:
-        raise ValueError("residual.ground_forces = 'legs' needs the torques' integral: the leg controller block has "
-                         "no output port named 'actuation_impulse'")
+        raise ValueError("residual.ground_forces = 'legs' (the default) needs the torques' integral: the leg "
+                         "controller block has no output port named 'actuation_impulse' (give it one, or read the "
+                         "MPC's forces with residual.ground_forces = 'commanded')")
     for block in blocks.values():
         if block is not None:
             connect_inputs(builder, block, signals)
