@@ -56,7 +56,6 @@ class LegDynamics:
         self.snapshot_size = int(ends[-1])
         self.state_size = plant.num_multibody_states(model_instance)
         self.actuators = plant.num_actuators()
-        self._n = n
 
     def snapshot(self, state: np.ndarray) -> np.ndarray:
         """The dynamics at the robot's plant state [q, v] (`state_size`), flat (`snapshot_size`)."""
