@@ -43,12 +43,10 @@ def test_adaptive_beats_the_observer_on_two_frequencies_and_a_chirp(case):
         assert errors["both"] < 0.5 * errors["first"]
 
 
-# The roll-torque bar at the package's defaults (SAP, 2 ms; the residual on the legs' forces), and
-# on the residual of the MPC's forces (the paper's) at Drake's default plant settings (lagged,
-# 1 ms), on which it was set, and at the package's, where it is not met: the 2 ms step raises the
-# trot's own roll-rate error, the floor under both controllers (every approximation measured at
-# 2 ms misses the bar there, 0.51 – 0.54). The runs must not fall; in that one case the ratio is
-# reported as an expected failure while it is over the bar (the test passes once it is met).
+# The roll-torque bar at the package's defaults (SAP, 2 ms; the residual on the legs' forces),
+# and on the residual of the MPC's forces (the paper's) at Drake's default plant settings (lagged,
+# 1 ms), on which it was set, and at the package's (the 2 ms step raises the trot's own roll-rate
+# error, the floor under both controllers; without the stride notch that case measured 0.51 x).
 _ROLL_SETTINGS = [
     pytest.param({}, "legs", id="default"),
     pytest.param({"discrete_contact_approximation": "lagged", "time_step": 0.001, "sap_near_rigid_threshold": 1.0},
@@ -73,6 +71,4 @@ def test_adaptive_halves_the_roll_rate_error_of_a_roll_torque(plant_settings, gr
         assert not runs[controller].fell
     adaptive, baseline = runs["adaptive"].mse_roll_rate_x1000, runs["baseline"].mse_roll_rate_x1000
     print(f"\nroll_torque roll rate: adaptive {adaptive:.1f}, baseline {baseline:.1f}")
-    if not plant_settings and ground_forces == "commanded" and adaptive > 0.5 * baseline:
-        pytest.xfail(f"at the default plant settings the ratio is {adaptive / baseline:.3f}, over the bar of 0.5")
     assert adaptive <= 0.5 * baseline

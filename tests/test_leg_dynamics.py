@@ -162,8 +162,7 @@ def test_with_the_legs_forces_the_residual_is_the_push_alone():
 def test_undisturbed_the_adaptive_estimator_does_no_harm(case):
     # The undisturbed bar of the gaits at the defaults (the legs' forces, the stride notch): the
     # adaptive estimator within 1.02 × the baseline's error on vx and on the planar error (on the
-    # MPC's forces the walk is 1.04 / 0.84 ×, the bound 1.13 ×; on the legs' forces without the
-    # notch the turning trot's planar error is 1.011 ×, the pronk in place 1.019 ×).
+    # MPC's forces with the notch the walk's vx is 1.03 ×, the bound 1.06 ×).
     figures = {}
     for controller in ("baseline", "adaptive"):
         scenario = gait_scenario(GAIT_CASES[case], robot_scenario("a1"))
