@@ -111,6 +111,11 @@ REFERENCE_PLANT = {"discrete_contact_approximation": "lagged", "time_step": 0.00
 # The fastest plant settings there are (for the floor the closed loop is set against): TAMSI, which
 # fails to converge on some hard runs where SAP's convex solvers do not (`drake-a1 contact`).
 FASTEST_PLANT = {"discrete_contact_approximation": "tamsi", "time_step": 0.002}
+# The plant's output ports computed on demand from its state (Drake's sampled outputs off): the
+# step is then a discrete update like the controllers', without the copy of the step's results that
+# sampled outputs keep (reaction forces, contact results). The MPC, whose tick falls on a plant step,
+# then reads the state that step starts from, where with sampled outputs it reads the state after it.
+ON_DEMAND_OUTPUTS = {"use_sampled_output_ports": False}
 # The plant replaying the closed loop's torques on each of these too, for what each setting costs.
 REPLAY_SETTINGS = {"Drake's default": REFERENCE_PLANT,
                    "similar, 2 ms": {"discrete_contact_approximation": "similar", "time_step": 0.002,
@@ -148,10 +153,11 @@ class SteppedRun(_Stepped):
         return _collect(self.scenario, self._handles, self._simulator.get_context(), self.wall, chains)
 
 
-def beside_reference(scenario: Scenario) -> tuple[RunResult, RunResult]:
-    """The closed loop of `scenario` and the same on the `REFERENCE_PLANT` settings, taking turns a
-    simulated second each; returns (run, reference run)."""
-    reference = SteppedRun(with_plant_settings(scenario, REFERENCE_PLANT))
+def beside_reference(scenario: Scenario, settings: dict = REFERENCE_PLANT) -> tuple[RunResult, RunResult]:
+    """The closed loop of `scenario` and the same on these plant settings (`plant_config` fields;
+    `REFERENCE_PLANT` by default), taking turns a simulated second each; returns (run, the run on
+    the settings)."""
+    reference = SteppedRun(with_plant_settings(scenario, settings))
     run = run_scenario(scenario, progress_interval=0, between_seconds=lambda: reference.step(1.0))
     return run, reference.result()
 
@@ -247,6 +253,9 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
     progress("the closed loop beside the same on Drake's default plant settings "
              f"({_settings(REFERENCE_PLANT)}), taking turns second by second ...")
     beside, reference = beside_reference(scenario)
+    progress("the closed loop beside the same with the plant's outputs computed on demand "
+             "(use_sampled_output_ports false), taking turns second by second ...")
+    default_outputs, on_demand = beside_reference(scenario, ON_DEMAND_OUTPUTS)
     progress("the closed loop beside the same with the force source's LeafSystem alone (its ports in Python), "
              "taking turns second by second ...")
     compiled, leaf = beside_leaf_source(scenario)
@@ -270,6 +279,13 @@ def run_benchmark(table1_workers: tuple[int, ...] = (), output: Path | None = No
                              "mse_vx_x1000": beside.summary.mse_vx_x1000,
                              "reference_mse_vx_x1000": reference.summary.mse_vx_x1000,
                              "fell": beside.summary.fell, "reference_fell": reference.summary.fell},
+        "on_demand_outputs": {"settings": ON_DEMAND_OUTPUTS,
+                              "realtime_factor": on_demand.summary.realtime_factor,
+                              "default_realtime_factor": default_outputs.summary.realtime_factor,
+                              "speedup": on_demand.summary.realtime_factor / default_outputs.summary.realtime_factor,
+                              "mse_vx_x1000": on_demand.summary.mse_vx_x1000,
+                              "default_mse_vx_x1000": default_outputs.summary.mse_vx_x1000,
+                              "fell": on_demand.summary.fell},
         "force_source": {"realtime_factor": compiled.summary.realtime_factor,
                          "leaf_system_alone_realtime_factor": leaf.summary.realtime_factor,
                          "speedup": compiled.summary.realtime_factor / leaf.summary.realtime_factor,
@@ -365,6 +381,14 @@ def format_benchmark(figures: dict) -> str:
                  f"**{beside['speedup']:.2f} ×**; 1000 × MSE vx {beside['mse_vx_x1000']:.3f} against "
                  f"{beside['reference_mse_vx_x1000']:.3f}; the plants alone on the loop's torques "
                  f"{ceiling:.2f} ×, the most the loop can gain while its controllers cost the same on both |")
+    if "on_demand_outputs" in figures:
+        demand = figures["on_demand_outputs"]
+        lines.append(f"| real-time factor, closed loop with the plant's outputs computed on demand "
+                     f"(`plant_config: {{use_sampled_output_ports: false}}`) beside the default, second by second | "
+                     f"{demand['realtime_factor']:.2f} against {demand['default_realtime_factor']:.2f} | | "
+                     f"{demand['speedup']:.2f} ×; 1000 × MSE vx {demand['mse_vx_x1000']:.3f} against "
+                     f"{demand['default_mse_vx_x1000']:.3f} (the MPC reads the state before the step at its tick)"
+                     f"{'; it fell' if demand['fell'] else ''} |")
     source = figures["force_source"]
     lines.append(f"| real-time factor, closed loop with the force source's compiled path beside its LeafSystem "
                  f"alone, second by second | {source['realtime_factor']:.2f} against "

@@ -183,6 +183,21 @@ def test_the_closed_loop_beside_drakes_default_settings_runs_both_as_they_run_al
     assert parts["leg_controller"]["s"] > 0 and parts["mpc"]["s"] > 0
 
 
+def test_the_plants_outputs_on_demand_are_run_beside_the_default_as_each_runs_alone():
+    from drake_a1.diagrams.benchmark import ON_DEMAND_OUTPUTS, beside_reference
+    from drake_a1.diagrams.contact_study import with_plant_settings
+
+    scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
+    scenario.duration = 2.0
+    run, on_demand = beside_reference(scenario, ON_DEMAND_OUTPUTS)
+    assert scenario.plant_config.use_sampled_output_ports and not on_demand.scenario.plant_config.use_sampled_output_ports
+    np.testing.assert_array_equal(run.plant_states, run_scenario(scenario, progress_interval=0).plant_states)
+    alone = run_scenario(with_plant_settings(scenario, ON_DEMAND_OUTPUTS), progress_interval=0)
+    np.testing.assert_array_equal(on_demand.plant_states, alone.plant_states)
+    # Not the same loop: the MPC reads the state before the plant's step at its tick, not after it.
+    assert np.max(np.abs(on_demand.plant_states - run.plant_states)) > 1e-6
+
+
 def test_the_force_source_alone_drives_the_same_loop_as_its_compiled_path():
     from drake_a1.diagrams.benchmark import beside_leaf_source
     from drake_a1.systems.periodic_force_source import PeriodicForceSource
