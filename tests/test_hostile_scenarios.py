@@ -232,13 +232,17 @@ def test_a_scenario_from_a_pipe_is_read_once_and_runs(tmp_path_factory, tmp_path
     ({"between_seconds": 5}, "between_seconds = 5"),
 ], ids=["progress inf", "progress nan", "progress < 0", "html directory", "html nowhere", "mpc None",
         "leg controller None", "estimator 5", "mpc not callable", "source None", "between_seconds"])
-def test_bad_run_options_are_value_errors_before_the_run(options, expected, tmp_path):
+def test_bad_run_options_are_value_errors_before_the_run(options, expected, tmp_path, monkeypatch):
+    from drake_a1.diagrams import simulation
+
+    def the_run_started(*args, **kwargs):
+        raise AssertionError("the simulation was advanced")
+
+    monkeypatch.setattr(simulation, "_advance", the_run_started)
     options = {name: str(tmp_path) if value == "DIRECTORY" else value for name, value in options.items()}
-    start = time.perf_counter()
     with pytest.raises(ValueError) as error:
         run_scenario(Scenario(duration=0.2), **options)
     assert expected in str(error.value) and "\n" not in str(error.value)
-    assert time.perf_counter() - start < 5.0
     assert list(tmp_path.iterdir()) == []
 
 
