@@ -113,7 +113,7 @@ REFERENCE_PLANT = {"discrete_contact_approximation": "lagged", "time_step": 0.00
 FASTEST_PLANT = {"discrete_contact_approximation": "tamsi", "time_step": 0.002}
 # The plant's output ports computed on demand from its state (Drake's sampled outputs off): the
 # step is then a discrete update like the controllers', without the copy of the step's results that
-# sampled outputs keep (reaction forces, contact results). The MPC, whose tick falls on a plant step,
+# sampled outputs keep (reaction forces, contact results). An MPC tick at the time of a plant step
 # then reads the state that step starts from, where with sampled outputs it reads the state after it.
 ON_DEMAND_OUTPUTS = {"use_sampled_output_ports": False}
 # The plant replaying the closed loop's torques on each of these too, for what each setting costs.
