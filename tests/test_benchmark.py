@@ -9,7 +9,7 @@ import pytest
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from threadpoolctl import threadpool_limits
 
-from drake_a1.diagrams.benchmark import beside_kalman, format_benchmark, interleaved_ratio, run_benchmark, torque_replay
+from drake_a1.diagrams.benchmark import beside_kalman, interleaved_ratio, run_benchmark, torque_replay
 from drake_a1.diagrams.mpc_replay import recorded_mpc_inputs, time_mathematical_program, time_project_mpc
 from drake_a1.diagrams.experiments import PAPER_TABLE1, protocol_scenario
 from drake_a1.diagrams.quadruped import build_quadruped_diagram, set_standing_state
@@ -162,40 +162,29 @@ def test_the_plant_alone_takes_turns_with_the_closed_loop_second_by_second():
         run_benchmark(ratio_runs=0)
 
 
-def test_the_closed_loop_beside_drakes_default_settings_runs_both_as_they_run_alone():
-    from drake_a1.diagrams.benchmark import REFERENCE_PLANT, beside_reference, time_shares
+@pytest.mark.parametrize("settings", ["REFERENCE_PLANT", "ON_DEMAND_OUTPUTS"])
+def test_the_closed_loop_beside_other_plant_settings_runs_both_as_they_run_alone(settings):
+    from drake_a1.diagrams import benchmark
     from drake_a1.diagrams.contact_study import with_plant_settings
 
+    settings = getattr(benchmark, settings)  # Drake's default settings; the plant's outputs on demand
     scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
     scenario.duration = 2.0
-    run, reference = beside_reference(scenario)
-    assert run.summary.duration == reference.summary.duration == 2.0
-    assert reference.scenario.plant_config.discrete_contact_approximation == "lagged"
-    assert reference.scenario.plant_config.time_step == REFERENCE_PLANT["time_step"]
+    run, other = benchmark.beside_reference(scenario, settings)
+    assert run.summary.duration == other.summary.duration == 2.0
+    for name, value in settings.items():  # the other run is on these settings, and they are not the default's
+        assert getattr(other.scenario.plant_config, name) == value != getattr(scenario.plant_config, name)
     # Taking turns leaves each run as it is alone, bit for bit.
     np.testing.assert_array_equal(run.plant_states, run_scenario(scenario, progress_interval=0).plant_states)
-    alone = run_scenario(with_plant_settings(scenario, REFERENCE_PLANT), progress_interval=0)
-    np.testing.assert_array_equal(reference.plant_states, alone.plant_states)
-    shares = time_shares(run, replay_realtime_factor=10.0)
+    alone = run_scenario(with_plant_settings(scenario, settings), progress_interval=0)
+    np.testing.assert_array_equal(other.plant_states, alone.plant_states)
+    # ... and they are two loops (on demand, the MPC at a plant step's time reads the state before it).
+    assert np.max(np.abs(other.plant_states - run.plant_states)) > 1e-6
+    shares = benchmark.time_shares(run, replay_realtime_factor=10.0)
     parts = shares["parts"]
     assert parts["plant"]["s"] == pytest.approx(0.1)
     assert sum(part["s"] for part in parts.values()) == pytest.approx(shares["per_simulated_second_s"])
     assert parts["leg_controller"]["s"] > 0 and parts["mpc"]["s"] > 0
-
-
-def test_the_plants_outputs_on_demand_are_run_beside_the_default_as_each_runs_alone():
-    from drake_a1.diagrams.benchmark import ON_DEMAND_OUTPUTS, beside_reference
-    from drake_a1.diagrams.contact_study import with_plant_settings
-
-    scenario = protocol_scenario(PAPER_TABLE1[4], "periodic")
-    scenario.duration = 2.0
-    run, on_demand = beside_reference(scenario, ON_DEMAND_OUTPUTS)
-    assert scenario.plant_config.use_sampled_output_ports and not on_demand.scenario.plant_config.use_sampled_output_ports
-    np.testing.assert_array_equal(run.plant_states, run_scenario(scenario, progress_interval=0).plant_states)
-    alone = run_scenario(with_plant_settings(scenario, ON_DEMAND_OUTPUTS), progress_interval=0)
-    np.testing.assert_array_equal(on_demand.plant_states, alone.plant_states)
-    # Not the same loop: the MPC reads the state before the plant's step at its tick, not after it.
-    assert np.max(np.abs(on_demand.plant_states - run.plant_states)) > 1e-6
 
 
 def test_the_force_source_alone_drives_the_same_loop_as_its_compiled_path():
